@@ -1,0 +1,133 @@
+#include "engine/episode.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "engine/recorder.hpp"
+
+namespace nw::engine {
+namespace {
+
+constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
+constexpr std::uint64_t kFnvPrime = 1099511628211ull;
+
+void fnv_add(std::uint64_t& h, double v) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  for (int i = 0; i < 8; ++i) {
+    h ^= (bits >> (8 * i)) & 0xffu;
+    h *= kFnvPrime;
+  }
+}
+
+double yaw_of(const model::Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
+
+double wrap_pi(double a) {
+  while (a > M_PI) a -= 2 * M_PI;
+  while (a <= -M_PI) a += 2 * M_PI;
+  return a;
+}
+
+}  // namespace
+
+std::string to_string(EpisodeStatus s) {
+  switch (s) {
+    case EpisodeStatus::Ok: return "ok";
+    case EpisodeStatus::Fell: return "fell";
+    case EpisodeStatus::Diverged: return "diverged";
+  }
+  return "?";
+}
+
+std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t z = a + 0x9e3779b97f4a7c15ull * (b + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+EpisodeResult run_episode(const model::RobotModel& robot_model, const model::ControllerSpec& controller_spec,
+                          const EpisodeSetup& setup, std::uint64_t seed, Recorder* recorder) {
+  using namespace nw::model;
+  EpisodeResult res;
+  res.trajectory_hash = kFnvOffset;
+  try {
+    model::ode_thread_init();
+    model::ode_seed_thread_rng(mix_seed(seed, 1));
+    Robot robot(robot_model, setup.robot, mix_seed(seed, 2));
+    robot.place(setup.start_pose, setup.start_heading);
+    auto controller = controller_spec.make(robot_model);
+    World& w = robot.world();
+    const double dt = w.dt();
+    const long n_steps = std::lround(setup.duration_s / dt);
+    const long ctrl_every = std::max(1L, std::lround(setup.control_period_s / dt));
+
+    const Vec3 com0 = w.com();
+    const double heading0 = yaw_of(w.body_rotation(kWaistBody));
+    const Vec3 fwd(std::cos(heading0), std::sin(heading0), 0);
+    const double waist_z0 = w.link_pose(kWaistBody).p.z();
+    double yaw_prev = heading0, yaw_unwrapped = heading0;
+    bool colliding = false;
+
+    ActuatorCommand cmd{};
+    Command command{};
+    const SensorData* s = &robot.sense();
+    controller->reset(*s);
+    if (recorder) recorder->begin(robot_model);
+
+    for (long k = 0; k < n_steps; ++k) {
+      const double t = robot.time();
+      if (setup.command) command = setup.command(t);
+      if (k % ctrl_every == 0) controller->update(*s, command, cmd);
+      robot.step(cmd);
+      s = &robot.sense();
+      ++res.steps;
+      res.time_s = robot.time();
+
+      if (!w.state_finite()) {
+        res.status = EpisodeStatus::Diverged;
+        res.message = "state not finite or exploding at t = " + std::to_string(res.time_s) + " s";
+        break;
+      }
+      const LinkPose waist = w.link_pose(kWaistBody);
+      for (int i = 0; i < 3; ++i) fnv_add(res.trajectory_hash, waist.p[i]);
+      for (int j = 0; j < kNumJoints; ++j) fnv_add(res.trajectory_hash, s->q[j]);
+      fnv_add(res.trajectory_hash, s->qd[0]);
+
+      const double yaw = yaw_of(waist.R);
+      yaw_unwrapped += wrap_pi(yaw - yaw_prev);
+      yaw_prev = yaw;
+      if (w.leg_collision() && !colliding) ++res.leg_collisions;
+      colliding = w.leg_collision();
+      if (recorder) recorder->sample(robot, command);
+
+      // Fall: the pelvis sank below 60% of its start height, the trunk tilted past 60 deg, or a
+      // non-foot body touched the ground.
+      const double tilt = std::acos(std::clamp(w.body_rotation(kTorsoBody)(2, 2), -1.0, 1.0));
+      const bool fell = waist.p.z() < 0.6 * waist_z0 || tilt > M_PI / 3 || w.body_ground_contact();
+      if (fell && !res.fell) {
+        res.fell = true;
+        res.status = EpisodeStatus::Fell;
+        res.message = "fell at t = " + std::to_string(res.time_s) + " s";
+        if (setup.stop_at_fall) break;
+      }
+    }
+    const Vec3 d = w.com() - com0;
+    res.distance_m = std::hypot(d.x(), d.y());
+    res.mean_speed_mps = res.time_s > 0 ? d.dot(fwd) / res.time_s : 0.0;
+    res.heading_change_rad = yaw_unwrapped - heading0;
+    if (!std::isfinite(res.distance_m) || !std::isfinite(res.heading_change_rad)) {
+      res.status = EpisodeStatus::Diverged;
+      res.distance_m = res.mean_speed_mps = res.heading_change_rad = 0;
+    }
+  } catch (const model::OdeError& e) {
+    res.status = EpisodeStatus::Diverged;
+    res.message = e.what();
+  }
+  if (res.status == EpisodeStatus::Diverged) res.fell = true;
+  if (recorder) recorder->end();
+  return res;
+}
+
+}  // namespace nw::engine

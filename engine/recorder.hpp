@@ -1,0 +1,38 @@
+// Trajectory recorder: a CSV row (RFC 4180, one header row, SI units in the column names) at a chosen
+// rate. Columns: time, base pose and yaw, all joint angles, COM, COP, foot contact flags, forces and
+// positions, commands, the leg-collision flag, and the 3D points of a stick figure (for `plot`).
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "model/controller.hpp"
+#include "model/robot.hpp"
+
+namespace nw::engine {
+
+class Recorder {
+ public:
+  Recorder(std::string path, double rate_hz);
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  void begin(const model::RobotModel& m);                  // writes the header (to a temporary file)
+  void sample(const model::Robot& r, const model::Command& c);  // writes a row when a sample is due
+  void end();                                              // flushes and renames into place
+  long rows() const { return rows_; }
+
+  // Names of the stick-figure points, in column order (p_<name>_x_m, ..._y_m, ..._z_m).
+  static const std::vector<std::string>& stick_points();
+
+ private:
+  std::string path_, tmp_;
+  double period_;
+  double next_t_ = 0;
+  std::FILE* f_ = nullptr;
+  long rows_ = 0;
+};
+
+}  // namespace nw::engine

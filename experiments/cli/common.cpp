@@ -1,0 +1,20 @@
+#include "experiments/cli/common.hpp"
+
+namespace nw::cli {
+
+void PhysicsFlags::add(CLI::App& app) {
+  app.add_option("--dt", dt, "physics step [s]")->check(finite_range(1e-5, 0.005))->capture_default_str();
+  app.add_option("--solver", solver, "ODE solver: quickstep or worldstep")
+      ->check(CLI::IsMember({"quickstep", "worldstep"}))
+      ->capture_default_str();
+  app.add_option("--iterations", iterations, "QuickStep iterations")->check(CLI::Range(1, 1000))->capture_default_str();
+}
+
+model::WorldOptions PhysicsFlags::options() const {
+  model::WorldOptions o;
+  o.dt = dt;
+  o.solver = solver == "worldstep" ? model::Solver::WorldStep : model::Solver::QuickStep;
+  o.quickstep_iterations = iterations;
+  return o;
+}
+}  // namespace nw::cli

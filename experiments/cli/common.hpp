@@ -1,0 +1,43 @@
+// Shared pieces of the command-line front end.
+#pragma once
+
+#include <cmath>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "model/ode_world.hpp"
+
+namespace nw::cli {
+
+// Rejects NaN and infinities (CLI11's Range lets NaN through) and checks [lo, hi].
+inline CLI::Validator finite_range(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        double v;
+        try {
+          size_t pos = 0;
+          v = std::stod(s, &pos);
+          if (pos != s.size()) return "'" + s + "' is not a number";
+        } catch (...) {
+          return "'" + s + "' is not a number";
+        }
+        if (!std::isfinite(v)) return "value must be finite, got '" + s + "'";
+        if (v < lo || v > hi)
+          return "value " + s + " outside the allowed range [" + CLI::detail::to_string(lo) + ", " +
+                 CLI::detail::to_string(hi) + "]";
+        return {};
+      },
+      "FINITE in [" + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]");
+}
+
+// Physics options shared by walk and bench.
+struct PhysicsFlags {
+  double dt = 0.001;
+  std::string solver = "quickstep";
+  int iterations = 20;
+  void add(CLI::App& app);
+  model::WorldOptions options() const;
+};
+
+}  // namespace nw::cli

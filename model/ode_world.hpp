@@ -1,0 +1,147 @@
+// The COMAN robot instantiated in one ODE world: bodies, hinges, feet, terrain, contacts.
+// One World per episode, owned by one thread. No globals: ODE's process-wide random generator is
+// replaced by a thread-local one (see ode_world.cpp), and every world has its own threading object.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <ode/ode.h>
+
+#include "model/robot_model.hpp"
+
+namespace nw::model {
+
+// Thrown (from ODE's error/debug handlers) when ODE reports an internal error.
+struct OdeError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Initialises ODE for the process (once) and for the calling thread (once per thread).
+void ode_thread_init();
+
+// ODE's constraint-shuffling generator, per thread (defined in ode_world.cpp, interposed over libode's).
+void ode_seed_thread_rng(std::uint64_t seed);
+std::uint64_t ode_thread_rng_state();
+
+enum class Solver { QuickStep, WorldStep };
+
+struct WorldOptions {
+  double dt = 0.001;                // physics step [s]
+  Solver solver = Solver::QuickStep;
+  int quickstep_iterations = 20;
+  double sor_w = 1.3;
+  double gravity = -9.81;
+  bool physical_leg_collisions = false;  // leg-leg contacts are always detected and counted
+};
+
+std::string solver_name(const WorldOptions& o);
+
+// A terrain made of a flat ground plane and optional boxes (steps, obstacles) and holes.
+struct TerrainBox {
+  Vec3 centre;
+  Vec3 size;
+  double yaw = 0;
+};
+struct TerrainHole {  // an axis-aligned pit in the ground plane, centre (x, y), size (sx, sy)
+  double x, y, sx, sy;
+};
+struct TerrainSpec {
+  double slope_rad = 0;  // ground plane pitched about y (uphill for x > 0 when positive)
+  std::vector<TerrainBox> boxes;
+  std::vector<TerrainHole> holes;
+};
+
+struct FootContact {
+  bool in_contact = false;
+  int points = 0;
+  Vec3 force = Vec3::Zero();    // ground reaction on the foot, world frame [N]
+  Vec3 torque = Vec3::Zero();   // about the foot's F/T sensor point, world frame [Nm]
+  Vec3 cop = Vec3::Zero();      // centre of pressure, world frame (valid if in_contact)
+};
+
+class World {
+ public:
+  World(const RobotModel& model, const WorldOptions& opt, const TerrainSpec& terrain = {});
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Places the robot at joint angles q with the waist yaw `heading`, soles resting on z = ground + clearance.
+  // Joint and base velocities are set from qd and base_velocity (world frame).
+  void set_pose(const std::array<double, kNumJoints>& q, double heading = 0, double clearance = 0,
+                const std::array<double, kNumJoints>* qd = nullptr, const Vec3& base_velocity = Vec3::Zero());
+
+  // Joint drives for the next step. Explicit torque (accumulated), or an implicit spring-damper realised as
+  // an ODE motor row: tau = b * (v_target - qd_next), for stiff series springs that explicit torques cannot hold.
+  void add_joint_torque(int j, double tau);
+  void set_joint_velocity_drive(int j, double v_target, double b);
+  void clear_joint_velocity_drive(int j);
+
+  // Collides, steps the world once, records contacts. Throws OdeError on an ODE internal error.
+  void step();
+
+  double dt() const { return opt_.dt; }
+  const WorldOptions& options() const { return opt_; }
+  const RobotModel& model() const { return model_; }
+
+  double joint_angle(int j) const;
+  double joint_rate(int j) const;
+  Vec3 body_position(int b) const;          // body (COM) position
+  Mat3 body_rotation(int b) const;
+  Eigen::Quaterniond body_quaternion(int b) const;
+  Vec3 body_linear_velocity(int b) const;
+  Vec3 body_angular_velocity(int b) const;  // world frame
+  LinkPose link_pose(int b) const;           // URDF link frame pose
+  Vec3 com() const;
+  Vec3 com_velocity() const;
+  double total_mass() const { return total_mass_; }
+
+  const FootContact& foot_contact(int side) const { return feet_[side]; }  // 0 right, 1 left
+  bool leg_collision() const { return leg_collision_; }
+  // Non-foot bodies touching the terrain this step (for fall detection).
+  bool body_ground_contact() const { return body_ground_contact_; }
+
+  // Sole corner / sensor point of a foot in world coordinates.
+  Vec3 foot_sensor_point(int side) const;
+
+  // True if every body state is finite and below sane bounds.
+  bool state_finite(double max_linear = 100.0, double max_angular = 500.0) const;
+
+ private:
+  void build_terrain(const TerrainSpec& t);
+  static void near_callback(void* data, dGeomID a, dGeomID b);
+  void collide_feet();
+
+  const RobotModel& model_;
+  WorldOptions opt_;
+  dThreadingImplementationID threading_ = nullptr;
+  dWorldID world_ = nullptr;
+  dSpaceID terrain_space_ = nullptr;
+  dJointGroupID contact_group_ = nullptr;
+  std::array<dBodyID, kNumBodies> bodies_{};
+  std::array<dJointID, kNumJoints> joints_{};
+  std::array<Vec3, kNumBodies> body_com_in_link_{};  // composite COM in the link frame
+  std::array<dGeomID, 2> foot_geoms_{};
+  std::array<std::array<dGeomID, 3>, 2> leg_geoms_{};  // thigh, shank, foot per side
+  std::vector<dGeomID> body_geoms_;                    // trunk etc. for fall detection
+  double total_mass_ = 0;
+
+  static constexpr int kMaxFootContacts = 16;
+  struct ContactSlot {
+    dJointFeedback fb;
+    Vec3 pos;
+    int side;
+  };
+  std::array<ContactSlot, 2 * kMaxFootContacts> slots_{};
+  int n_slots_ = 0;
+  int collide_side_ = 0;
+  std::array<FootContact, 2> feet_{};
+  bool leg_collision_ = false;
+  bool body_ground_contact_ = false;
+};
+
+}  // namespace nw::model

@@ -1,0 +1,58 @@
+#include "model/stand_controller.hpp"
+
+namespace nw::model {
+
+std::array<PdGains, kNumJoints> StandParams::default_gains() {
+  std::array<PdGains, kNumJoints> g{};
+  for (int j0 : {RHipSag, LHipSag}) {
+    g[j0 + 0] = {400, 4};  // hip pitch
+    g[j0 + 1] = {400, 4};  // hip roll
+    g[j0 + 2] = {200, 1};  // hip yaw
+    g[j0 + 3] = {400, 4};  // knee
+    g[j0 + 4] = {300, 1};  // ankle roll
+    g[j0 + 5] = {300, 1};  // ankle pitch
+  }
+  for (int j : {WaistLat, WaistSag, WaistYaw}) g[j] = {300, 3};
+  for (int j0 : {RShSag, LShSag}) {
+    g[j0 + 0] = {100, 1};
+    g[j0 + 1] = {100, 1};
+    g[j0 + 2] = {30, 0.3};
+    g[j0 + 3] = {20, 0.1};
+  }
+  return g;
+}
+
+namespace {
+
+class StandController final : public Controller {
+ public:
+  explicit StandController(const StandParams& p) : p_(p) {}
+  void update(const SensorData& s, const Command&, ActuatorCommand& out) override {
+    for (int j = 0; j < kNumJoints; ++j) {
+      out.mode[j] = JointMode::Torque;
+      out.tau_ref[j] = p_.gains[j].kp * (p_.pose[j] - s.q[j]) - p_.gains[j].kd * s.qd[j];
+      out.q_ref[j] = 0;
+    }
+  }
+
+ private:
+  const StandParams& p_;
+};
+
+class LimpController final : public Controller {
+ public:
+  void update(const SensorData&, const Command&, ActuatorCommand& out) override {
+    for (int j = 0; j < kNumJoints; ++j) {
+      out.mode[j] = JointMode::Torque;
+      out.tau_ref[j] = 0;
+      out.q_ref[j] = 0;
+    }
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Controller> StandSpec::make(const RobotModel&) const { return std::make_unique<StandController>(p_); }
+std::unique_ptr<Controller> LimpSpec::make(const RobotModel&) const { return std::make_unique<LimpController>(); }
+
+}  // namespace nw::model

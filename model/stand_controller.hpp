@@ -1,0 +1,39 @@
+// Joint-space PD stance (the placeholder controller until the neuromuscular one walks) and a limp
+// controller (zero torque everywhere), both through the common Controller interface.
+#pragma once
+
+#include "model/controller.hpp"
+
+namespace nw::model {
+
+struct PdGains {
+  double kp;  // [Nm/rad]
+  double kd;  // [Nm s/rad]
+};
+
+struct StandParams {
+  std::array<double, kNumJoints> pose = stance_pose();
+  // Torque-mode PD gains per joint; the torque reference goes through the series-elastic torque loop.
+  std::array<PdGains, kNumJoints> gains = default_gains();
+  static std::array<PdGains, kNumJoints> default_gains();
+};
+
+class StandSpec final : public ControllerSpec {
+ public:
+  explicit StandSpec(StandParams p = {}) : p_(p) {}
+  std::string name() const override { return "stand"; }
+  std::unique_ptr<Controller> make(const RobotModel& model) const override;
+  const StandParams& params() const { return p_; }
+
+ private:
+  StandParams p_;
+};
+
+// Every joint in torque mode with a zero torque reference: the robot must collapse.
+class LimpSpec final : public ControllerSpec {
+ public:
+  std::string name() const override { return "limp"; }
+  std::unique_ptr<Controller> make(const RobotModel& model) const override;
+};
+
+}  // namespace nw::model
