@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <vector>
 
@@ -59,6 +60,74 @@ double full_step_us(const model::WorldOptions& opt, const model::ControllerSpec&
     times.push_back(us / std::max(1L, res.steps));
   }
   return median(times);
+}
+
+namespace {
+struct Trace {
+  std::vector<model::Vec3> waist;
+  std::vector<std::array<double, model::kNumJoints>> q;
+  std::vector<double> grf;
+  double step_us = 0;
+  bool fell = false;
+};
+
+Trace sway_trace(const model::WorldOptions& opt, double duration) {
+  model::StandParams p;
+  p.squat_amplitude = 0.25;
+  p.sway_amplitude = 0.06;
+  p.motion_frequency = 0.5;
+  model::StandSpec spec(p);
+  EpisodeSetup setup;
+  setup.robot.world = opt;
+  setup.robot.torque_noise = false;
+  setup.duration_s = duration;
+  setup.stop_at_fall = false;
+  Trace tr;
+  const long every = std::max(1L, std::lround(0.01 / opt.dt));
+  long k = 0;
+  setup.on_step = [&](const model::Robot& r) {
+    if (++k % every) return;
+    const auto& w = r.world();
+    tr.waist.push_back(w.link_pose(model::kWaistBody).p);
+    std::array<double, model::kNumJoints> q{};
+    for (int j = 0; j < model::kNumJoints; ++j) q[j] = w.joint_angle(j);
+    tr.q.push_back(q);
+    tr.grf.push_back(w.foot_contact(0).force.z() + w.foot_contact(1).force.z());
+  };
+  const auto t0 = Clock::now();
+  const EpisodeResult res = run_episode(model::coman(), spec, setup, 1);
+  tr.step_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / std::max(1L, res.steps);
+  tr.fell = res.fell;
+  return tr;
+}
+}  // namespace
+
+std::vector<SolverStudyRow> solver_study(const std::vector<model::WorldOptions>& candidates, double duration_s) {
+  model::WorldOptions ref_opt;
+  ref_opt.solver = model::Solver::WorldStep;
+  ref_opt.dt = 0.00025;
+  const Trace ref = sway_trace(ref_opt, duration_s);
+  std::vector<SolverStudyRow> rows;
+  for (const auto& c : candidates) {
+    const Trace tr = sway_trace(c, duration_s);
+    SolverStudyRow row;
+    row.options = c;
+    row.step_us = tr.step_us;
+    row.rtf = c.dt / (tr.step_us * 1e-6);
+    row.fell = tr.fell;
+    const size_t n = std::min(ref.waist.size(), tr.waist.size());
+    double ew = 0, eq = 0, ef = 0;
+    for (size_t i = 0; i < n; ++i) {
+      ew += (tr.waist[i] - ref.waist[i]).squaredNorm();
+      for (int j = 0; j < model::kNumJoints; ++j) eq += std::pow(tr.q[i][j] - ref.q[i][j], 2);
+      ef += std::pow(tr.grf[i] - ref.grf[i], 2);
+    }
+    row.waist_rms_mm = 1e3 * std::sqrt(ew / std::max<size_t>(1, n));
+    row.joint_rms_mrad = 1e3 * std::sqrt(eq / std::max<size_t>(1, n * model::kNumJoints));
+    row.grf_rms_N = std::sqrt(ef / std::max<size_t>(1, n));
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 double peak_rss_mb() {

@@ -101,6 +101,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
       if (w.leg_collision() && !colliding) ++res.leg_collisions;
       colliding = w.leg_collision();
       if (recorder) recorder->sample(robot, command);
+      if (setup.on_step) setup.on_step(robot);
 
       // Fall: the pelvis sank below 60% of its start height, the trunk tilted past 60 deg, or a
       // non-foot body touched the ground.

@@ -25,6 +25,8 @@ struct EpisodeSetup {
   double start_heading = 0;
   bool stop_at_fall = true;
   double control_period_s = 0.001;  // the controller runs every control period (>= dt)
+  // Optional observer called after every physics step (tests, studies); must not modify the robot.
+  std::function<void(const model::Robot&)> on_step;
 };
 
 struct EpisodeResult {

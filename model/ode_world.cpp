@@ -91,6 +91,15 @@ std::string solver_name(const WorldOptions& o) {
   return "dWorldQuickStep-" + std::to_string(o.quickstep_iterations);
 }
 
+dSurfaceParameters contact_surface(const ContactSpec& cs, double h) {
+  dSurfaceParameters s{};
+  s.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
+  s.mu = cs.friction;
+  s.soft_erp = h * cs.stiffness / (h * cs.stiffness + cs.damping);
+  s.soft_cfm = 1.0 / (h * cs.stiffness + cs.damping);
+  return s;
+}
+
 World::World(const RobotModel& model, const WorldOptions& opt, const TerrainSpec& terrain)
     : model_(model), opt_(opt) {
   ode_thread_init();
@@ -287,15 +296,11 @@ void World::near_callback(void* data, dGeomID a, dGeomID b) {
   dContactGeom cg[4];
   const int maxc = std::min(4, self->model_.contact.max_points_per_foot);
   const int n = dCollide(a, b, maxc, cg, sizeof(dContactGeom));
-  const ContactSpec& cs = self->model_.contact;
-  const double h = self->opt_.dt;
+  const dSurfaceParameters surface = contact_surface(self->model_.contact, self->opt_.dt);
   for (int i = 0; i < n && self->n_slots_ < static_cast<int>(self->slots_.size()); ++i) {
     dContact c{};
     c.geom = cg[i];
-    c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
-    c.surface.mu = cs.friction;
-    c.surface.soft_erp = h * cs.stiffness / (h * cs.stiffness + cs.damping);
-    c.surface.soft_cfm = 1.0 / (h * cs.stiffness + cs.damping);
+    c.surface = surface;
     dJointID cj = dJointCreateContact(self->world_, self->contact_group_, &c);
     dJointAttach(cj, dGeomGetBody(c.geom.g1), dGeomGetBody(c.geom.g2));
     ContactSlot& slot = self->slots_[self->n_slots_++];

@@ -32,13 +32,17 @@ enum class Solver { QuickStep, WorldStep };
 struct WorldOptions {
   double dt = 0.001;                // physics step [s]
   Solver solver = Solver::QuickStep;
-  int quickstep_iterations = 20;
+  int quickstep_iterations = 10;  // shipped default: see docs/physics.md (solver study)
   double sor_w = 1.3;
   double gravity = -9.81;
   bool physical_leg_collisions = false;  // leg-leg contacts are always detected and counted
 };
 
 std::string solver_name(const WorldOptions& o);
+
+// The compliant ground contact: a linear spring-damper per contact point (stiffness, damping) realised
+// with ODE's soft ERP/CFM for step dt, and pyramid Coulomb friction.
+dSurfaceParameters contact_surface(const ContactSpec& c, double dt);
 
 // A terrain made of a flat ground plane and optional boxes (steps, obstacles) and holes.
 struct TerrainBox {

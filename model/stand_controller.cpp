@@ -1,5 +1,7 @@
 #include "model/stand_controller.hpp"
 
+#include <cmath>
+
 namespace nw::model {
 
 std::array<PdGains, kNumJoints> StandParams::default_gains() {
@@ -28,15 +30,28 @@ class StandController final : public Controller {
  public:
   explicit StandController(const StandParams& p) : p_(p) {}
   void update(const SensorData& s, const Command&, ActuatorCommand& out) override {
+    std::array<double, kNumJoints> target = p_.pose;
+    if (p_.squat_amplitude != 0 || p_.sway_amplitude != 0) {
+      const double ph = 2 * M_PI * p_.motion_frequency * s.t;
+      const double sq = p_.squat_amplitude * 0.5 * (1 - std::cos(ph));
+      const double sw = p_.sway_amplitude * std::sin(ph);
+      for (int j0 : {RHipSag, LHipSag}) {
+        target[j0 + 0] -= sq;
+        target[j0 + 3] += 2 * sq;
+        target[j0 + 5] -= sq;
+        target[j0 + 1] += sw;  // both hips roll the same way: the pelvis shifts sideways
+        target[j0 + 4] -= sw;
+      }
+    }
     for (int j = 0; j < kNumJoints; ++j) {
       out.mode[j] = JointMode::Torque;
-      out.tau_ref[j] = p_.gains[j].kp * (p_.pose[j] - s.q[j]) - p_.gains[j].kd * s.qd[j];
+      out.tau_ref[j] = p_.gains[j].kp * (target[j] - s.q[j]) - p_.gains[j].kd * s.qd[j];
       out.q_ref[j] = 0;
     }
   }
 
  private:
-  const StandParams& p_;
+  const StandParams p_;  // a copy: the controller never outlives its configuration by accident
 };
 
 class LimpController final : public Controller {

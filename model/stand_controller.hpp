@@ -15,6 +15,9 @@ struct StandParams {
   std::array<double, kNumJoints> pose = stance_pose();
   // Torque-mode PD gains per joint; the torque reference goes through the series-elastic torque loop.
   std::array<PdGains, kNumJoints> gains = default_gains();
+  // Optional squat-and-sway motion around the pose (for solver accuracy studies): hips/knees/ankles
+  // squat with `squat_amplitude` [rad] and the hip/ankle rolls sway with `sway_amplitude` [rad].
+  double squat_amplitude = 0, sway_amplitude = 0, motion_frequency = 0.5;  // [Hz]
   static std::array<PdGains, kNumJoints> default_gains();
 };
 

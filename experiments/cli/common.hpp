@@ -35,7 +35,7 @@ inline CLI::Validator finite_range(double lo, double hi) {
 struct PhysicsFlags {
   double dt = 0.001;
   std::string solver = "quickstep";
-  int iterations = 20;
+  int iterations = 10;
   void add(CLI::App& app);
   model::WorldOptions options() const;
 };

@@ -1,0 +1,467 @@
+#include "engine/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <initializer_list>
+#include <numbers>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+namespace nw::engine {
+
+// ---------------------------------------------------------------------------------------------
+// Schedules and pushes
+
+double Schedule::value_at(double t_s) const {
+  for (const Segment& s : segments) {
+    if (t_s >= s.start_s && t_s < s.end_s) {
+      if (s.from == s.to) return s.from;
+      const double u = (t_s - s.start_s) / (s.end_s - s.start_s);
+      return s.from + (s.to - s.from) * u;
+    }
+  }
+  return default_value;
+}
+
+std::array<double, 3> Push::force_N() const {
+  return {magnitude_N * std::cos(direction_rad), magnitude_N * std::sin(direction_rad), 0.0};
+}
+
+namespace {
+
+// Uniform double in [0, 1) from the top 53 bits of one 64-bit draw: exact and portable.
+double unit_draw(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
+
+}  // namespace
+
+std::vector<Push> generate_pushes(const PushSettings& s, double duration_s, uint64_t seed) {
+  std::vector<Push> pushes;
+  if (!s.enabled) return pushes;
+  std::mt19937_64 rng(seed);
+  double t = s.start_s;
+  while (t < duration_s) {
+    Push p;
+    p.t_start_s = t;
+    p.duration_s = s.duration_s;
+    // Fixed draw order per push: magnitude, direction, interval to the next push.
+    const double u_mag = unit_draw(rng);
+    const double u_dir = unit_draw(rng);
+    const double u_int = unit_draw(rng);
+    p.magnitude_N = s.fixed_magnitude ? s.f_max_N : s.f_max_N * u_mag;
+    // u in [0, 1) maps to (-pi, pi]: the half-open interval of the paper.
+    p.direction_rad = std::numbers::pi - 2.0 * std::numbers::pi * u_dir;
+    pushes.push_back(p);
+    t += s.interval_min_s + (s.interval_max_s - s.interval_min_s) * u_int;
+  }
+  return pushes;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Validation
+
+namespace {
+
+[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& why) {
+  throw ScenarioError(fmt::format("{}: key '{}': {}", source, key, why));
+}
+
+void check_range(const std::string& source, const std::string& key, double v, double lo, double hi,
+                 const char* unit = "") {
+  if (!std::isfinite(v)) fail(source, key, fmt::format("value {} is not finite", v));
+  if (v < lo || v > hi)
+    fail(source, key, fmt::format("value {} is out of range (allowed: [{}, {}]{})", v, lo, hi, unit));
+}
+
+void check_schedule(const std::string& source, const std::string& key, const Schedule& s,
+                    double lo, double hi, double duration_s) {
+  check_range(source, key + ".default", s.default_value, lo, hi);
+  for (size_t i = 0; i < s.segments.size(); ++i) {
+    const Segment& g = s.segments[i];
+    const std::string k = fmt::format("{}.segments[{}]", key, i);
+    if (!std::isfinite(g.start_s)) fail(source, k + ".start_s", "value is not finite");
+    if (!std::isfinite(g.end_s)) fail(source, k + ".end_s", "value is not finite");
+    if (g.start_s < 0.0)
+      fail(source, k + ".start_s", fmt::format("negative time {} s (allowed: >= 0)", g.start_s));
+    if (g.end_s <= g.start_s)
+      fail(source, k + ".end_s",
+           fmt::format("end {} s is not after start {} s (negative or empty interval)", g.end_s,
+                       g.start_s));
+    if (g.end_s > duration_s + 1e-9)
+      fail(source, k + ".end_s",
+           fmt::format("end {} s is after options.duration_s = {} s", g.end_s, duration_s));
+    check_range(source, k + ".from", g.from, lo, hi);
+    check_range(source, k + ".to", g.to, lo, hi);
+    if (i > 0) {
+      const Segment& p = s.segments[i - 1];
+      if (g.start_s < p.start_s)
+        fail(source, k + ".start_s",
+             fmt::format("segments must be sorted by start time ({} s < {} s of segment {})",
+                         g.start_s, p.start_s, i - 1));
+      if (g.start_s < p.end_s)
+        fail(source, k + ".start_s",
+             fmt::format("interval [{}, {}] s overlaps segment {} [{}, {}] s", g.start_s, g.end_s,
+                         i - 1, p.start_s, p.end_s));
+    }
+  }
+}
+
+}  // namespace
+
+void validate(const Scenario& sc, const std::string& source) {
+  const double dur = sc.options.duration_s;
+  check_range(source, "options.duration_s", dur, 1e-3, kMaxDurationS, " s");
+  if (sc.options.start_state.empty()) fail(source, "options.start_state", "must not be empty");
+  check_schedule(source, "v_ref", sc.v_ref, kVRefMin, kVRefMax, dur);
+  check_schedule(source, "h_ref", sc.h_ref, kHRefMin, kHRefMax, dur);
+
+  const PushSettings& p = sc.pushes;
+  check_range(source, "pushes.f_max_N", p.f_max_N, 0.0, 1000.0, " N");
+  check_range(source, "pushes.duration_s", p.duration_s, 1e-3, 10.0, " s");
+  check_range(source, "pushes.interval_min_s", p.interval_min_s, 1e-2, 3600.0, " s");
+  check_range(source, "pushes.interval_max_s", p.interval_max_s, p.interval_min_s, 3600.0,
+              " s; at least interval_min_s");
+  check_range(source, "pushes.start_s", p.start_s, 0.0, kMaxDurationS, " s");
+  check_range(source, "pushes.height_m", p.height_m, -1.0, 1.0, " m");
+  if (p.enabled && p.duration_s > p.interval_min_s)
+    fail(source, "pushes.duration_s",
+         fmt::format("push duration {} s exceeds interval_min_s {} s (pushes would overlap)",
+                     p.duration_s, p.interval_min_s));
+
+  for (size_t i = 0; i < sc.terrain.holes.size(); ++i) {
+    const Hole& h = sc.terrain.holes[i];
+    const std::string k = fmt::format("terrain.holes[{}]", i);
+    check_range(source, k + ".x_m", h.x_m, -1000.0, 1000.0, " m");
+    check_range(source, k + ".y_m", h.y_m, -1000.0, 1000.0, " m");
+    check_range(source, k + ".size_m", h.size_m, 0.01, 20.0, " m");
+    check_range(source, k + ".depth_m", h.depth_m, 0.01, 10.0, " m");
+  }
+  for (size_t i = 0; i < sc.terrain.slopes.size(); ++i) {
+    const Slope& s = sc.terrain.slopes[i];
+    const std::string k = fmt::format("terrain.slopes[{}]", i);
+    check_range(source, k + ".x_start_m", s.x_start_m, -1000.0, 1000.0, " m");
+    check_range(source, k + ".x_end_m", s.x_end_m, -1000.0, 1000.0, " m");
+    if (s.x_end_m <= s.x_start_m)
+      fail(source, k + ".x_end_m",
+           fmt::format("x_end_m {} is not after x_start_m {}", s.x_end_m, s.x_start_m));
+    check_range(source, k + ".angle_deg", s.angle_deg, -30.0, 30.0, " deg");
+    if (i > 0 && s.x_start_m < sc.terrain.slopes[i - 1].x_end_m)
+      fail(source, k + ".x_start_m",
+           fmt::format("slope overlaps slope {} (slopes must be sorted and disjoint)", i - 1));
+  }
+  for (size_t i = 0; i < sc.terrain.steps.size(); ++i) {
+    const Step& s = sc.terrain.steps[i];
+    const std::string k = fmt::format("terrain.steps[{}]", i);
+    check_range(source, k + ".x_m", s.x_m, -1000.0, 1000.0, " m");
+    check_range(source, k + ".height_m", s.height_m, -0.5, 0.5, " m");
+    if (i > 0 && s.x_m <= sc.terrain.steps[i - 1].x_m)
+      fail(source, k + ".x_m", "steps must be sorted by increasing x_m");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// TOML reading
+
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail_at(const toml::node* n, const std::string& key, const std::string& why) const {
+    if (n != nullptr && n->source().begin.line > 0)
+      throw ScenarioError(fmt::format("{}:{}: key '{}': {}", source_, n->source().begin.line, key, why));
+    fail(source_, key, why);
+  }
+
+  void allow_only(const toml::table& t, const std::string& prefix,
+                  std::initializer_list<const char*> allowed) const {
+    for (auto&& [k, v] : t) {
+      const std::string name(k.str());
+      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return name == a; })) {
+        std::string list;
+        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        fail_at(&v, join(prefix, name), fmt::format("unknown key (allowed here: {})", list));
+      }
+    }
+  }
+
+  static std::string join(const std::string& prefix, const std::string& k) {
+    return prefix.empty() ? k : prefix + "." + k;
+  }
+
+  void number(const toml::table& t, const std::string& prefix, const char* k, double& out) const {
+    const toml::node* n = t.get(k);
+    if (n == nullptr) return;
+    const std::string key = join(prefix, k);
+    if (!n->is_number()) fail_at(n, key, fmt::format("expected a number, got {}", type_name(*n)));
+    const double v = n->is_integer() ? static_cast<double>(n->as_integer()->get())
+                                     : n->as_floating_point()->get();
+    if (!std::isfinite(v)) fail_at(n, key, fmt::format("value {} is not finite", v));
+    out = v;
+  }
+
+  void boolean(const toml::table& t, const std::string& prefix, const char* k, bool& out) const {
+    const toml::node* n = t.get(k);
+    if (n == nullptr) return;
+    if (!n->is_boolean())
+      fail_at(n, join(prefix, k), fmt::format("expected a boolean, got {}", type_name(*n)));
+    out = n->as_boolean()->get();
+  }
+
+  void string(const toml::table& t, const std::string& prefix, const char* k, std::string& out) const {
+    const toml::node* n = t.get(k);
+    if (n == nullptr) return;
+    if (!n->is_string())
+      fail_at(n, join(prefix, k), fmt::format("expected a string, got {}", type_name(*n)));
+    out = n->as_string()->get();
+  }
+
+  const toml::table* table(const toml::table& t, const std::string& prefix, const char* k) const {
+    const toml::node* n = t.get(k);
+    if (n == nullptr) return nullptr;
+    if (!n->is_table())
+      fail_at(n, join(prefix, k), fmt::format("expected a table, got {}", type_name(*n)));
+    return n->as_table();
+  }
+
+  // An array of tables (either `[[a.b]]` blocks or an inline array of inline tables).
+  std::vector<const toml::table*> tables(const toml::table& t, const std::string& prefix,
+                                         const char* k) const {
+    std::vector<const toml::table*> out;
+    const toml::node* n = t.get(k);
+    if (n == nullptr) return out;
+    const std::string key = join(prefix, k);
+    if (!n->is_array()) fail_at(n, key, fmt::format("expected an array of tables, got {}", type_name(*n)));
+    const toml::array& a = *n->as_array();
+    for (size_t i = 0; i < a.size(); ++i) {
+      if (!a[i].is_table())
+        fail_at(&a[i], fmt::format("{}[{}]", key, i),
+                fmt::format("expected a table, got {}", type_name(a[i])));
+      out.push_back(a[i].as_table());
+    }
+    return out;
+  }
+
+  void require(const toml::table& t, const std::string& prefix, const char* k) const {
+    if (t.get(k) == nullptr) fail_at(&t, join(prefix, k), "missing required key");
+  }
+
+  Schedule schedule(const toml::table& root, const char* k, double default_value) const {
+    Schedule s = Schedule::constant(default_value);
+    const toml::node* n = root.get(k);
+    if (n == nullptr) return s;
+    if (n->is_number()) {  // `v_ref = 0.65`: a constant command
+      number(root, "", k, s.default_value);
+      return s;
+    }
+    if (!n->is_table())
+      fail_at(n, k, fmt::format("expected a number or a table, got {}", type_name(*n)));
+    const toml::table& t = *n->as_table();
+    allow_only(t, k, {"default", "segments"});
+    number(t, k, "default", s.default_value);
+    const std::string seg_key = join(k, "segments");
+    const auto segs = tables(t, k, "segments");
+    for (size_t i = 0; i < segs.size(); ++i) {
+      const toml::table& g = *segs[i];
+      const std::string p = fmt::format("{}[{}]", seg_key, i);
+      allow_only(g, p, {"start_s", "end_s", "value", "from", "to"});
+      require(g, p, "start_s");
+      require(g, p, "end_s");
+      Segment seg;
+      number(g, p, "start_s", seg.start_s);
+      number(g, p, "end_s", seg.end_s);
+      const bool has_value = g.get("value") != nullptr;
+      const bool has_ramp = g.get("from") != nullptr || g.get("to") != nullptr;
+      if (has_value == has_ramp)
+        fail_at(&g, p, "give either `value` (constant) or both `from` and `to` (linear ramp)");
+      if (has_value) {
+        number(g, p, "value", seg.from);
+        seg.to = seg.from;
+      } else {
+        require(g, p, "from");
+        require(g, p, "to");
+        number(g, p, "from", seg.from);
+        number(g, p, "to", seg.to);
+      }
+      s.segments.push_back(seg);
+    }
+    return s;
+  }
+
+  static std::string type_name(const toml::node& n) {
+    switch (n.type()) {
+      case toml::node_type::table: return "a table";
+      case toml::node_type::array: return "an array";
+      case toml::node_type::string: return "a string";
+      case toml::node_type::integer: return "an integer";
+      case toml::node_type::floating_point: return "a float";
+      case toml::node_type::boolean: return "a boolean";
+      case toml::node_type::date: return "a date";
+      case toml::node_type::time: return "a time";
+      case toml::node_type::date_time: return "a date-time";
+      default: return "nothing";
+    }
+  }
+
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+};
+
+Scenario from_table(const toml::table& root, const std::string& source) {
+  const Reader r(source);
+  r.allow_only(root, "", {"name", "description", "v_ref", "h_ref", "pushes", "terrain", "options"});
+  Scenario sc;
+  r.string(root, "", "name", sc.name);
+  r.string(root, "", "description", sc.description);
+  sc.v_ref = r.schedule(root, "v_ref", sc.v_ref.default_value);
+  sc.h_ref = r.schedule(root, "h_ref", sc.h_ref.default_value);
+
+  if (const toml::table* o = r.table(root, "", "options")) {
+    r.allow_only(*o, "options", {"torque_noise", "start_state", "duration_s", "stop_at_fall"});
+    r.boolean(*o, "options", "torque_noise", sc.options.torque_noise);
+    r.string(*o, "options", "start_state", sc.options.start_state);
+    r.number(*o, "options", "duration_s", sc.options.duration_s);
+    r.boolean(*o, "options", "stop_at_fall", sc.options.stop_at_fall);
+  }
+
+  if (const toml::table* p = r.table(root, "", "pushes")) {
+    r.allow_only(*p, "pushes", {"enabled", "f_max_N", "fixed_magnitude", "duration_s",
+                                "interval_min_s", "interval_max_s", "start_s", "height_m"});
+    sc.pushes.enabled = true;  // a [pushes] table means pushes, unless `enabled = false`
+    r.boolean(*p, "pushes", "enabled", sc.pushes.enabled);
+    r.require(*p, "pushes", "f_max_N");
+    r.number(*p, "pushes", "f_max_N", sc.pushes.f_max_N);
+    r.boolean(*p, "pushes", "fixed_magnitude", sc.pushes.fixed_magnitude);
+    r.number(*p, "pushes", "duration_s", sc.pushes.duration_s);
+    r.number(*p, "pushes", "interval_min_s", sc.pushes.interval_min_s);
+    r.number(*p, "pushes", "interval_max_s", sc.pushes.interval_max_s);
+    r.number(*p, "pushes", "start_s", sc.pushes.start_s);
+    r.number(*p, "pushes", "height_m", sc.pushes.height_m);
+  }
+
+  if (const toml::table* t = r.table(root, "", "terrain")) {
+    r.allow_only(*t, "terrain", {"holes", "slopes", "steps"});
+    const auto holes = r.tables(*t, "terrain", "holes");
+    for (size_t i = 0; i < holes.size(); ++i) {
+      const std::string k = fmt::format("terrain.holes[{}]", i);
+      r.allow_only(*holes[i], k, {"x_m", "y_m", "size_m", "depth_m"});
+      for (const char* req : {"x_m", "y_m", "size_m"}) r.require(*holes[i], k, req);
+      Hole h;
+      r.number(*holes[i], k, "x_m", h.x_m);
+      r.number(*holes[i], k, "y_m", h.y_m);
+      r.number(*holes[i], k, "size_m", h.size_m);
+      r.number(*holes[i], k, "depth_m", h.depth_m);
+      sc.terrain.holes.push_back(h);
+    }
+    const auto slopes = r.tables(*t, "terrain", "slopes");
+    for (size_t i = 0; i < slopes.size(); ++i) {
+      const std::string k = fmt::format("terrain.slopes[{}]", i);
+      r.allow_only(*slopes[i], k, {"x_start_m", "x_end_m", "angle_deg"});
+      for (const char* req : {"x_start_m", "x_end_m", "angle_deg"}) r.require(*slopes[i], k, req);
+      Slope s;
+      r.number(*slopes[i], k, "x_start_m", s.x_start_m);
+      r.number(*slopes[i], k, "x_end_m", s.x_end_m);
+      r.number(*slopes[i], k, "angle_deg", s.angle_deg);
+      sc.terrain.slopes.push_back(s);
+    }
+    const auto steps = r.tables(*t, "terrain", "steps");
+    for (size_t i = 0; i < steps.size(); ++i) {
+      const std::string k = fmt::format("terrain.steps[{}]", i);
+      r.allow_only(*steps[i], k, {"x_m", "height_m"});
+      for (const char* req : {"x_m", "height_m"}) r.require(*steps[i], k, req);
+      Step s;
+      r.number(*steps[i], k, "x_m", s.x_m);
+      r.number(*steps[i], k, "height_m", s.height_m);
+      sc.terrain.steps.push_back(s);
+    }
+  }
+
+  validate(sc, source);
+  return sc;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& toml_text, const std::string& source) {
+  toml::table root;
+#if TOML_EXCEPTIONS
+  try {
+    root = toml::parse(toml_text, source);
+  } catch (const toml::parse_error& e) {
+    throw ScenarioError(fmt::format("{}:{}:{}: TOML syntax error: {}", source,
+                                    e.source().begin.line, e.source().begin.column,
+                                    e.description()));
+  }
+#else
+  toml::parse_result res = toml::parse(toml_text, source);
+  if (!res) {
+    const auto& e = res.error();
+    throw ScenarioError(fmt::format("{}:{}:{}: TOML syntax error: {}", source,
+                                    e.source().begin.line, e.source().begin.column,
+                                    e.description()));
+  }
+  root = std::move(res).table();
+#endif
+  return from_table(root, source);
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(fmt::format("{}: cannot open scenario file", path));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), path);
+}
+
+Scenario default_scenario(double v_ref, double h_ref, double duration_s) {
+  Scenario sc;
+  sc.name = fmt::format("constant_v{:.2f}_h{:.2f}", v_ref, h_ref);
+  sc.description = "constant commands on flat ground";
+  sc.v_ref = Schedule::constant(v_ref);
+  sc.h_ref = Schedule::constant(h_ref);
+  sc.options.duration_s = duration_s;
+  validate(sc, "default_scenario");
+  return sc;
+}
+
+nlohmann::json to_json(const Scenario& sc) {
+  auto sched = [](const Schedule& s) {
+    nlohmann::json segs = nlohmann::json::array();
+    for (const Segment& g : s.segments)
+      segs.push_back({{"start_s", g.start_s}, {"end_s", g.end_s}, {"from", g.from}, {"to", g.to}});
+    return nlohmann::json{{"default", s.default_value}, {"segments", segs}};
+  };
+  nlohmann::json holes = nlohmann::json::array(), slopes = nlohmann::json::array(),
+                 steps = nlohmann::json::array();
+  for (const Hole& h : sc.terrain.holes)
+    holes.push_back({{"x_m", h.x_m}, {"y_m", h.y_m}, {"size_m", h.size_m}, {"depth_m", h.depth_m}});
+  for (const Slope& s : sc.terrain.slopes)
+    slopes.push_back({{"x_start_m", s.x_start_m}, {"x_end_m", s.x_end_m}, {"angle_deg", s.angle_deg}});
+  for (const Step& s : sc.terrain.steps) steps.push_back({{"x_m", s.x_m}, {"height_m", s.height_m}});
+  const PushSettings& p = sc.pushes;
+  return {
+      {"name", sc.name},
+      {"description", sc.description},
+      {"v_ref", sched(sc.v_ref)},
+      {"h_ref", sched(sc.h_ref)},
+      {"pushes",
+       {{"enabled", p.enabled}, {"f_max_N", p.f_max_N}, {"fixed_magnitude", p.fixed_magnitude},
+        {"duration_s", p.duration_s}, {"interval_min_s", p.interval_min_s},
+        {"interval_max_s", p.interval_max_s}, {"start_s", p.start_s}, {"height_m", p.height_m}}},
+      {"terrain", {{"holes", holes}, {"slopes", slopes}, {"steps", steps}}},
+      {"options",
+       {{"torque_noise", sc.options.torque_noise}, {"start_state", sc.options.start_state},
+        {"duration_s", sc.options.duration_s}, {"stop_at_fall", sc.options.stop_at_fall}}},
+  };
+}
+
+}  // namespace nw::engine

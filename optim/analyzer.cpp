@@ -1,0 +1,413 @@
+#include "optim/analyzer.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <istream>
+#include <iterator>
+#include <numeric>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+#include <boost/math/special_functions/beta.hpp>
+#include <boost/math/special_functions/gamma.hpp>
+#include <fmt/format.h>
+
+namespace nw::optim {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Weighted least squares of y on [1, v, v^2, ...] (order+1 columns) with weights w; returns the
+// coefficients (unused entries 0) and the weighted residual sum of squares.
+std::array<double, 3> wls(const std::vector<double>& v, const std::vector<double>& y,
+                          const std::vector<double>& w, int order, double* rss) {
+  const auto m = static_cast<Eigen::Index>(v.size());
+  const Eigen::Index k = order + 1;
+  Eigen::MatrixXd a(m, k);
+  Eigen::VectorXd b(m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double s = std::sqrt(w[i]);
+    double p = 1.0;
+    for (Eigen::Index c = 0; c < k; ++c) {
+      a(i, c) = s * p;
+      p *= v[i];
+    }
+    b(i) = s * y[i];
+  }
+  // column-pivoting QR: robust for the tiny, possibly ill-conditioned Vandermonde systems
+  const Eigen::VectorXd coef = a.colPivHouseholderQr().solve(b);
+  *rss = (a * coef - b).squaredNorm();
+  std::array<double, 3> out{0.0, 0.0, 0.0};
+  for (Eigen::Index c = 0; c < k; ++c) out[static_cast<std::size_t>(c)] = coef(c);
+  return out;
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+// a finite double from a whole cell (surrounding blanks and a leading '+' allowed)
+bool parse_number(const std::string& cell, double* value) {
+  std::string t = trim(cell);
+  if (!t.empty() && t[0] == '+') t.erase(0, 1);
+  if (t.empty()) return false;
+  const char* end = t.data() + t.size();
+  auto [ptr, ec] = std::from_chars(t.data(), end, *value, std::chars_format::general);
+  return ec == std::errc() && ptr == end && std::isfinite(*value);
+}
+
+std::string num(double v) { return fmt::format("{}", v); }
+
+}  // namespace
+
+// ---- statistics ---------------------------------------------------------------------------------
+
+double chi2_p_value(double chi2, double nu) {
+  if (!(nu > 0.0) || !(chi2 >= 0.0)) return kNaN;
+  if (std::isinf(chi2)) return 0.0;
+  return boost::math::gamma_q(nu / 2.0, chi2 / 2.0);
+}
+
+double f_p_value(double f, double df1, double df2) {
+  if (!(df1 > 0.0) || !(df2 > 0.0) || !(f >= 0.0)) return kNaN;
+  if (std::isinf(f)) return 0.0;
+  // P(F > f) = I_x(df2/2, df1/2) with x = df2 / (df2 + df1 f)
+  return boost::math::ibeta(df2 / 2.0, df1 / 2.0, df2 / (df2 + df1 * f));
+}
+
+bool AnalyzerOptions::is_valid(std::string* error) const {
+  auto fail = [&](std::string msg) {
+    if (error) *error = "AnalyzerOptions::" + std::move(msg);
+    return false;
+  };
+  if (!std::isfinite(x_centre)) return fail(fmt::format("x_centre = {}; must be finite", x_centre));
+  if (!(p_threshold > 0.0 && p_threshold < 1.0)) {
+    return fail(fmt::format("p_threshold = {}; must be in (0, 1)", p_threshold));
+  }
+  if (min_replicates < 2) {
+    return fail(fmt::format("min_replicates = {}; must be >= 2 (the SEM needs two)", min_replicates));
+  }
+  if (!(x_tolerance >= 0.0 && x_tolerance < 1e-3)) {
+    return fail(fmt::format("x_tolerance = {}; must be in [0, 1e-3)", x_tolerance));
+  }
+  return true;
+}
+
+// ---- the analysis -------------------------------------------------------------------------------
+
+ParamAnalysis analyse(const std::string& param, const std::vector<double>& x,
+                      const std::vector<double>& y, const AnalyzerOptions& options) {
+  std::string error;
+  if (!options.is_valid(&error)) throw std::invalid_argument(error);
+  if (x.size() != y.size()) {
+    throw std::invalid_argument(fmt::format("parameter '{}': {} x values but {} y values", param,
+                                            x.size(), y.size()));
+  }
+  if (x.empty()) throw std::invalid_argument(fmt::format("parameter '{}': no data", param));
+  for (std::size_t j = 0; j < x.size(); ++j) {
+    if (!std::isfinite(x[j]) || !std::isfinite(y[j])) {
+      throw std::invalid_argument(fmt::format("parameter '{}': row {} is not finite (x = {}, y = {})",
+                                              param, j + 1, x[j], y[j]));
+    }
+  }
+
+  ParamAnalysis out;
+  out.param = param;
+  out.n_total = x.size();
+
+  // group the rows by x (sorted; near-equal x values are one group)
+  std::vector<std::size_t> order(x.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return x[a] < x[b]; });
+  std::vector<std::vector<double>> members;
+  for (std::size_t idx : order) {
+    const bool same = !out.groups.empty() &&
+                      std::abs(x[idx] - out.groups.back().x) <=
+                          options.x_tolerance * (1.0 + std::abs(out.groups.back().x));
+    if (!same) {
+      out.groups.push_back({x[idx], 0, 0.0, 0.0, 0.0});
+      members.emplace_back();
+    }
+    members.back().push_back(y[idx]);
+  }
+
+  // per-group mean, sd (n - 1), SEM; pure error
+  for (std::size_t i = 0; i < out.groups.size(); ++i) {
+    Group& g = out.groups[i];
+    const auto& ys = members[i];
+    g.n = ys.size();
+    if (g.n < options.min_replicates) {
+      throw std::invalid_argument(fmt::format(
+          "parameter '{}': {} replicate(s) at x = {}; at least {} are needed for a standard error",
+          param, g.n, g.x, options.min_replicates));
+    }
+    g.mean = std::accumulate(ys.begin(), ys.end(), 0.0) / static_cast<double>(g.n);
+    double ss = 0.0;
+    for (double v : ys) ss += (v - g.mean) * (v - g.mean);
+    // identical replicates have exactly zero spread (the rounded mean may differ from them)
+    const auto [lo, hi] = std::minmax_element(ys.begin(), ys.end());
+    if (*lo == *hi) {
+      g.mean = *lo;
+      ss = 0.0;
+    }
+    g.sd = std::sqrt(ss / static_cast<double>(g.n - 1));
+    g.sem = g.sd / std::sqrt(static_cast<double>(g.n));
+    out.ss_pe += ss;
+  }
+  const std::size_t m = out.groups.size();
+  out.df_pe = static_cast<int>(out.n_total - m);
+
+  // the chi-square test needs every SEM > 0
+  const bool chi2_defined = std::all_of(out.groups.begin(), out.groups.end(),
+                                        [](const Group& g) { return g.sem > 0.0; });
+
+  std::vector<double> v(m), ybar(m), w_sem(m), w_n(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    v[i] = out.groups[i].x - options.x_centre;
+    ybar[i] = out.groups[i].mean;
+    w_sem[i] = chi2_defined ? 1.0 / (out.groups[i].sem * out.groups[i].sem) : 1.0;
+    w_n[i] = static_cast<double>(out.groups[i].n);
+  }
+
+  // fits of order 0..2
+  for (int k = 0; k <= kMaxOrder; ++k) {
+    OrderFit& fit = out.fits[static_cast<std::size_t>(k)];
+    fit.order = k;
+    fit.nu = static_cast<int>(m) - (k + 1);
+    if (fit.nu < 0) continue;  // fewer x values than coefficients
+    fit.fitted = true;
+
+    // lack-of-fit F-test on the OLS fit
+    fit.coef_ols = wls(v, ybar, w_n, k, &fit.ss_lof);
+    if (fit.nu > 0 && out.df_pe > 0) {
+      const double ms_pe = out.ss_pe / out.df_pe;
+      const double ms_lof = fit.ss_lof / fit.nu;
+      fit.f_stat = ms_pe > 0.0 ? ms_lof / ms_pe
+                               : (ms_lof > 0.0 ? std::numeric_limits<double>::infinity() : kNaN);
+      fit.p_f = f_p_value(fit.f_stat, fit.nu, out.df_pe);
+    }
+
+    // chi-square goodness of fit on the SEM-weighted fit
+    if (chi2_defined) {
+      fit.coef = wls(v, ybar, w_sem, k, &fit.chi2);
+      if (fit.nu > 0) fit.p_chi2 = chi2_p_value(fit.chi2, fit.nu);
+    } else {
+      fit.coef = fit.coef_ols;
+    }
+  }
+
+  // selection: first order with p > threshold, else the largest p (flagged)
+  auto p_of = [&](const OrderFit& f) { return chi2_defined ? f.p_chi2 : f.p_f; };
+  int selected = -1;
+  for (const OrderFit& f : out.fits) {
+    if (f.fitted && p_of(f) > options.p_threshold) {
+      selected = f.order;
+      break;
+    }
+  }
+  if (!chi2_defined) {
+    out.flagged = true;
+    out.note = "some SEM is 0 (identical replicates): selected by the F-test";
+  }
+  if (selected < 0) {
+    double best = -1.0;
+    for (const OrderFit& f : out.fits) {
+      if (f.fitted && std::isfinite(p_of(f)) && p_of(f) > best) {
+        best = p_of(f);
+        selected = f.order;
+      }
+    }
+    out.flagged = true;
+    if (selected < 0) {
+      selected = 0;
+      out.note = "too few x values for any p-value";
+    } else {
+      out.note = out.note.empty() ? "" : out.note + "; ";
+      out.note += fmt::format("no order has p > {}: order {} has the largest p", options.p_threshold,
+                              selected);
+    }
+  }
+  out.selected = selected;
+  return out;
+}
+
+// ---- CSV ----------------------------------------------------------------------------------------
+
+std::size_t CsvTable::column(const std::string& name) const {
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    if (header[c] == name) return c;
+  }
+  std::string list;
+  for (const auto& h : header) list += (list.empty() ? "" : ", ") + h;
+  throw std::invalid_argument(
+      fmt::format("{}: no column '{}' (columns: {})", source, name, list));
+}
+
+std::vector<double> CsvTable::numeric_column(const std::string& name) const {
+  const std::size_t c = column(name);
+  std::vector<double> out(rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (!parse_number(rows[r][c], &out[r])) {
+      throw std::invalid_argument(fmt::format(
+          "{}: line {} (data row {}), column '{}': '{}' is not a finite number", source,
+          r < row_line.size() ? row_line[r] : 0, r + 1, name, rows[r][c]));
+    }
+  }
+  return out;
+}
+
+CsvTable read_csv(std::istream& in, const std::string& source) {
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // UTF-8 byte-order mark
+
+  CsvTable table;
+  table.source = source;
+  std::vector<std::string> record;
+  std::string field;
+  bool quoted_field = false;  // the current field was quoted (so an empty record is not blank)
+  std::size_t line = 1, record_line = 1;
+  auto fail = [&](const std::string& what) {
+    throw std::invalid_argument(fmt::format("{}: line {}: {}", source, line, what));
+  };
+  auto end_record = [&] {
+    record.push_back(std::move(field));
+    field.clear();
+    const bool blank = record.size() == 1 && record[0].empty() && !quoted_field;
+    quoted_field = false;
+    if (!blank) {
+      if (table.header.empty()) {
+        table.header = std::move(record);
+      } else {
+        if (record.size() != table.header.size()) {
+          throw std::invalid_argument(fmt::format("{}: line {}: {} fields, the header has {}",
+                                                  source, record_line, record.size(),
+                                                  table.header.size()));
+        }
+        table.rows.push_back(std::move(record));
+        table.row_line.push_back(record_line);
+      }
+    }
+    record.clear();
+  };
+
+  std::size_t i = 0;
+  const std::size_t n = text.size();
+  while (i < n) {
+    const char ch = text[i];
+    if (ch == '"' && field.empty() && !quoted_field) {
+      // quoted field: up to the closing quote; "" is a literal quote
+      quoted_field = true;
+      ++i;
+      for (;;) {
+        if (i >= n) fail("unterminated quoted field");
+        if (text[i] == '"') {
+          if (i + 1 < n && text[i + 1] == '"') {
+            field += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        if (text[i] == '\n') ++line;
+        field += text[i++];
+      }
+      if (i < n && text[i] != ',' && text[i] != '\n' && text[i] != '\r') {
+        fail("unexpected character after a closing quote");
+      }
+    } else if (ch == ',') {
+      record.push_back(std::move(field));
+      field.clear();
+      quoted_field = false;
+      ++i;
+    } else if (ch == '\r' || ch == '\n') {
+      end_record();
+      i += (ch == '\r' && i + 1 < n && text[i + 1] == '\n') ? 2 : 1;
+      ++line;
+      record_line = line;
+    } else if (ch == '"') {
+      fail("quote inside an unquoted field (quote the whole field and double the quote)");
+    } else {
+      if (quoted_field) fail("unexpected character after a closing quote");
+      field += ch;
+      ++i;
+    }
+  }
+  if (!field.empty() || !record.empty() || quoted_field) end_record();
+
+  // header checks
+  if (table.header.empty()) throw std::invalid_argument(source + ": empty file (no header row)");
+  for (std::size_t c = 0; c < table.header.size(); ++c) {
+    if (table.header[c].empty()) {
+      throw std::invalid_argument(fmt::format("{}: header column {} has no name", source, c + 1));
+    }
+    for (std::size_t d = 0; d < c; ++d) {
+      if (table.header[d] == table.header[c]) {
+        throw std::invalid_argument(
+            fmt::format("{}: duplicate header column '{}'", source, table.header[c]));
+      }
+    }
+  }
+  return table;
+}
+
+CsvTable read_csv_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("cannot open '{}' for reading", path));
+  return read_csv(in, path);
+}
+
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::vector<ParamAnalysis> analyse_table(const CsvTable& table, const std::string& x_column,
+                                         const std::vector<std::string>& params,
+                                         const AnalyzerOptions& options) {
+  if (params.empty()) throw std::invalid_argument("no parameters given to analyse");
+  if (table.rows.empty()) throw std::invalid_argument(table.source + ": no data rows");
+  // resolve every column first, so that all missing names fail before any work
+  table.column(x_column);
+  for (const auto& p : params) table.column(p);
+
+  const std::vector<double> x = table.numeric_column(x_column);
+  std::vector<ParamAnalysis> out;
+  for (const auto& p : params) {
+    const std::vector<double> y = table.numeric_column(p);
+    try {
+      out.push_back(analyse(p, x, y, options));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(fmt::format("{}: {}", table.source, e.what()));
+    }
+  }
+  return out;
+}
+
+void write_analysis_csv(std::ostream& out, const std::vector<ParamAnalysis>& results) {
+  out << "param,p_order0,p_order1,p_order2,f_order0,f_order1,f_order2,selected,flagged,c0,c1,c2\n";
+  for (const auto& r : results) {
+    const auto& c = r.fits[static_cast<std::size_t>(r.selected)].coef;
+    out << csv_field(r.param);
+    for (const auto& f : r.fits) out << ',' << num(f.p_chi2);
+    for (const auto& f : r.fits) out << ',' << num(f.p_f);
+    out << ',' << r.selected << ',' << (r.flagged ? 1 : 0);
+    for (double v : c) out << ',' << num(v);
+    out << '\n';
+  }
+}
+
+}  // namespace nw::optim

@@ -1,0 +1,485 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <unistd.h>
+
+#include "engine/metrics/curvature.hpp"
+#include "engine/metrics/gait.hpp"
+#include "engine/metrics/heading.hpp"
+#include "engine/metrics/plot.hpp"
+#include "engine/metrics/report.hpp"
+#include "engine/metrics/trace.hpp"
+
+using namespace nw::engine::metrics;
+namespace fs = std::filesystem;
+constexpr double kPi = std::numbers::pi;
+
+namespace {
+
+// Gaussian draws from an explicit seed (Box-Muller on 53-bit uniforms), for portable noise.
+struct Noise {
+  std::mt19937_64 rng;
+  explicit Noise(uint64_t seed) : rng(seed) {}
+  double unit() { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; }
+  double gauss(double sigma) {
+    return sigma * std::sqrt(-2.0 * std::log(unit())) * std::cos(2.0 * kPi * unit());
+  }
+};
+
+// A walker on a circle of radius R around (cx, cy), clockwise (right turn) when cw, at speed v,
+// sampled every dt, with an optional radial sway of amplitude `wobble` at step frequency
+// (one sway period per stride of length `stride`) and Gaussian noise.
+std::vector<std::array<double, 2>> circle_path(double r, double cx, double cy, bool cw, double v,
+                                               double dt, double t_end, double wobble, double stride,
+                                               double noise, uint64_t seed) {
+  Noise nz(seed);
+  std::vector<std::array<double, 2>> p;
+  for (double t = 0.0; t <= t_end; t += dt) {
+    const double s = v * t;  // arc length
+    const double phi = (cw ? -1.0 : 1.0) * s / r;
+    const double rr = r + wobble * std::sin(2.0 * kPi * s / stride);
+    p.push_back({cx + rr * std::cos(phi) + nz.gauss(noise), cy + rr * std::sin(phi) + nz.gauss(noise)});
+  }
+  return p;
+}
+
+fs::path temp_dir() {
+  const fs::path d = fs::temp_directory_path() / ("nw_test_metrics_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+// Removes this process's temporary files after the last test.
+class TempCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(fs::temp_directory_path() / ("nw_test_metrics_" + std::to_string(::getpid())), ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kTempCleanup =
+    ::testing::AddGlobalTestEnvironment(new TempCleanup);
+
+// A synthetic walk: stride period T, stride length L along +x, right strikes at 0.2 + kT with
+// stance 0.6 T, left strikes half a period later with stance 0.65 T. Foot fixed during stance,
+// linear during swing. COM at constant speed L / T plus a lateral sway.
+struct SyntheticWalk {
+  double T = 1.0, L = 0.5, dt = 0.001, t_end = 12.0;
+  double stance[2] = {0.6, 0.65};
+  double first_strike[2] = {0.2, 0.7};
+  double radius = 0.0;  // 0: straight along +x; else a clockwise (right) circle of this radius
+  double h_ref = 0.0;
+};
+
+// Maps path coordinates (distance along the path, lateral offset to the left) to the ground
+// plane: identity when straight, else a clockwise circle centred at (0, -R) starting at the origin
+// towards +x.
+std::array<double, 3> place(const SyntheticWalk& w, double along, double left, double z) {
+  if (w.radius == 0.0) return {along, left, z};
+  const double th = kPi / 2 - along / w.radius, rho = w.radius + left;
+  return {rho * std::cos(th), -w.radius + rho * std::sin(th), z};
+}
+double path_yaw(const SyntheticWalk& w, double along) {
+  return w.radius == 0.0 ? 0.0 : wrap_angle(-along / w.radius);
+}
+
+GaitTrace make_walk(const SyntheticWalk& w, bool chatter) {
+  GaitTrace tr;
+  const size_t n = static_cast<size_t>(std::llround(w.t_end / w.dt)) + 1;
+  for (size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) * w.dt;
+    tr.t.push_back(t);
+    const double v = w.L / w.T;
+    tr.com.push_back(place(w, v * t, 0.03 * std::sin(kPi * t / (0.5 * w.T)), 0.5));
+    const auto cop = place(w, v * t, 0.0, 0.0);
+    tr.cop.push_back({cop[0], cop[1]});
+    tr.yaw.push_back(path_yaw(w, v * t));
+    tr.h_ref.push_back(w.h_ref);
+    tr.v_ref.push_back(0.5);
+    tr.leg_collision.push_back(0);
+    for (int k = 0; k < 2; ++k) {
+      // Phase relative to this foot's strikes.
+      const double since = t - w.first_strike[k];
+      const double stance = w.stance[k] * w.T;
+      double x;
+      bool contact;
+      if (since < 0.0) {
+        // Before the first strike: swinging towards footprint 0, from -L.
+        contact = false;
+        const double swing = w.T - stance;
+        const double u = std::clamp((since + swing) / swing, 0.0, 1.0);
+        x = -w.L + u * w.L;
+      } else {
+        const double kf = std::floor(since / w.T);
+        const double ph = since - kf * w.T;
+        if (ph < stance) {
+          contact = true;
+          x = kf * w.L;
+        } else {
+          contact = false;
+          x = kf * w.L + (ph - stance) / (w.T - stance) * w.L;
+        }
+        // Touch-down chatter: a 4 ms drop-out 10 ms after each strike.
+        if (chatter && ph >= 0.010 && ph < 0.014) contact = false;
+      }
+      x += (k == 1 ? 0.25 : 0.0);
+      tr.foot_pos[k].push_back(place(w, x, k == 0 ? -0.06 : 0.06, contact ? 0.0 : 0.03));
+      tr.foot_fz[k].push_back(contact ? 150.0 : 0.0);
+      tr.foot_yaw[k].push_back(path_yaw(w, x));
+    }
+  }
+  return tr;
+}
+
+}  // namespace
+
+TEST(MetricsCurvature, ExactCircleGivesCurvatureTo1e6) {
+  const double r = 1.26;
+  const auto p = circle_path(r, 0.4, -1.26, true, 0.65, 0.01, 40.0, 0.0, 0.5, 0.0, 1);
+  const CircleFit f = fit_circle(p);
+  ASSERT_TRUE(f.ok);
+  EXPECT_NEAR(f.curvature_per_m, 1.0 / r, 1e-6);
+  EXPECT_NEAR(f.curvature_per_m, 0.794, 1e-3);
+  EXPECT_NEAR(f.radius_m, r, 1e-6);
+  EXPECT_NEAR(f.centre_x_m, 0.4, 1e-6);
+  EXPECT_NEAR(f.centre_y_m, -1.26, 1e-6);
+  EXPECT_LT(f.rms_residual_m, 1e-9);
+  EXPECT_GT(f.signed_curvature_per_m, 0.0);  // clockwise = right turn = same sign as h_ref > 0
+  EXPECT_NEAR(f.arc_angle_rad, 0.65 * 40.0 / r, 0.01);
+
+  // Algebraic fit alone is exact too; a counter-clockwise path has negative signed curvature.
+  const auto q = circle_path(r, 0.0, 0.0, false, 0.65, 0.01, 5.0, 0.0, 0.5, 0.0, 1);
+  const CircleFit g = fit_circle(q, false);
+  EXPECT_NEAR(g.curvature_per_m, 1.0 / r, 1e-6);
+  EXPECT_LT(g.signed_curvature_per_m, 0.0);
+  EXPECT_FALSE(g.refined);
+}
+
+TEST(MetricsCurvature, NoisyWobblyCircleWithinOnePercent) {
+  const double r = 1.26;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    // 5 mm noise and a 2 cm radial sway at one period per 0.4 m stride, over ~2 rotations.
+    const auto p = circle_path(r, -2.0, 3.0, seed % 2 == 0, 0.65, 0.005, 25.0, 0.02, 0.4, 0.005, seed);
+    const CircleFit f = fit_circle(p);
+    ASSERT_TRUE(f.ok);
+    EXPECT_NEAR(f.curvature_per_m, 1.0 / r, 0.01 / r) << "seed " << seed;
+    EXPECT_TRUE(f.refined);
+    EXPECT_GT(f.rms_residual_m, 0.01);
+    EXPECT_LT(f.rms_residual_m, 0.03);
+  }
+  // A partial arc (a quarter turn) with noise is still within a few percent.
+  const auto q = circle_path(r, 0.0, 0.0, true, 0.65, 0.005, kPi / 2 * r / 0.65, 0.0, 0.4, 0.005, 9);
+  EXPECT_NEAR(fit_circle(q).curvature_per_m, 1.0 / r, 0.03 / r);
+}
+
+TEST(MetricsCurvature, StraightPathHasNearZeroCurvature) {
+  Noise nz(3);
+  std::vector<std::array<double, 2>> p;
+  const double c = std::cos(0.3), s = std::sin(0.3);
+  for (double t = 0.0; t <= 30.0; t += 0.005) {
+    const double along = 0.65 * t, side = 0.02 * std::sin(2.0 * kPi * along / 0.4);
+    p.push_back({1.0 + c * along - s * side + nz.gauss(0.005), -2.0 + s * along + c * side + nz.gauss(0.005)});
+  }
+  const CircleFit f = fit_circle(p);
+  ASSERT_TRUE(f.ok);
+  EXPECT_LT(std::abs(f.curvature_per_m), 1e-3);
+  EXPECT_LT(std::abs(f.signed_curvature_per_m), 1e-3);
+  // Exactly collinear points: curvature 0, infinite radius.
+  std::vector<std::array<double, 2>> line;
+  for (int i = 0; i < 100; ++i) line.push_back({0.1 * i, 0.05 * i});
+  const CircleFit g = fit_circle(line);
+  EXPECT_LT(g.curvature_per_m, 1e-9);
+  EXPECT_FALSE(fit_circle({{0, 0}, {1, 1}}).ok);
+}
+
+TEST(MetricsCurvature, SteadyStateAfterFullRotation) {
+  std::vector<double> t, h;
+  for (int i = 0; i <= 1000; ++i) {
+    t.push_back(0.1 * i);
+    h.push_back(t.back() < 10.0 ? 0.0 : -0.1 * (t.back() - 10.0));  // right turn from 10 s
+  }
+  const PathWindow w = after_full_rotation(t, h, 10.0);
+  EXPECT_TRUE(w.full_rotation);
+  EXPECT_NEAR(t[w.begin], 10.0 + 2.0 * kPi / 0.1, 0.1 + 1e-9);
+  EXPECT_EQ(w.end, t.size());
+  const PathWindow none = after_full_rotation(t, std::vector<double>(t.size(), 0.0), 5.0);
+  EXPECT_FALSE(none.full_rotation);
+  EXPECT_NEAR(t[none.begin], 5.0, 1e-12);
+}
+
+TEST(MetricsHeading, UnwrapAndQuaternionYaw) {
+  EXPECT_NEAR(wrap_angle(3.5 * kPi), -0.5 * kPi, 1e-12);
+  EXPECT_NEAR(wrap_angle(-kPi), kPi, 1e-12);
+  std::vector<double> raw;
+  for (int i = 0; i <= 400; ++i) raw.push_back(wrap_angle(0.05 * i));  // 20 rad CCW
+  const auto u = unwrap(raw);
+  EXPECT_NEAR(u.back() - u.front(), 20.0, 1e-9);
+  for (double yaw : {0.0, 0.7, -2.9, 3.1}) {
+    // Yaw about z, then a pitch and roll: the projected x axis keeps the yaw for small tilts.
+    const double qw = std::cos(yaw / 2), qz = std::sin(yaw / 2);
+    EXPECT_NEAR(yaw_from_quaternion(qw, 0.0, 0.0, qz), yaw, 1e-12);
+  }
+  // Path heading of a straight walk at 30 deg with a lateral sway averages the sway out.
+  std::vector<double> t;
+  std::vector<std::array<double, 2>> xy;
+  for (int i = 0; i <= 2000; ++i) {
+    const double tt = 0.005 * i, a = 0.6 * tt, side = 0.03 * std::sin(2 * kPi * tt / 0.5);
+    t.push_back(tt);
+    xy.push_back({a * std::cos(kPi / 6) - side * std::sin(kPi / 6), a * std::sin(kPi / 6) + side * std::cos(kPi / 6)});
+  }
+  const auto ph = path_heading(t, xy, 1.0);
+  EXPECT_NEAR(ph[1000], kPi / 6, 1e-6);
+}
+
+TEST(MetricsHeading, TurningFitnessKnownIncrementsWithSign) {
+  // The Section 3.3 schedule, sampled at 100 Hz; heading changes placed strictly inside periods.
+  auto h_of = [](double t) {
+    if (t >= 10 && t < 25) return 0.3;
+    if (t >= 30 && t < 45) return -0.6;
+    if (t >= 50 && t < 65) return 0.9;
+    if (t >= 70 && t < 85) return -1.2;
+    return 0.0;
+  };
+  // Smooth ramp of `delta` rad over [a, b].
+  auto ramp = [](double t, double a, double b, double delta) {
+    if (t <= a) return 0.0;
+    if (t >= b) return delta;
+    const double u = (t - a) / (b - a);
+    return delta * (3 * u * u - 2 * u * u * u);
+  };
+  std::vector<double> t, yaw, h;
+  for (int i = 0; i <= 9000; ++i) {
+    const double tt = 0.01 * i;
+    double psi = 0.4;
+    psi += ramp(tt, 11, 24, -1.0);   // right command, turns right (clockwise): +1
+    psi += ramp(tt, 26, 29, 0.3);    // h_ref = 0: does not count
+    psi += ramp(tt, 31, 44, 2.0);    // left command, turns left: +2
+    psi += ramp(tt, 51, 64, 0.5);    // right command, turns LEFT: -0.5
+    psi += ramp(tt, 71, 84, 4.0);    // left command, 4 rad left (crosses the wrap): +4
+    t.push_back(tt);
+    yaw.push_back(wrap_angle(psi));  // recorded yaw is wrapped
+    h.push_back(h_of(tt));
+  }
+  const TurningFitness f = turning_fitness(t, heading_from_yaw(yaw), h);
+  ASSERT_EQ(f.periods.size(), 4u);
+  EXPECT_NEAR(f.periods[0].fitness_rad, 1.0, 1e-9);
+  EXPECT_NEAR(f.periods[0].heading_change_rad, -1.0, 1e-9);
+  EXPECT_NEAR(f.periods[0].t_start_s, 10.0, 1e-9);
+  EXPECT_NEAR(f.periods[0].t_end_s, 25.0, 1e-9);
+  EXPECT_NEAR(f.periods[0].h_ref_mean, 0.3, 1e-12);
+  EXPECT_NEAR(f.periods[1].fitness_rad, 2.0, 1e-9);
+  EXPECT_NEAR(f.periods[2].fitness_rad, -0.5, 1e-9);
+  EXPECT_NEAR(f.periods[3].fitness_rad, 4.0, 1e-9);
+  EXPECT_NEAR(f.periods[3].h_ref_mean, -1.2, 1e-12);
+  EXPECT_NEAR(f.total_rad, 6.5, 1e-9);
+  // Standing still: no fitness.
+  EXPECT_NEAR(turning_fitness(t, std::vector<double>(t.size(), 1.0), h).total_rad, 0.0, 1e-15);
+}
+
+TEST(MetricsGait, SyntheticContactsGiveKnownFeatures) {
+  const SyntheticWalk w;
+  for (bool chatter : {false, true}) {
+    SCOPED_TRACE(chatter ? "with touch-down chatter" : "clean");
+    const GaitTrace tr = make_walk(w, chatter);
+    ReportOptions o;
+    o.use_contact_flags = false;  // from forces
+    o.steady_from_s = 1.0;
+    const GaitReport r = compute_report(tr, o);
+    for (int k = 0; k < 2; ++k) {
+      const LegGait& g = r.legs[k];
+      ASSERT_GE(g.strides.size(), 9u);
+      EXPECT_NEAR(g.stride_length_m, w.L, 1e-9);
+      EXPECT_NEAR(g.stride_period_s, w.T, 1.5e-3);
+      EXPECT_NEAR(g.swing_ratio, 1.0 - w.stance[k], 2e-3);
+    }
+    EXPECT_NEAR(r.stride_length_m, w.L, 1e-9);
+    EXPECT_NEAR(r.stride_period_s, w.T, 1.5e-3);
+    EXPECT_NEAR(r.mean_speed_mps, w.L / w.T, 2e-3);
+    EXPECT_FALSE(r.fall.fell);
+    EXPECT_NEAR(r.fall.time_walked_s, w.t_end, 1e-9);
+    EXPECT_EQ(r.leg_collisions, 0u);
+    EXPECT_LT(r.circle.curvature_per_m, 1e-3);
+    EXPECT_FALSE(r.circle_window.full_rotation);
+  }
+  // Without debouncing, the chatter splits each stance into two.
+  const GaitTrace tr = make_walk(w, true);
+  const auto raw = contact_from_force(tr.foot_fz[0], 20.0);
+  EXPECT_GT(foot_events(raw).strikes.size(), 2 * foot_events(debounce(tr.t, raw, 0.03)).strikes.size() - 2);
+}
+
+TEST(MetricsGait, CircularWalkReport) {
+  SyntheticWalk w;
+  w.radius = 1.26;
+  w.h_ref = 0.8;
+  w.t_end = 40.0;
+  const GaitTrace tr = make_walk(w, false);
+  ReportOptions o;
+  o.steady_from_s = 2.0;
+  const GaitReport r = compute_report(tr, o);
+  // One full turn takes 2 pi R / v = 15.8 s; the fit uses the rest of the walk.
+  EXPECT_TRUE(r.circle_window.full_rotation);
+  EXPECT_NEAR(r.circle_from_s, 2 * kPi * w.radius / (w.L / w.T), 0.01);
+  EXPECT_NEAR(r.circle.curvature_per_m, 1.0 / w.radius, 0.01 / w.radius);
+  EXPECT_GT(r.circle.signed_curvature_per_m, 0.0);
+  EXPECT_NEAR(r.circle.centre_y_m, -w.radius, 0.01);
+  EXPECT_GT(r.circle.arc_angle_rad, 2 * kPi);
+  // Right turn commanded and performed: the fitness is the whole heading change.
+  EXPECT_NEAR(r.turning.total_rad, (w.L / w.T) * w.t_end / w.radius, 1e-6);
+  EXPECT_NEAR(r.heading_change_rad, -r.turning.total_rad, 1e-9);
+  // Inner (right) stride is the chord on the inner circle, outer on the outer one.
+  auto chord = [&](double rho) { return 2 * rho * std::sin(w.L / (2 * w.radius)); };
+  EXPECT_NEAR(r.legs[0].stride_length_m, chord(w.radius - 0.06), 1e-9);
+  EXPECT_NEAR(r.legs[1].stride_length_m, chord(w.radius + 0.06), 1e-9);
+  EXPECT_LT(r.legs[0].stride_length_m, r.legs[1].stride_length_m);
+  EXPECT_NEAR(r.mean_speed_mps, chord(w.radius) / w.T, 2e-3);
+}
+
+TEST(MetricsGait, FallTimeAndCollisionEvents) {
+  std::vector<double> t, z;
+  for (int i = 0; i <= 1000; ++i) {
+    t.push_back(0.01 * i);
+    z.push_back(t.back() < 7.5 ? 0.5 : 0.1);
+  }
+  const FallInfo f = time_walked(t, z, 0.3, 2.0, 50.0);
+  EXPECT_TRUE(f.fell);
+  EXPECT_NEAR(f.fall_time_s, 7.5, 1e-9);
+  EXPECT_NEAR(f.time_walked_s, 5.5, 1e-9);
+  EXPECT_NEAR(time_walked(t, z, 0.3, 2.0, 3.0).time_walked_s, 3.0, 1e-12);  // capped
+  const FallInfo none = time_walked(t, std::vector<double>(t.size(), 0.5), 0.3, 0.0, 50.0);
+  EXPECT_FALSE(none.fell);
+  EXPECT_NEAR(none.time_walked_s, 10.0, 1e-9);
+  std::vector<uint8_t> flags(t.size(), 0);
+  for (size_t i = 640; i < flags.size(); ++i) flags[i] = 1;
+  EXPECT_NEAR(time_walked(t, flags, 1.0, 50.0).time_walked_s, 5.4, 1e-9);
+
+  // In a report: the waist tilt criterion (60 deg) and the recorded flag; a standing trace has
+  // no curvature.
+  GaitTrace tr;
+  for (size_t i = 0; i < t.size(); ++i) {
+    tr.t.push_back(t[i]);
+    tr.com.push_back({1e-4 * std::sin(t[i]), 1e-4 * std::cos(3 * t[i]), 0.5});
+    tr.yaw.push_back(0.0);
+    for (int k = 0; k < 2; ++k) {
+      tr.foot_fz[k].push_back(150.0);
+      tr.foot_pos[k].push_back({0.0, k == 0 ? -0.06 : 0.06, 0.0});
+    }
+    tr.base_tilt_rad.push_back(t[i] < 4.2 ? 0.1 : 1.2);
+  }
+  GaitReport r = compute_report(tr);
+  EXPECT_TRUE(r.fall.fell);
+  EXPECT_NEAR(r.fall.fall_time_s, 4.2, 1e-9);
+  EXPECT_FALSE(r.circle.ok);
+  EXPECT_TRUE(to_json(r)["curvature"]["curvature_per_m"].is_null());
+  EXPECT_EQ(r.legs[0].strikes, 0u);
+  tr.base_tilt_rad.clear();
+  tr.fell = flags;
+  r = compute_report(tr);
+  EXPECT_NEAR(r.fall.fall_time_s, 6.4, 1e-9);
+  tr.fall_time_s = 3.0;
+  EXPECT_NEAR(compute_report(tr).fall.time_walked_s, 3.0, 1e-9);
+
+  EXPECT_EQ(count_events({0, 1, 1, 0, 0, 1, 0, 1, 1, 1}), 3u);
+  EXPECT_EQ(count_events({1, 1, 0}), 1u);
+  EXPECT_EQ(count_events({}), 0u);
+}
+
+TEST(MetricsReport, JsonAndCsvRoundTrip) {
+  const SyntheticWalk w;
+  GaitTrace tr = make_walk(w, false);
+  tr.leg_collision[3000] = tr.leg_collision[3001] = 1;
+  tr.leg_collision[6000] = 1;
+  // Columns shuffled, with joints and an unknown column, as the recorder may write them.
+  const fs::path csv = temp_dir() / "trace.csv";
+  {
+    std::ofstream out(csv);
+    out.precision(17);
+    out << "t_s,extra_col,base_x_m,base_y_m,base_z_m,base_qw,base_qx,base_qy,base_qz,yaw_rad,q_hip_r_rad,"
+           "com_x_m,com_y_m,com_z_m,cop_x_m,cop_y_m,contact_r,contact_l,fr_x_N,fr_y_N,fr_z_N,fl_x_N,"
+           "fl_y_N,fl_z_N,footr_x_m,footr_y_m,footr_z_m,footl_x_m,footl_y_m,footl_z_m,v_ref_mps,h_ref,"
+           "leg_collision\r\n";
+    for (size_t i = 0; i < tr.size(); ++i) {
+      out << tr.t[i] << ",\"a,b\",0,0,0.5,1,0,0,0," << tr.yaw[i] << ",0.1," << tr.com[i][0] << ','
+          << tr.com[i][1] << ',' << tr.com[i][2] << ',' << tr.cop[i][0] << ',' << tr.cop[i][1] << ','
+          << (tr.foot_fz[0][i] > 20 ? 1 : 0) << ',' << (tr.foot_fz[1][i] > 20 ? 1 : 0) << ",0,0,"
+          << tr.foot_fz[0][i] << ",0,0," << tr.foot_fz[1][i] << ',' << tr.foot_pos[0][i][0] << ','
+          << tr.foot_pos[0][i][1] << ',' << tr.foot_pos[0][i][2] << ',' << tr.foot_pos[1][i][0] << ','
+          << tr.foot_pos[1][i][1] << ',' << tr.foot_pos[1][i][2] << ',' << tr.v_ref[i] << ','
+          << tr.h_ref[i] << ',' << int(tr.leg_collision[i]) << "\r\n";
+    }
+  }
+  const GaitTrace back = read_trace_csv(csv.string());
+  ASSERT_EQ(back.size(), tr.size());
+  EXPECT_EQ(back.t[1234], tr.t[1234]);
+  EXPECT_EQ(back.com[1234], tr.com[1234]);
+  EXPECT_EQ(back.foot_pos[1][777], tr.foot_pos[1][777]);
+  EXPECT_EQ(back.contact[0].size(), tr.size());
+  EXPECT_TRUE(back.foot_yaw[0].empty());
+
+  ReportOptions o;
+  o.steady_from_s = 1.0;
+  const GaitReport r = compute_report(back, o);
+  EXPECT_EQ(r.leg_collisions, 2u);
+  EXPECT_NEAR(r.legs[0].stride_length_m, w.L, 1e-9);
+  const nlohmann::json j = to_json(r);
+  EXPECT_EQ(j["leg_collisions"], 2);
+  EXPECT_EQ(j["legs"][1]["leg"], "left");
+  EXPECT_NEAR(j["legs"][0]["swing_ratio"].get<double>(), 0.4, 2e-3);
+  EXPECT_TRUE(j["fall_time_s"].is_null());  // NaN -> null
+  EXPECT_TRUE(j.contains("turning_fitness_rad"));
+  EXPECT_TRUE(j["curvature"].contains("radius_m"));
+  EXPECT_EQ(nlohmann::json::parse(j.dump())["leg_collisions"], 2);
+
+  // A missing column is named, with the file.
+  const fs::path bad = temp_dir() / "bad.csv";
+  std::ofstream(bad) << "t_s,yaw_rad,com_x_m,com_y_m,com_z_m,fr_z_N,fl_z_N\n0,0,0,0,0.5,0,0\n";
+  try {
+    (void)read_trace_csv(bad.string());
+    ADD_FAILURE() << "missing column accepted";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(bad.string()), std::string::npos) << m;
+    EXPECT_NE(m.find("'footr_x_m'"), std::string::npos) << m;
+  }
+  const fs::path badnum = temp_dir() / "badnum.csv";
+  std::ofstream(badnum) << "t_s,yaw_rad,com_x_m,com_y_m,com_z_m,fr_z_N,fl_z_N,footr_x_m,footr_y_m,"
+                           "footr_z_m,footl_x_m,footl_y_m,footl_z_m\n0,0,0,0,0.5,0,0,0,0,0,0,0,0\n"
+                           "0.1,0,zz,0,0.5,0,0,0,0,0,0,0,0\n";
+  try {
+    (void)read_trace_csv(badnum.string());
+    ADD_FAILURE() << "bad number accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(badnum.string() + ":3: column 'com_x_m'"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(MetricsPlot, TopViewPngWithFootprints) {
+  const Footprint fp{0, 0.0, 1.0, 2.0, kPi / 2};
+  const auto c = footprint_corners(fp);
+  EXPECT_NEAR(c[0][0], 1.045, 1e-12);  // heel-right corner of a foot pointing +y
+  EXPECT_NEAR(c[0][1], 1.94, 1e-12);
+  EXPECT_NEAR(c[2][1], 2.13, 1e-12);
+  EXPECT_EQ(c[4], c[0]);
+
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed";
+  SyntheticWalk w;
+  w.radius = 1.26;
+  w.t_end = 10.0;
+  const GaitTrace tr = make_walk(w, false);
+  const fs::path png = temp_dir() / "top view.png";  // a space in the name on purpose
+  plot_top_view(tr, png.string(), {}, "synthetic walk");
+  ASSERT_TRUE(fs::exists(png));
+  std::ifstream in(png, std::ios::binary);
+  char sig[4] = {};
+  in.read(sig, 4);
+  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  EXPECT_TRUE(fs::exists(temp_dir() / "top view.gnuplot" / "plot.gp"));
+  std::ifstream fr(temp_dir() / "top view.gnuplot" / "footprints_r.dat");
+  std::string all((std::istreambuf_iterator<char>(fr)), std::istreambuf_iterator<char>());
+  EXPECT_GE(std::count(all.begin(), all.end(), '\n'), 1 + 10 * 6);  // >= 10 stances x 6 lines
+}

@@ -1,0 +1,134 @@
+// The COMAN description against ../shared/research/coman.md, and its ODE instantiation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "model/nms/joint_names.hpp"
+#include "model/ode_world.hpp"
+#include "model/robot_model.hpp"
+
+using namespace nw::model;
+
+TEST(RobotModel, DofBodiesAndJointOrder) {
+  const RobotModel& m = coman();
+  EXPECT_EQ(m.joints.size(), 23u);
+  EXPECT_EQ(m.links.size(), 24u);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(m.joints[j].name, nms::kJointNames[j]) << j;
+  // Parents precede children, and each chain follows the URDF order.
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_LT(m.joints[j].parent_body, body_of_joint(j));
+  EXPECT_EQ(m.joints[RHipLat].parent_body, body_of_joint(RHipSag));
+  EXPECT_EQ(m.joints[LShSag].parent_body, body_of_joint(WaistYaw));
+}
+
+TEST(RobotModel, MassesMatchComanNotes) {
+  const RobotModel& m = coman();
+  double links = 0;
+  for (const auto& l : m.links) links += l.mass;
+  EXPECT_NEAR(links, 28.3574, 1e-4);  // coman.md section 5: 23-DOF link sum
+  // + 7-DOF forearm chain lumped into each elbow (2 x 1.24822) + IMU 0.01 = 30.864 kg (docs/model.md).
+  EXPECT_NEAR(m.total_mass(), 28.3574 + 2 * (0.93351655 + 0.26070556 + 0.054007518) + 0.01, 1e-4);
+  EXPECT_NEAR(m.total_mass(), 31.0, 0.2);  // the paper's 31 kg
+  // Left-right mirror symmetry of the legs.
+  for (int k = 0; k < 6; ++k) {
+    const auto& r = m.links[body_of_joint(RHipSag + k)];
+    const auto& l = m.links[body_of_joint(LHipSag + k)];
+    EXPECT_DOUBLE_EQ(r.mass, l.mass);
+    EXPECT_DOUBLE_EQ(r.com.y(), -l.com.y());
+    EXPECT_DOUBLE_EQ(r.inertia.ixy, -l.inertia.ixy);
+  }
+}
+
+TEST(RobotModel, LegLengthAndHeight) {
+  const RobotModel& m = coman();
+  EXPECT_NEAR(m.leg_length(), 0.4268, 1e-9);  // coman.md: 0.1024 + 0.1234 + 0.201
+  const double h = standing_height(m);
+  EXPECT_NEAR(h, 0.5268 + 0.11912 + 0.0475 + 0.240, 1e-3);
+  EXPECT_NEAR(h, 0.95, 0.03);  // the paper's 0.95 m (trunk shell top; no head in the model)
+  // Hip-roll axes 0.1452 m apart.
+  std::array<double, kNumJoints> q{};
+  auto poses = forward_kinematics(m, q);
+  EXPECT_NEAR(poses[body_of_joint(RHipLat)].p.y() - poses[body_of_joint(LHipLat)].p.y(), -0.1452, 1e-9);
+}
+
+TEST(RobotModel, SeriesElasticJoints) {
+  const RobotModel& m = coman();
+  int compliant = 0;
+  for (const auto& j : m.joints)
+    if (j.actuator.kind == ActuatorKind::Compliant) {
+      ++compliant;
+      EXPECT_TRUE(j.actuator.k_spring == 395.46 || j.actuator.k_spring == 120.0) << j.name;
+    } else {
+      EXPECT_EQ(j.actuator.k_spring, 8400.0) << j.name;
+    }
+  EXPECT_EQ(compliant, 14);  // coman.md section 4
+  EXPECT_EQ(m.joints[RKneeSag].actuator.kind, ActuatorKind::Compliant);
+  EXPECT_EQ(m.joints[RHipLat].actuator.kind, ActuatorKind::Stiff);
+  EXPECT_EQ(m.joints[RElbj].actuator.k_spring, 120.0);
+}
+
+TEST(OdeWorld, MassAndPoseMatchTheModel) {
+  const RobotModel& m = coman();
+  World w(m, WorldOptions{});
+  EXPECT_NEAR(w.total_mass(), m.total_mass(), 1e-9);
+  auto q = stance_pose();
+  q[RHipYaw] = 0.2;
+  q[LAnkLat] = -0.1;
+  q[WaistLat] = 0.15;
+  w.set_pose(q, 0.3);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_NEAR(w.joint_angle(j), q[j], 1e-9) << m.joints[j].name;
+  // The lowest sole corner sits on the ground.
+  std::vector<LinkPose> poses(kNumBodies);
+  for (int b = 0; b < kNumBodies; ++b) poses[b] = w.link_pose(b);
+  EXPECT_NEAR(lowest_sole_z(m, poses), 0.0, 1e-9);
+  EXPECT_NEAR(std::atan2(poses[kWaistBody].R(1, 0), poses[kWaistBody].R(0, 0)), 0.3, 1e-9);
+}
+
+// A single box dropped on the ground settles where its weight balances the contact springs:
+// 4 corner contacts of stiffness k each, so it sinks m g / (4 k) below its geometric rest height.
+TEST(OdeWorld, DroppedBoxRestsAtTheExpectedHeight) {
+  ode_thread_init();
+  ContactSpec cs;
+  const double dt = 0.001, mass = 2.0, hz = 0.04;
+  dWorldID world = dWorldCreate();
+  dWorldSetGravity(world, 0, 0, -9.81);
+  dSpaceID space = dSimpleSpaceCreate(nullptr);
+  dGeomID plane = dCreatePlane(space, 0, 0, 1, 0);
+  dBodyID body = dBodyCreate(world);
+  dMass mm;
+  dMassSetBoxTotal(&mm, mass, 0.2, 0.1, hz);
+  dBodySetMass(body, &mm);
+  dBodySetPosition(body, 0, 0, 0.5 * hz + 0.05);
+  dGeomID box = dCreateBox(nullptr, 0.2, 0.1, hz);
+  dGeomSetBody(box, body);
+  dJointGroupID group = dJointGroupCreate(0);
+  const dSurfaceParameters surface = contact_surface(cs, dt);
+  for (int k = 0; k < 3000; ++k) {
+    dContactGeom cg[4];
+    const int n = dCollide(box, plane, 4, cg, sizeof(dContactGeom));
+    for (int i = 0; i < n; ++i) {
+      dContact c{};
+      c.geom = cg[i];
+      c.surface = surface;
+      dJointAttach(dJointCreateContact(world, group, &c), body, nullptr);
+    }
+    dWorldStep(world, dt);
+    dJointGroupEmpty(group);
+  }
+  const double expected = 0.5 * hz - mass * 9.81 / (4 * cs.stiffness);
+  EXPECT_NEAR(dBodyGetPosition(body)[2], expected, 1e-6);
+  EXPECT_LT(std::abs(dBodyGetLinearVel(body)[2]), 1e-6);
+  dGeomDestroy(box);
+  dJointGroupDestroy(group);
+  dSpaceDestroy(space);
+  dWorldDestroy(world);
+}
+
+TEST(OdeWorld, ThreadLocalSolverGenerator) {
+  ode_thread_init();
+  ode_seed_thread_rng(12345);
+  EXPECT_EQ(ode_thread_rng_state(), 12345u);
+  // libode's own symbol resolves to ours: its draws advance our thread-local state.
+  const unsigned long before = dRandGetSeed();
+  (void)dRandInt(10);
+  EXPECT_NE(dRandGetSeed(), before);
+}
