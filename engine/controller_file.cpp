@@ -1,9 +1,13 @@
 #include "engine/controller_file.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <set>
+#include <sstream>
 
+#include <fmt/format.h>
 #include <toml++/toml.h>
 
 #include "model/stand_controller.hpp"
@@ -15,75 +19,160 @@ namespace {
   throw ConfigError(file + ": " + (key.empty() ? "" : "key '" + key + "': ") + why);
 }
 
+std::string join(const std::set<std::string>& s) {
+  std::string out;
+  for (const auto& a : s) out += (out.empty() ? "" : ", ") + a;
+  return out;
+}
+
 void reject_unknown(const toml::table& t, const std::string& file, const std::string& prefix,
                     const std::set<std::string>& allowed) {
   for (const auto& [k, v] : t)
     if (!allowed.count(std::string(k.str())))
-      fail(file, prefix + std::string(k.str()), "unknown key (allowed: " + [&] {
-             std::string s;
-             for (const auto& a : allowed) s += (s.empty() ? "" : ", ") + a;
-             return s;
-           }() + ")");
+      fail(file, prefix + std::string(k.str()), "unknown key (allowed: " + join(allowed) + ")");
 }
 
-double number(const toml::node& n, const std::string& file, const std::string& key, double lo, double hi) {
-  const auto v = n.value<double>();
-  if (!v) fail(file, key, "expected a number");
-  if (!std::isfinite(*v) || *v < lo || *v > hi)
-    fail(file, key, "value " + std::to_string(*v) + " outside the allowed range [" + std::to_string(lo) + ", " +
-                        std::to_string(hi) + "]");
-  return *v;
-}
-
-std::unique_ptr<model::ControllerSpec> load_stand(const toml::table& root, const std::string& file) {
-  model::StandParams p;
-  const auto& m = model::coman();
-  if (const auto* st = root["stand"].as_table()) {
-    reject_unknown(*st, file, "stand.", {"pose", "gain_scale"});
-    double scale = 1.0;
-    if (const auto* g = st->get("gain_scale")) scale = number(*g, file, "stand.gain_scale", 0.0, 10.0);
-    for (auto& g : p.gains) {
-      g.kp *= scale;
-      g.kd *= scale;
-    }
-    if (const auto* pose = (*st)["pose"].as_table()) {
-      for (const auto& [k, v] : *pose) {
-        const std::string name(k.str());
-        const int j = m.joint_index(name);
-        if (j < 0) fail(file, "stand.pose." + name, "unknown joint name");
-        p.pose[j] = number(v, file, "stand.pose." + name, m.joints[j].lower, m.joints[j].upper);
-      }
-    } else if (st->contains("pose")) {
-      fail(file, "stand.pose", "expected a table of joint angles");
+void flatten(const toml::table& t, const std::string& prefix, const std::string& file,
+             std::map<std::string, double>& out) {
+  for (const auto& [k, v] : t) {
+    const std::string name = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const auto* sub = v.as_table()) {
+      flatten(*sub, name, file, out);
+    } else if (auto d = v.value<double>(); d && (v.is_floating_point() || v.is_integer())) {
+      out[name] = *d;
+    } else {
+      fail(file, "params." + name, "expected a number");
     }
   }
-  return std::make_unique<model::StandSpec>(p);
 }
 
 }  // namespace
 
-std::unique_ptr<model::ControllerSpec> load_controller(const std::string& name_or_path) {
-  if (name_or_path == "stand") return std::make_unique<model::StandSpec>();
-  if (name_or_path == "limp") return std::make_unique<model::LimpSpec>();
-  const std::string& file = name_or_path;
-  if (!std::filesystem::is_regular_file(file))
-    throw ConfigError(file + ": no such controller file (or use 'stand' / 'limp')");
+const std::vector<ControllerType>& controller_types() {
+  static const std::vector<ControllerType> types = {
+      {"stand", "joint-space PD stance through the series-elastic torque loop", &model::StandParams::registry,
+       [](const model::ParamSet& p) -> std::unique_ptr<model::ControllerSpec> {
+         return std::make_unique<model::StandSpec>(model::StandParams::from(p));
+       }},
+      {"limp", "zero torque on every joint (the robot collapses)", [] { return model::ParamSet{}; },
+       [](const model::ParamSet&) -> std::unique_ptr<model::ControllerSpec> {
+         return std::make_unique<model::LimpSpec>();
+       }},
+  };
+  return types;
+}
+
+const ControllerType& controller_type(const std::string& name) {
+  std::set<std::string> names;
+  for (const auto& t : controller_types()) {
+    if (t.name == name) return t;
+    names.insert(t.name);
+  }
+  throw ConfigError("unknown controller type '" + name + "' (allowed: " + join(names) + ")");
+}
+
+ControllerConfig parse_controller_config(const std::string& text, const std::string& file) {
   toml::table root;
   try {
-    root = toml::parse_file(file);
+    root = toml::parse(text, file);
   } catch (const toml::parse_error& e) {
-    throw ConfigError(file + ": TOML parse error: " + std::string(e.description()) + " at line " +
-                      std::to_string(e.source().begin.line));
+    throw ConfigError(file + ":" + std::to_string(e.source().begin.line) + ": TOML parse error: " +
+                      std::string(e.description()));
   }
-  reject_unknown(root, file, "", {"controller", "stand"});
+  reject_unknown(root, file, "", {"controller", "params"});
   const auto* c = root["controller"].as_table();
   if (!c) fail(file, "controller", "missing [controller] table");
   reject_unknown(*c, file, "controller.", {"type", "description"});
   const auto type = (*c)["type"].value<std::string>();
-  if (!type) fail(file, "controller.type", "missing (allowed: stand, limp)");
-  if (*type == "stand") return load_stand(root, file);
-  if (*type == "limp") return std::make_unique<model::LimpSpec>();
-  fail(file, "controller.type", "unknown controller type '" + *type + "' (allowed: stand, limp)");
+  if (!type) fail(file, "controller.type", "missing or not a string");
+  ControllerConfig cfg;
+  try {
+    const ControllerType& t = controller_type(*type);
+    cfg.type = t.name;
+    cfg.params = t.registry();
+  } catch (const ConfigError& e) {
+    fail(file, "controller.type", e.what());
+  }
+  cfg.description = (*c)["description"].value_or(std::string{});
+  std::map<std::string, double> values;
+  if (root.contains("params")) {
+    const auto* p = root["params"].as_table();
+    if (!p) fail(file, "params", "expected a table");
+    flatten(*p, "", file, values);
+  }
+  apply_params(cfg, values, file);
+  return cfg;
+}
+
+void apply_params(ControllerConfig& cfg, const std::map<std::string, double>& values, const std::string& source) {
+  for (const auto& [name, v] : values) {
+    if (!cfg.params.contains(name))
+      fail(source, "params." + name, "unknown parameter for controller type '" + cfg.type + "'");
+    try {
+      cfg.params.set(name, v);
+    } catch (const model::ParamError& e) {
+      fail(source, "params." + name, e.what());
+    }
+  }
+}
+
+ControllerConfig load_controller_config(const std::string& name_or_path) {
+  for (const auto& t : controller_types())
+    if (t.name == name_or_path) return ControllerConfig{t.name, t.doc, t.registry()};
+  const std::string& file = name_or_path;
+  if (!std::filesystem::is_regular_file(file)) {
+    std::set<std::string> names;
+    for (const auto& t : controller_types()) names.insert(t.name);
+    throw ConfigError(file + ": no such controller file (or use a controller type: " + join(names) + ")");
+  }
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (!in.good() && !in.eof()) throw ConfigError(file + ": cannot read");
+  return parse_controller_config(ss.str(), file);
+}
+
+std::unique_ptr<model::ControllerSpec> make_controller(const ControllerConfig& cfg) {
+  return controller_type(cfg.type).make(cfg.params);
+}
+
+std::unique_ptr<model::ControllerSpec> load_controller(const std::string& name_or_path) {
+  return make_controller(load_controller_config(name_or_path));
+}
+
+std::string to_toml(const ControllerConfig& cfg) {
+  std::string s = "[controller]\n";
+  s += "type = \"" + cfg.type + "\"\n";
+  if (!cfg.description.empty()) {
+    toml::table t;
+    t.insert("description", cfg.description);
+    std::ostringstream os;
+    os << t;
+    s += os.str() + "\n";
+  }
+  s += "\n[params]\n";
+  for (const auto& d : cfg.params.defs())
+    s += fmt::format("\"{}\" = {}  # [{}, {}] {}\n", d.name, d.value, d.lower, d.upper, d.doc);
+  return s;
+}
+
+void save_controller_config(const std::string& path, const ControllerConfig& cfg) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << to_toml(cfg);
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw ConfigError(path + ": cannot write controller file");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw ConfigError(path + ": cannot write controller file: " + ec.message());
+  }
 }
 
 }  // namespace nw::engine

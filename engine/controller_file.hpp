@@ -1,12 +1,25 @@
-// Controller specs by name ("stand", "limp") or from a TOML controller file. Loading rejects unknown
-// names and out-of-range values, naming the file, the key and the allowed range.
+// Controller configurations: a controller type plus its named parameters. One TOML format serves
+// hand-written controllers, optimizer output and results/:
+//
+//   [controller]
+//   type = "stand"            # a registered type: stand, limp, ...
+//   description = "optional"
+//   [params]                  # any subset of the type's registered parameters; nested tables are
+//   gain_scale = 1.2          # flattened with dots, so [params.pose] RHipSag = -0.3 is "pose.RHipSag"
+//
+// Loading rejects unknown keys, unknown parameter names, non-numbers, NaN and out-of-range values,
+// naming the file, the key and the allowed range.
 #pragma once
 
+#include <functional>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "model/controller.hpp"
+#include "model/params.hpp"
 
 namespace nw::engine {
 
@@ -14,7 +27,33 @@ struct ConfigError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// `name_or_path`: "stand", "limp", or a path to a TOML file with a [controller] table.
+struct ControllerConfig {
+  std::string type;
+  std::string description;
+  model::ParamSet params;  // the type's registered parameters with their current values
+};
+
+// A controller type known to the engine: its registered parameters and a factory.
+struct ControllerType {
+  std::string name;
+  std::string doc;
+  std::function<model::ParamSet()> registry;
+  std::function<std::unique_ptr<model::ControllerSpec>(const model::ParamSet&)> make;
+};
+const std::vector<ControllerType>& controller_types();
+const ControllerType& controller_type(const std::string& name);  // throws ConfigError if unknown
+
+// `name_or_path`: a type name (its defaults) or a TOML controller file.
+ControllerConfig load_controller_config(const std::string& name_or_path);
+ControllerConfig parse_controller_config(const std::string& toml_text, const std::string& source);
+// Applies named values (e.g. an optimizer's candidate); errors name the parameter and range.
+void apply_params(ControllerConfig& cfg, const std::map<std::string, double>& values, const std::string& source);
+std::unique_ptr<model::ControllerSpec> make_controller(const ControllerConfig& cfg);
 std::unique_ptr<model::ControllerSpec> load_controller(const std::string& name_or_path);
+
+// The TOML text of a config (every parameter, exact decimal round-trip), and an atomic file write
+// (temporary file, flush, rename), so a crash never leaves a truncated controller file.
+std::string to_toml(const ControllerConfig& cfg);
+void save_controller_config(const std::string& path, const ControllerConfig& cfg);
 
 }  // namespace nw::engine

@@ -24,6 +24,34 @@ std::array<PdGains, kNumJoints> StandParams::default_gains() {
   return g;
 }
 
+ParamSet StandParams::registry() {
+  ParamSet p;
+  const RobotModel& m = coman();
+  const auto pose = stance_pose();
+  p.define("gain_scale", 1.0, 0.0, 10.0, "scale of all PD gains");
+  for (int j = 0; j < kNumJoints; ++j)
+    p.define("pose." + m.joints[j].name, pose[j], m.joints[j].lower, m.joints[j].upper, "stance angle [rad]");
+  p.define("squat_amplitude", 0.0, 0.0, 0.5, "squat motion amplitude [rad]");
+  p.define("sway_amplitude", 0.0, 0.0, 0.2, "lateral sway amplitude [rad]");
+  p.define("motion_frequency", 0.5, 0.0, 5.0, "squat/sway frequency [Hz]");
+  return p;
+}
+
+StandParams StandParams::from(const ParamSet& ps) {
+  StandParams p;
+  const RobotModel& m = coman();
+  const double s = ps.get("gain_scale");
+  for (auto& g : p.gains) {
+    g.kp *= s;
+    g.kd *= s;
+  }
+  for (int j = 0; j < kNumJoints; ++j) p.pose[j] = ps.get("pose." + m.joints[j].name);
+  p.squat_amplitude = ps.get("squat_amplitude");
+  p.sway_amplitude = ps.get("sway_amplitude");
+  p.motion_frequency = ps.get("motion_frequency");
+  return p;
+}
+
 namespace {
 
 class StandController final : public Controller {

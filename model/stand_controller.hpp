@@ -3,6 +3,7 @@
 #pragma once
 
 #include "model/controller.hpp"
+#include "model/params.hpp"
 
 namespace nw::model {
 
@@ -19,6 +20,11 @@ struct StandParams {
   // squat with `squat_amplitude` [rad] and the hip/ankle rolls sway with `sway_amplitude` [rad].
   double squat_amplitude = 0, sway_amplitude = 0, motion_frequency = 0.5;  // [Hz]
   static std::array<PdGains, kNumJoints> default_gains();
+
+  // The registered parameters ("gain_scale", "pose.<joint>", "squat_amplitude", "sway_amplitude",
+  // "motion_frequency") and the inverse mapping.
+  static ParamSet registry();
+  static StandParams from(const ParamSet& p);
 };
 
 class StandSpec final : public ControllerSpec {
