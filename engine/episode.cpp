@@ -54,8 +54,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
   res.trajectory_hash = kFnvOffset;
   try {
     model::ode_thread_init();
-    model::ode_seed_thread_rng(mix_seed(seed, 1));
-    Robot robot(robot_model, setup.robot, mix_seed(seed, 2));
+    Robot robot(robot_model, setup.robot, mix_seed(seed, 2));  // seeds noise and the world's solver order
     robot.place(setup.start_pose, setup.start_heading);
     auto controller = controller_spec.make(robot_model);
     World& w = robot.world();
@@ -123,6 +122,9 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
       res.distance_m = res.mean_speed_mps = res.heading_change_rad = 0;
     }
   } catch (const model::OdeError& e) {
+    res.status = EpisodeStatus::Diverged;
+    res.message = e.what();
+  } catch (const model::DivergenceError& e) {
     res.status = EpisodeStatus::Diverged;
     res.message = e.what();
   }

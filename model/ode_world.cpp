@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
 #include <mutex>
 
 // ---------------------------------------------------------------------------------------------
@@ -281,7 +282,19 @@ void World::set_pose(const std::array<double, kNumJoints>& q, double heading, do
 
 void World::add_joint_torque(int j, double tau) { dJointAddHingeTorque(joints_[j], tau); }
 
+double World::joint_drive_torque(int j) const {
+  // Constraint wrench on the child about its COM -> torque about the anchor, projected on the axis.
+  dVector3 a, ax;
+  dJointGetHingeAnchor(joints_[j], a);
+  dJointGetHingeAxis(joints_[j], ax);
+  const Vec3 p = body_position(body_of_joint(j));
+  const Vec3 f = v3(joint_fb_[j].f1), t = v3(joint_fb_[j].t1);
+  const Vec3 t_anchor = t - (v3(a) - p).cross(f);
+  return t_anchor.dot(v3(ax));
+}
+
 void World::set_joint_velocity_drive(int j, double v_target, double b) {
+  if (!dJointGetFeedback(joints_[j])) dJointSetFeedback(joints_[j], &joint_fb_[j]);
   dJointSetHingeParam(joints_[j], dParamVel, v_target);
   dJointSetHingeParam(joints_[j], dParamFMax, 1e4);
   dJointSetHingeParam(joints_[j], dParamCFM, 1.0 / b);
@@ -346,10 +359,15 @@ void World::collide_feet() {
 
 void World::step() {
   collide_feet();
-  if (opt_.solver == Solver::WorldStep)
+  if (opt_.solver == Solver::WorldStep) {
     dWorldStep(world_, opt_.dt);
-  else
+  } else {
+    const unsigned long saved = dRandGetSeed();
+    dRandSetSeed(rng_state_);
     dWorldQuickStep(world_, opt_.dt);
+    rng_state_ = static_cast<std::uint32_t>(dRandGetSeed());
+    dRandSetSeed(saved);
+  }
 
   // Ground reaction per foot from the contact feedback (force on the foot body).
   for (int side = 0; side < 2; ++side) {

@@ -24,6 +24,8 @@ struct OdeError : std::runtime_error {
 void ode_thread_init();
 
 // ODE's constraint-shuffling generator, per thread (defined in ode_world.cpp, interposed over libode's).
+// Each World also keeps its own generator state and swaps it in around its step, so worlds stepped
+// alternately on one thread do not disturb each other either.
 void ode_seed_thread_rng(std::uint64_t seed);
 std::uint64_t ode_thread_rng_state();
 
@@ -84,9 +86,14 @@ class World {
   void add_joint_torque(int j, double tau);
   void set_joint_velocity_drive(int j, double v_target, double b);
   void clear_joint_velocity_drive(int j);
+  // Torque about the hinge axis that the joint's motor and limit rows applied to the child body in the
+  // last step (from ODE's joint feedback; valid for joints with a velocity drive).
+  double joint_drive_torque(int j) const;
 
   // Collides, steps the world once, records contacts. Throws OdeError on an ODE internal error.
   void step();
+  // Seed of this world's QuickStep constraint-order generator.
+  void set_solver_seed(std::uint64_t seed) { rng_state_ = static_cast<std::uint32_t>(seed ^ (seed >> 32)); }
 
   double dt() const { return opt_.dt; }
   const WorldOptions& options() const { return opt_; }
@@ -128,11 +135,13 @@ class World {
   dJointGroupID contact_group_ = nullptr;
   std::array<dBodyID, kNumBodies> bodies_{};
   std::array<dJointID, kNumJoints> joints_{};
+  std::array<dJointFeedback, kNumJoints> joint_fb_{};
   std::array<Vec3, kNumBodies> body_com_in_link_{};  // composite COM in the link frame
   std::array<dGeomID, 2> foot_geoms_{};
   std::array<std::array<dGeomID, 3>, 2> leg_geoms_{};  // thigh, shank, foot per side
   std::vector<dGeomID> body_geoms_;                    // trunk etc. for fall detection
   double total_mass_ = 0;
+  std::uint32_t rng_state_ = 0;
 
   static constexpr int kMaxFootContacts = 16;
   struct ContactSlot {

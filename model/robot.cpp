@@ -10,6 +10,7 @@ double uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0
 
 Robot::Robot(const RobotModel& model, const RobotOptions& opt, std::uint64_t seed)
     : model_(model), opt_(opt), world_(model, opt.world, opt.terrain), rng_(seed) {
+  world_.set_solver_seed(seed ^ 0x5eedc0ffee5eedull);
   const double a = model_.torque_noise_amplitude;
   for (int j = 0; j < kNumJoints; ++j) noise_a_[j] = (2 * uniform01(rng_) - 1) * a;
   for (int j = 0; j < kNumJoints; ++j) noise_b_[j] = (2 * uniform01(rng_) - 1) * a;
@@ -68,6 +69,11 @@ const SensorData& Robot::sense() {
 void Robot::step(const ActuatorCommand& cmd) {
   const MotorSpec& M = model_.motor;
   const double dt = world_.dt();
+  // Nothing non-finite may reach ODE: its internal assertions cannot be recovered from.
+  for (int j = 0; j < kNumJoints; ++j)
+    if (!std::isfinite(cmd.tau_ref[j]) || !std::isfinite(cmd.q_ref[j]))
+      throw DivergenceError("non-finite reference for joint " + model_.joints[j].name + " at t = " +
+                            std::to_string(t_) + " s");
   for (int j = 0; j < kNumJoints; ++j) {
     const JointSpec& js = model_.joints[j];
     const ActuatorSpec& A = js.actuator;
@@ -82,15 +88,28 @@ void Robot::step(const ActuatorCommand& cmd) {
     m.integral += 0.5 * (m.prev_error + e) * dt;
     m.prev_error = e;
     m.voltage = std::clamp(g.p * e + g.i * m.integral, -M.max_voltage, M.max_voltage);
-    // Motor: J qdd_m = V_T u - D qd_m - tau_spring - friction (damping implicit).
+    // Motor: J qdd_m = V_T u - D qd_m - tau_spring - friction, with the voltage held over the physics
+    // step and integrated in `motor_substeps` sub-steps (damping implicit) against the link motion
+    // predicted linearly over the step. The link receives the mean spring torque of the sub-steps.
     const double q = sensors_.q[j], qd = sensors_.qd[j];
-    const double tau_s = A.k_spring * (m.qm - q) + A.d_spring * (m.qdm - qd);
-    const double fric = A.coulomb * std::tanh(m.qdm / M.friction_smoothing);
-    m.qdm = (m.qdm + dt / M.inertia * (M.torque_constant * m.voltage - tau_s - fric)) / (1 + dt * M.damping / M.inertia);
-    m.qm += dt * m.qdm;
+    const int ns = model_.motor_substeps;
+    const double h = dt / ns;
+    double tau_sum = 0;
+    for (int k = 0; k < ns; ++k) {
+      const double ql = q + qd * (k * h);
+      const double tau_s = A.k_spring * (m.qm - ql) + A.d_spring * (m.qdm - qd);
+      const double fric = A.coulomb * std::tanh(m.qdm / M.friction_smoothing);
+      m.qdm = (m.qdm + h / M.inertia * (M.torque_constant * m.voltage - tau_s - fric)) / (1 + h * M.damping / M.inertia);
+      m.qm += h * m.qdm;
+      tau_sum += A.k_spring * (m.qm - (ql + qd * h)) + A.d_spring * (m.qdm - qd);
+    }
+    if (!std::isfinite(m.qm) || !std::isfinite(m.qdm))
+      throw DivergenceError("motor state of joint " + js.name + " diverged at t = " + std::to_string(t_) + " s");
     if (A.kind == ActuatorKind::Compliant) {
-      m.tau = A.k_spring * (m.qm - q) + A.d_spring * (m.qdm - qd);
-      world_.add_joint_torque(j, m.tau);
+      // The torque sensor reads the spring at the end of the step (averaging it would add half a step of
+      // lag to the torque loop, enough to destabilise the hip pitch loop under PD stance: measured).
+      m.tau = A.k_spring * (m.qm - (q + qd * dt)) + A.d_spring * (m.qdm - qd);
+      world_.add_joint_torque(j, tau_sum / ns);
     } else {
       // Stiff spring: implicit in the link velocity, realised by an ODE motor row.
       m.b = A.k_spring * dt + A.d_spring;
@@ -103,7 +122,8 @@ void Robot::step(const ActuatorCommand& cmd) {
   t_ = static_cast<double>(++steps_) * dt;  // no accumulated rounding
   for (int j = 0; j < kNumJoints; ++j) {
     MotorState& m = motors_[j];
-    if (model_.joints[j].actuator.kind == ActuatorKind::Stiff) m.tau = m.b * (m.vstar - world_.joint_rate(j));
+    if (model_.joints[j].actuator.kind == ActuatorKind::Stiff)
+      m.tau = world_.joint_drive_torque(j);  // what the motor row really applied (QuickStep is iterative)
   }
 }
 

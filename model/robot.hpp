@@ -5,12 +5,18 @@
 #include <array>
 #include <cstdint>
 #include <random>
+#include <stdexcept>
 
 #include "model/controller.hpp"
 #include "model/ode_world.hpp"
 #include "model/sensors.hpp"
 
 namespace nw::model {
+
+// The simulation left the physically meaningful range (non-finite references or motor states).
+struct DivergenceError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 struct RobotOptions {
   WorldOptions world;

@@ -155,21 +155,25 @@ RobotModel build_coman() {
     m.position_mode_gains[j] = pos;
   };
   const LowLevelGains pos_leg{1000, 50, 0.445, 0.022}, pos_arm{500, 50, 0.445, 0.022};
+  // Torque mode on the stiff (8400 Nm/rad) joints: the spec's values (P 4-10 V/Nm) were never used by the
+  // authors (nms_walk_spec.md A10) and are unstable in a 1 kHz sampled loop against the stiff spring
+  // (docs/physics.md). Ours: motor damping K_D = 2, P = 0.6 V/Nm, I = 20 V/(Nm s): stable, 5% in ~60 ms.
+  const LowLevelGains tq_stiff{0, 2, 0.6, 20};
   for (int j0 : {RHipSag, LHipSag}) {
     set_gains(j0 + 0, {0, 0.1, 10, 0.4}, pos_leg);
-    set_gains(j0 + 1, {3, 0.3, 4, 0.2}, pos_leg);
-    set_gains(j0 + 2, {0, 0.1, 4, 0.2}, pos_leg);
+    set_gains(j0 + 1, tq_stiff, pos_leg);
+    set_gains(j0 + 2, tq_stiff, pos_leg);
     set_gains(j0 + 3, {0, 0.1, 10, 0.4}, pos_leg);
-    set_gains(j0 + 4, {3, 0.3, 4, 0.2}, pos_leg);
+    set_gains(j0 + 4, tq_stiff, pos_leg);
     set_gains(j0 + 5, {0, 0.1, 10, 0.4}, pos_leg);
   }
-  set_gains(WaistLat, {10, 2, 6, 0.3}, pos_leg);
+  set_gains(WaistLat, tq_stiff, pos_leg);
   set_gains(WaistSag, {5, 0.5, 10, 0.4}, pos_leg);
   set_gains(WaistYaw, {3, 0.3, 10, 0.4}, pos_leg);
   for (int j0 : {RShSag, LShSag}) {
     set_gains(j0 + 0, {3, 0.3, 10, 0.4}, pos_arm);
     set_gains(j0 + 1, {10, 1, 3, 1}, pos_arm);
-    set_gains(j0 + 2, {3, 0.3, 10, 0.4}, pos_arm);
+    set_gains(j0 + 2, tq_stiff, pos_arm);
     set_gains(j0 + 3, {0, 0.1, 10, 0.4}, pos_arm);
   }
   return m;

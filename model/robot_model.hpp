@@ -118,6 +118,7 @@ struct RobotModel {
   std::array<LowLevelGains, kNumJoints> position_mode_gains;
   FootSpec foot;
   ContactSpec contact;
+  int motor_substeps = 4;  // motor sub-steps per physics step (0.25 ms at dt = 1 ms, the paper's step)
   double torque_noise_amplitude = 0.4;  // [Nm], uniform
   double torque_noise_period = 0.010;   // [s], new node every 10 ms, linear in between
   double imu_mass = 0.01;

@@ -1,0 +1,172 @@
+// Episodes: the PD stance holds, zero torque falls, determinism (same seed, concurrency), divergence.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "engine/episode.hpp"
+#include "model/stand_controller.hpp"
+
+using namespace nw;
+using namespace nw::engine;
+
+namespace {
+EpisodeSetup stand_setup(double duration) {
+  EpisodeSetup s;
+  s.duration_s = duration;
+  return s;
+}
+
+// A controller that sends NaN torques after 0.1 s: the simulation must end as diverged, not crash.
+class NanController final : public model::Controller {
+ public:
+  void update(const model::SensorData& s, const model::Command&, model::ActuatorCommand& out) override {
+    for (int j = 0; j < model::kNumJoints; ++j) {
+      out.mode[j] = model::JointMode::Torque;
+      out.tau_ref[j] = s.t > 0.1 ? std::nan("") : 0.0;
+    }
+  }
+};
+class NanSpec final : public model::ControllerSpec {
+ public:
+  std::string name() const override { return "nan"; }
+  std::unique_ptr<model::Controller> make(const model::RobotModel&) const override {
+    return std::make_unique<NanController>();
+  }
+};
+}  // namespace
+
+TEST(Episode, PdStanceHoldsTenSeconds) {
+  model::StandSpec stand;
+  double z_min = 1e9, z_max = -1e9;
+  EpisodeSetup s = stand_setup(10.0);
+  s.on_step = [&](const model::Robot& r) {
+    const double z = r.world().link_pose(model::kWaistBody).p.z();
+    if (r.time() > 1.0) {
+      z_min = std::min(z_min, z);
+      z_max = std::max(z_max, z);
+    }
+  };
+  const EpisodeResult r = run_episode(model::coman(), stand, s, 7);
+  EXPECT_EQ(r.status, EpisodeStatus::Ok) << r.message;
+  EXPECT_FALSE(r.fell);
+  EXPECT_NEAR(r.time_s, 10.0, 1e-9);
+  EXPECT_EQ(r.steps, 10000);
+  EXPECT_LT(r.distance_m, 0.02);
+  EXPECT_LT(std::abs(r.heading_change_rad), 0.05);  // QuickStep-10 friction creep ~0.003 rad/s (docs/physics.md)
+  EXPECT_LT(z_max - z_min, 0.005);  // after settling the pelvis moves less than 5 mm
+  EXPECT_EQ(r.leg_collisions, 0);
+}
+
+TEST(Episode, ZeroTorqueFalls) {
+  model::LimpSpec limp;
+  const EpisodeResult r = run_episode(model::coman(), limp, stand_setup(5.0), 7);
+  EXPECT_TRUE(r.fell);
+  EXPECT_EQ(r.status, EpisodeStatus::Fell);
+  EXPECT_LT(r.time_s, 3.0);
+}
+
+TEST(Episode, SameSeedSameTrajectory) {
+  model::StandSpec stand;
+  const EpisodeResult a = run_episode(model::coman(), stand, stand_setup(2.0), 42);
+  const EpisodeResult b = run_episode(model::coman(), stand, stand_setup(2.0), 42);
+  EXPECT_EQ(a.trajectory_hash, b.trajectory_hash);
+  EXPECT_EQ(a.distance_m, b.distance_m);
+  // Another seed draws other torque-sensor noise: another trajectory.
+  const EpisodeResult c = run_episode(model::coman(), stand, stand_setup(2.0), 43);
+  EXPECT_NE(a.trajectory_hash, c.trajectory_hash);
+  // Without noise the seed only orders QuickStep's constraint rows, still deterministic.
+  EpisodeSetup quiet = stand_setup(2.0);
+  quiet.robot.torque_noise = false;
+  EXPECT_EQ(run_episode(model::coman(), stand, quiet, 5).trajectory_hash,
+            run_episode(model::coman(), stand, quiet, 5).trajectory_hash);
+}
+
+// ODE's QuickStep draws from a generator that is process-wide in libode; ours is per thread. The same
+// episode alone and beside concurrent episodes on other threads must be bit-identical.
+TEST(Episode, ConcurrentEpisodesDoNotDisturbEachOther) {
+  model::StandParams p;
+  p.squat_amplitude = 0.2;  // a moving stance, so contacts and solver order matter
+  p.sway_amplitude = 0.05;
+  model::StandSpec moving(p);
+  const EpisodeSetup s = stand_setup(2.0);
+  const std::uint64_t alone = run_episode(model::coman(), moving, s, 11).trajectory_hash;
+  std::uint64_t in_crowd = 0;
+  std::vector<std::thread> others;
+  for (int k = 0; k < 2; ++k)
+    others.emplace_back([&, k] { (void)run_episode(model::coman(), moving, stand_setup(3.0), 100 + k); });
+  std::thread mine([&] { in_crowd = run_episode(model::coman(), moving, s, 11).trajectory_hash; });
+  mine.join();
+  for (auto& t : others) t.join();
+  EXPECT_EQ(alone, in_crowd);
+}
+
+TEST(Episode, NanTorqueEndsAsDivergedNotACrash) {
+  NanSpec nan;
+  const EpisodeResult r = run_episode(model::coman(), nan, stand_setup(2.0), 1);
+  EXPECT_EQ(r.status, EpisodeStatus::Diverged) << r.message;
+  EXPECT_TRUE(r.fell);
+  EXPECT_LT(r.time_s, 0.5);
+  EXPECT_TRUE(std::isfinite(r.distance_m));
+}
+
+TEST(Sensors, TorqueNoiseIsBoundedAndSeeded) {
+  model::RobotOptions o;
+  model::Robot a(model::coman(), o, 3), b(model::coman(), o, 3), c(model::coman(), o, 4);
+  for (auto* r : {&a, &b, &c}) r->place(model::stance_pose());
+  model::ActuatorCommand cmd{};
+  double max_dev = 0, sum_abs = 0;
+  int n = 0;
+  bool differs = false;
+  int mismatches = 0;
+  for (int k = 0; k < 500; ++k) {
+    const auto sa = a.sense(), sb = b.sense(), sc = c.sense();
+    for (int j = 0; j < model::kNumJoints; ++j) {
+      const double dev = sa.tau[j] - a.motors()[j].tau;
+      max_dev = std::max(max_dev, std::abs(dev));
+      sum_abs += std::abs(dev);
+      ++n;
+      if (sa.tau[j] != sb.tau[j]) ++mismatches;
+      differs |= sa.tau[j] != sc.tau[j];
+    }
+    a.step(cmd);
+    b.step(cmd);
+    c.step(cmd);
+  }
+  EXPECT_EQ(mismatches, 0);  // same seed, same readings, although the three robots step interleaved
+  EXPECT_LE(max_dev, 0.4 + 1e-12);
+  EXPECT_GT(sum_abs / n, 0.05);  // the noise is really there (uniform nodes: mean |noise| ~ 0.13 Nm)
+  EXPECT_TRUE(differs);
+}
+
+TEST(Sensors, StandingReadings) {
+  // Means over the last second of a 2 s stance (QuickStep-10 leaves a step-to-step velocity jitter of
+  // a few 0.1 rad/s in the hip-roll chain, docs/physics.md; its mean is zero).
+  model::StandSpec stand;
+  EpisodeSetup s = stand_setup(2.0);
+  s.robot.torque_noise = false;
+  model::Vec3 gyro = model::Vec3::Zero(), accel = model::Vec3::Zero();
+  double fz[2] = {0, 0};
+  int n = 0;
+  s.on_step = [&](const model::Robot& r) {
+    if (r.time() <= 1.0) return;
+    const model::SensorData d = const_cast<model::Robot&>(r).sense();
+    gyro += d.imu_gyro;
+    accel += d.imu_accel;
+    fz[0] += d.ft[0].force.z();
+    fz[1] += d.ft[1].force.z();
+    ++n;
+  };
+  (void)run_episode(model::coman(), stand, s, 1);
+  gyro /= n;
+  accel /= n;
+  const double weight = model::coman().total_mass() * 9.81;
+  // The two ankle F/T sensors carry the body weight (the foot frames are level when standing).
+  EXPECT_NEAR((fz[0] + fz[1]) / n, weight, 0.01 * weight);
+  EXPECT_GT(fz[0] / n, 0.4 * weight);
+  EXPECT_GT(fz[1] / n, 0.4 * weight);
+  // IMU at rest: no rotation, specific force = +g up.
+  EXPECT_LT(gyro.norm(), 0.01);
+  EXPECT_NEAR(accel.z(), 9.81, 0.1);
+  EXPECT_LT(std::hypot(accel.x(), accel.y()), 0.2);
+}
