@@ -69,16 +69,28 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     double yaw_prev = heading0, yaw_unwrapped = heading0;
     bool colliding = false;
 
+    const std::vector<Push> pushes = generate_pushes(setup.pushes, setup.duration_s, mix_seed(seed, 3));
+    size_t next_push = 0;
     ActuatorCommand cmd{};
     Command command{};
     const SensorData* s = &robot.sense();
     controller->reset(*s);
-    if (recorder) recorder->begin(robot_model);
+    if (recorder) {
+      recorder->begin(robot_model);
+      if (setup.command) command = setup.command(0.0);
+      recorder->sample(robot, command);  // the initial state
+    }
 
     for (long k = 0; k < n_steps; ++k) {
       const double t = robot.time();
       if (setup.command) command = setup.command(t);
       if (k % ctrl_every == 0) controller->update(*s, command, cmd);
+      while (next_push < pushes.size() && t >= pushes[next_push].t_start_s + pushes[next_push].duration_s) ++next_push;
+      for (size_t p = next_push; p < pushes.size() && pushes[p].t_start_s <= t; ++p)
+        if (pushes[p].active_at(t)) {
+          const auto f = pushes[p].force_N();
+          w.add_force_at_link_point(kTorsoBody, Vec3(f[0], f[1], f[2]), Vec3(0, 0, setup.pushes.height_m));
+        }
       robot.step(cmd);
       s = &robot.sense();
       ++res.steps;
@@ -99,9 +111,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
       yaw_prev = yaw;
       if (w.leg_collision() && !colliding) ++res.leg_collisions;
       colliding = w.leg_collision();
-      if (recorder) recorder->sample(robot, command);
       if (setup.on_step) setup.on_step(robot);
-
       // Fall: the pelvis sank below 60% of its start height, the trunk tilted past 60 deg, or a
       // non-foot body touched the ground.
       const double tilt = std::acos(std::clamp(w.body_rotation(kTorsoBody)(2, 2), -1.0, 1.0));
@@ -110,9 +120,12 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
         res.fell = true;
         res.status = EpisodeStatus::Fell;
         res.message = "fell at t = " + std::to_string(res.time_s) + " s";
-        if (setup.stop_at_fall) break;
       }
+      if (recorder) recorder->sample(robot, command, res.fell);
+      if (res.fell && setup.stop_at_fall) break;
     }
+    res.pushes = static_cast<int>(std::count_if(pushes.begin(), pushes.end(),
+                                                [&](const Push& p) { return p.t_start_s < res.time_s; }));
     const Vec3 d = w.com() - com0;
     res.distance_m = std::hypot(d.x(), d.y());
     res.mean_speed_mps = res.time_s > 0 ? d.dot(fwd) / res.time_s : 0.0;

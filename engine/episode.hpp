@@ -7,6 +7,7 @@
 #include <string>
 
 #include "model/controller.hpp"
+#include "engine/scenario.hpp"
 #include "model/robot.hpp"
 
 namespace nw::engine {
@@ -24,6 +25,7 @@ struct EpisodeSetup {
   std::array<double, model::kNumJoints> start_pose = model::stance_pose();
   double start_heading = 0;
   bool stop_at_fall = true;
+  PushSettings pushes;  // drawn per episode from the seed (Section 5.3); applied to the torso
   double control_period_s = 0.001;  // the controller runs every control period (>= dt)
   // Optional observer called after every physics step (tests, studies); must not modify the robot.
   std::function<void(const model::Robot&)> on_step;
@@ -37,6 +39,7 @@ struct EpisodeResult {
   double mean_speed_mps = 0;      // COM displacement along the initial heading / time
   double heading_change_rad = 0;  // unwrapped waist yaw change
   int leg_collisions = 0;         // leg-leg collision events (rising edges)
+  int pushes = 0;                 // pushes started during the episode
   long steps = 0;
   std::uint64_t trajectory_hash = 0;  // FNV-1a over the state after every step
   std::string message;                // reason for a fall or divergence

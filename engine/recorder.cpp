@@ -64,7 +64,7 @@ void Recorder::begin(const RobotModel& m) {
   for (const auto& j : m.joints) std::fprintf(f_, ",q_%s_rad", j.name.c_str());
   std::fputs(",com_x_m,com_y_m,com_z_m,cop_x_m,cop_y_m,contact_r,contact_l,fr_x_N,fr_y_N,fr_z_N,fl_x_N,fl_y_N,fl_z_N"
              ",copr_x_m,copr_y_m,copl_x_m,copl_y_m,footr_x_m,footr_y_m,footr_z_m,footr_yaw_rad"
-             ",footl_x_m,footl_y_m,footl_z_m,footl_yaw_rad,v_ref_mps,h_ref,leg_collision",
+             ",footl_x_m,footl_y_m,footl_z_m,footl_yaw_rad,v_ref_mps,h_ref,leg_collision,fell",
              f_);
   for (const auto& p : kPoints) std::fprintf(f_, ",p_%s_x_m,p_%s_y_m,p_%s_z_m", p.name, p.name, p.name);
   std::fputc('\n', f_);
@@ -72,7 +72,7 @@ void Recorder::begin(const RobotModel& m) {
   rows_ = 0;
 }
 
-void Recorder::sample(const Robot& r, const Command& c) {
+void Recorder::sample(const Robot& r, const Command& c, bool fell) {
   if (!f_) return;
   const double t = r.time();
   if (t + 1e-9 < next_t_) return;
@@ -98,7 +98,7 @@ void Recorder::sample(const Robot& r, const Command& c) {
     const LinkPose p = w.link_pose(b);
     std::fprintf(f_, ",%.6f,%.6f,%.6f,%.6f", p.p.x(), p.p.y(), p.p.z(), std::atan2(p.R(1, 0), p.R(0, 0)));
   }
-  std::fprintf(f_, ",%.6f,%.6f,%d", c.v_ref, c.h_ref, w.leg_collision() ? 1 : 0);
+  std::fprintf(f_, ",%.6f,%.6f,%d,%d", c.v_ref, c.h_ref, w.leg_collision() ? 1 : 0, fell ? 1 : 0);
   for (const auto& sp : kPoints) {
     const LinkPose p = w.link_pose(sp.body);
     const Vec3 x = p.p + p.R * Vec3(sp.x, sp.y, sp.z);

@@ -20,7 +20,8 @@ class Recorder {
   Recorder& operator=(const Recorder&) = delete;
 
   void begin(const model::RobotModel& m);                  // writes the header (to a temporary file)
-  void sample(const model::Robot& r, const model::Command& c);  // writes a row when a sample is due
+  // Writes a row when a sample is due; `fell` flags the samples from the fall onwards.
+  void sample(const model::Robot& r, const model::Command& c, bool fell = false);
   void end();                                              // flushes and renames into place
   long rows() const { return rows_; }
 

@@ -101,8 +101,8 @@ struct Terrain {
 };
 
 struct ScenarioOptions {
-  bool torque_noise = false;
-  std::string start_state = "walking";  // name understood by the episode runner
+  bool torque_noise = true;             // the paper's 0.4 Nm torque-sensing noise
+  std::string start_state = "stance";   // "stance": at rest in the PD stance pose (see engine/episode.hpp)
   double duration_s = 10.0;
   bool stop_at_fall = true;
 };
@@ -126,7 +126,7 @@ Scenario load_scenario(const std::string& path);
 // Same, from TOML text; `source` names it in error messages.
 Scenario parse_scenario(const std::string& toml_text, const std::string& source);
 
-// Constant commands on flat ground, no pushes, no torque noise.
+// Constant commands on flat ground, no pushes, torque noise on.
 Scenario default_scenario(double v_ref, double h_ref, double duration_s);
 
 nlohmann::json to_json(const Scenario& scenario);

@@ -202,7 +202,9 @@ void World::build_terrain(const TerrainSpec& t) {
   terrain_space_ = dHashSpaceCreate(nullptr);
   dSpaceSetCleanup(terrain_space_, 1);
   const double nx = -std::sin(t.slope_rad), nz = std::cos(t.slope_rad);
-  if (t.holes.empty()) {
+  if (!t.ground_plane) {
+    dCreatePlane(terrain_space_, 0, 0, 1, t.catch_plane_z);
+  } else if (t.holes.empty()) {
     dCreatePlane(terrain_space_, nx, 0, nz, 0);
   } else {
     // Ground with pits: a grid of boxes, top at z = 0, cut along the hole edges; cells inside a hole are left out.
@@ -228,14 +230,14 @@ void World::build_terrain(const TerrainSpec& t) {
         dGeomID g = dCreateBox(terrain_space_, sx, sy, kThick);
         dGeomSetPosition(g, cx, cy, -0.5 * kThick);
       }
-    dCreatePlane(terrain_space_, 0, 0, 1, -1.0);  // pit floor 1 m down
+    dCreatePlane(terrain_space_, 0, 0, 1, -t.hole_depth);  // pit floor
   }
   for (const auto& b : t.boxes) {
     dGeomID g = dCreateBox(terrain_space_, b.size.x(), b.size.y(), b.size.z());
     dGeomSetPosition(g, b.centre.x(), b.centre.y(), b.centre.z());
-    dMatrix3 R;
-    dRFromAxisAndAngle(R, 0, 0, 1, b.yaw);
-    dGeomSetRotation(g, R);
+    const Mat3 R = (Eigen::AngleAxisd(b.yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(-b.pitch, Vec3::UnitY())).toRotationMatrix();
+    dMatrix3 Ro;
+    dGeomSetRotation(g, to_ode(R, Ro));
   }
 }
 
@@ -278,6 +280,12 @@ void World::set_pose(const std::array<double, kNumJoints>& q, double heading, do
     dBodySetTorque(bodies_[b], 0, 0, 0);
   }
   feet_ = {};
+}
+
+void World::add_force_at_link_point(int b, const Vec3& f, const Vec3& p_link) {
+  const LinkPose lp = link_pose(b);
+  const Vec3 p = lp.p + lp.R * p_link;
+  dBodyAddForceAtPos(bodies_[b], f.x(), f.y(), f.z(), p.x(), p.y(), p.z());
 }
 
 void World::add_joint_torque(int j, double tau) { dJointAddHingeTorque(joints_[j], tau); }

@@ -51,6 +51,7 @@ struct TerrainBox {
   Vec3 centre;
   Vec3 size;
   double yaw = 0;
+  double pitch = 0;  // about y (slopes: positive = uphill towards +x)
 };
 struct TerrainHole {  // an axis-aligned pit in the ground plane, centre (x, y), size (sx, sy)
   double x, y, sx, sy;
@@ -59,6 +60,9 @@ struct TerrainSpec {
   double slope_rad = 0;  // ground plane pitched about y (uphill for x > 0 when positive)
   std::vector<TerrainBox> boxes;
   std::vector<TerrainHole> holes;
+  double hole_depth = 1.0;  // pit floor depth below the ground [m]
+  bool ground_plane = true;  // false: the boxes form the ground (steps, slopes); a catch plane 1 m below
+  double catch_plane_z = -1.0;
 };
 
 struct FootContact {
@@ -86,6 +90,8 @@ class World {
   void add_joint_torque(int j, double tau);
   void set_joint_velocity_drive(int j, double v_target, double b);
   void clear_joint_velocity_drive(int j);
+  // An external force (world frame) at a point given in the body's link frame, for the next step.
+  void add_force_at_link_point(int b, const Vec3& force, const Vec3& point_in_link);
   // Torque about the hinge axis that the joint's motor and limit rows applied to the child body in the
   // last step (from ODE's joint feedback; valid for joints with a velocity drive).
   double joint_drive_torque(int j) const;

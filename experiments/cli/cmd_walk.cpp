@@ -8,6 +8,7 @@
 #include "engine/controller_file.hpp"
 #include "engine/episode.hpp"
 #include "engine/recorder.hpp"
+#include "engine/scenario_setup.hpp"
 #include "experiments/cli/commands.hpp"
 #include "experiments/cli/common.hpp"
 
@@ -16,6 +17,8 @@ namespace nw::cli {
 namespace {
 struct WalkFlags {
   std::string controller = "stand";
+  std::string scenario;
+  CLI::Option* duration_opt = nullptr;
   double v_ref = 0, h_ref = 0, duration = 10;
   std::uint64_t seed = 1;
   std::string record;
@@ -33,12 +36,27 @@ void run_walk(const WalkFlags& f) {
     throw CLI::RuntimeError(2);
   }
   engine::EpisodeSetup setup;
-  setup.duration_s = f.duration;
-  setup.robot.world = f.physics.options();
-  setup.robot.torque_noise = !f.no_noise;
-  setup.stop_at_fall = !f.keep_going;
-  const model::Command c{f.v_ref, f.h_ref};
-  setup.command = [c](double) { return c; };
+  std::string scenario_name = "constant";
+  if (!f.scenario.empty()) {
+    try {
+      const engine::Scenario sc = engine::load_scenario(f.scenario);
+      setup = engine::episode_setup(sc, f.physics.options(), f.scenario);
+      scenario_name = sc.name;
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      throw CLI::RuntimeError(2);
+    }
+    if (f.duration_opt->count()) setup.duration_s = f.duration;
+    if (f.no_noise) setup.robot.torque_noise = false;
+    if (f.keep_going) setup.stop_at_fall = false;
+  } else {
+    setup.duration_s = f.duration;
+    setup.robot.world = f.physics.options();
+    setup.robot.torque_noise = !f.no_noise;
+    setup.stop_at_fall = !f.keep_going;
+    const model::Command c{f.v_ref, f.h_ref};
+    setup.command = [c](double) { return c; };
+  }
   std::unique_ptr<engine::Recorder> rec;
   if (!f.record.empty()) rec = std::make_unique<engine::Recorder>(f.record, f.record_rate);
   const auto t0 = std::chrono::steady_clock::now();
@@ -55,9 +73,15 @@ void run_walk(const WalkFlags& f) {
   j["leg_collisions"] = r.leg_collisions;
   j["steps"] = r.steps;
   j["seed"] = f.seed;
-  j["v_ref"] = f.v_ref;
-  j["h_ref"] = f.h_ref;
-  j["duration_s"] = f.duration;
+  j["scenario"] = scenario_name;
+  if (f.scenario.empty()) {
+    j["v_ref"] = f.v_ref;
+    j["h_ref"] = f.h_ref;
+  } else {
+    j["scenario_file"] = f.scenario;
+  }
+  j["duration_s"] = setup.duration_s;
+  j["pushes"] = r.pushes;
   j["dt_s"] = setup.robot.world.dt;
   j["solver"] = model::solver_name(setup.robot.world);
   j["torque_noise"] = setup.robot.torque_noise;
@@ -83,10 +107,22 @@ void add_walk_command(CLI::App& app) {
   auto* w = app.add_subcommand("walk", "Run one episode and print its metrics");
   w->add_option("--controller", f->controller, "controller: stand, limp, or a TOML controller file")
       ->capture_default_str();
-  w->add_option("--v-ref", f->v_ref, "speed command [m/s]")->check(finite_range(0.0, 1.5))->capture_default_str();
-  w->add_option("--h-ref", f->h_ref, "heading command")->check(finite_range(-1.5, 1.5))->capture_default_str();
-  w->add_option("--duration", f->duration, "simulated time [s]")->check(finite_range(1e-3, 3600))->capture_default_str();
-  w->add_option("--seed", f->seed, "episode seed (torque noise, solver order)")->capture_default_str();
+  auto* sc = w->add_option("--scenario", f->scenario, "scenario TOML (commands over time, pushes, terrain, options)")
+                ->check(CLI::ExistingFile);
+  w->add_option("--v-ref", f->v_ref, "constant speed command [m/s]")
+      ->check(finite_range(0.0, 1.5))
+      ->capture_default_str()
+      ->excludes(sc);
+  w->add_option("--h-ref", f->h_ref, "constant heading command (+ = right)")
+      ->check(finite_range(-1.5, 1.5))
+      ->capture_default_str()
+      ->excludes(sc);
+  f->duration_opt = w->add_option("--duration", f->duration, "simulated time [s] (overrides the scenario's)")
+                        ->check(finite_range(1e-3, 36000))
+                        ->capture_default_str();
+  w->add_option("--seed", f->seed, "episode seed (torque noise, solver order, pushes)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   w->add_option("--record", f->record, "write a CSV trajectory to this file");
   w->add_option("--record-rate", f->record_rate, "recording rate [Hz]")->check(finite_range(1, 10000))->capture_default_str();
   w->add_flag("--no-noise", f->no_noise, "switch the 0.4 Nm torque-sensing noise off");

@@ -194,7 +194,7 @@ x_m = 10
 height_m = 0.02
 [options]
 torque_noise = true
-start_state = "standing"
+start_state = "stance"
 duration_s = 20
 stop_at_fall = false
 )");
@@ -212,13 +212,13 @@ stop_at_fall = false
   ASSERT_EQ(s.terrain.slopes.size(), 1u);
   ASSERT_EQ(s.terrain.steps.size(), 1u);
   EXPECT_FALSE(s.terrain.is_flat());
-  EXPECT_EQ(s.options.start_state, "standing");
+  EXPECT_EQ(s.options.start_state, "stance");
   EXPECT_FALSE(s.options.stop_at_fall);
   EXPECT_TRUE(s.options.torque_noise);
   EXPECT_DOUBLE_EQ(s.options.duration_s, 20.0);
   const auto j = to_json(s);
   EXPECT_EQ(j["h_ref"]["segments"].size(), 2u);
-  EXPECT_EQ(j["options"]["start_state"], "standing");
+  EXPECT_EQ(j["options"]["start_state"], "stance");
 }
 
 TEST(ScenarioLoad, RejectsBadFiles) {

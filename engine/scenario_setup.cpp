@@ -1,0 +1,74 @@
+#include "engine/scenario_setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nw::engine {
+
+model::TerrainSpec terrain_spec(const Terrain& t, const std::string& source) {
+  model::TerrainSpec spec;
+  for (const auto& h : t.holes) {
+    spec.holes.push_back({h.x_m, h.y_m, h.size_m, h.size_m});
+    spec.hole_depth = std::max(spec.hole_depth, h.depth_m);
+  }
+  if (t.steps.empty() && t.slopes.empty()) return spec;
+  if (!t.holes.empty()) throw ScenarioError(source + ": key 'terrain': holes cannot be combined with steps or slopes");
+  // Ground profile along x: breakpoints where the height changes (steps: jumps; slopes: linear).
+  struct Piece {
+    double x0, x1, z0, z1;
+  };
+  struct Event {
+    double x0, x1;  // x1 == x0 for a step
+    double dz_step;
+    double angle;
+  };
+  std::vector<Event> ev;
+  for (const auto& s : t.steps) ev.push_back({s.x_m, s.x_m, s.height_m, 0});
+  for (const auto& s : t.slopes) ev.push_back({s.x_start_m, s.x_end_m, 0, s.angle_deg * M_PI / 180.0});
+  std::sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.x0 < b.x0; });
+  constexpr double kFar = 60.0, kThick = 1.0;
+  std::vector<Piece> pieces;
+  double x = -kFar, z = 0;
+  for (const auto& e : ev) {
+    if (e.x0 < x - 1e-9) throw ScenarioError(source + ": key 'terrain': steps and slopes overlap along x");
+    if (e.x0 > x) pieces.push_back({x, e.x0, z, z});
+    x = e.x0;
+    if (e.x1 > e.x0) {
+      const double z1 = z + std::tan(e.angle) * (e.x1 - e.x0);
+      pieces.push_back({e.x0, e.x1, z, z1});
+      x = e.x1;
+      z = z1;
+    } else {
+      z += e.dz_step;
+    }
+  }
+  pieces.push_back({x, kFar, z, z});
+  double zmin = 0;
+  for (const auto& p : pieces) {
+    zmin = std::min({zmin, p.z0, p.z1});
+    const double len = std::hypot(p.x1 - p.x0, p.z1 - p.z0);
+    const double pitch = std::atan2(p.z1 - p.z0, p.x1 - p.x0);
+    // Box whose top face runs from (x0, z0) to (x1, z1); its centre lies kThick/2 below the top face.
+    const model::Vec3 mid(0.5 * (p.x0 + p.x1), 0, 0.5 * (p.z0 + p.z1));
+    const model::Vec3 down(std::sin(pitch), 0, -std::cos(pitch));
+    spec.boxes.push_back({mid + 0.5 * kThick * down, model::Vec3(len, 2 * kFar, kThick), 0, pitch});
+  }
+  spec.ground_plane = false;
+  spec.catch_plane_z = zmin - 1.0;
+  return spec;
+}
+
+EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world, const std::string& source) {
+  EpisodeSetup s;
+  s.duration_s = sc.options.duration_s;
+  s.stop_at_fall = sc.options.stop_at_fall;
+  s.robot.world = world;
+  s.robot.torque_noise = sc.options.torque_noise;
+  s.robot.terrain = terrain_spec(sc.terrain, source);
+  s.pushes = sc.pushes;
+  const Schedule v = sc.v_ref, h = sc.h_ref;
+  s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
+  return s;
+}
+
+}  // namespace nw::engine

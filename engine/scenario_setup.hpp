@@ -1,0 +1,18 @@
+// From a Scenario (what to do) to an EpisodeSetup (how the runner does it): command schedules,
+// pushes, terrain geometry, options.
+#pragma once
+
+#include "engine/episode.hpp"
+#include "engine/scenario.hpp"
+
+namespace nw::engine {
+
+// Holes become pits in a ground of boxes; steps and slopes become a ground profile along x made of
+// boxes (flat pieces and inclined pieces), with a catch plane 1 m below. Holes cannot be combined
+// with steps or slopes (ScenarioError).
+model::TerrainSpec terrain_spec(const Terrain& terrain, const std::string& source = "<scenario>");
+
+EpisodeSetup episode_setup(const Scenario& scenario, const model::WorldOptions& world = {},
+                           const std::string& source = "<scenario>");
+
+}  // namespace nw::engine

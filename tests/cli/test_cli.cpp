@@ -1,0 +1,159 @@
+// The command-line contract: JSON keys, exit codes and messages on bad input, cross-process determinism.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+struct CmdResult {
+  int code;
+  std::string out;  // stdout and stderr together
+};
+
+CmdResult run(const std::string& args) {
+  const std::string cmd = std::string(NW_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+nlohmann::json json_of(const CmdResult& r) {
+  const auto b = r.out.find('{');
+  EXPECT_NE(b, std::string::npos) << r.out;
+  return nlohmann::json::parse(r.out.substr(b));
+}
+
+std::filesystem::path tmpdir() {
+  auto d = std::filesystem::temp_directory_path() / ("nw_cli_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  return d;
+}
+}  // namespace
+
+TEST(Cli, HelpOnEveryCommand) {
+  for (const char* c : {"", "model", "model info", "walk", "plot", "bench", "metrics"}) {
+    const CmdResult r = run(std::string(c) + " --help");
+    EXPECT_EQ(r.code, 0) << c << ": " << r.out;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << c;
+  }
+}
+
+TEST(Cli, ModelInfoJson) {
+  const CmdResult r = run("model info --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = json_of(r);
+  EXPECT_EQ(j["dof"], 23);
+  EXPECT_EQ(j["bodies"], 24);
+  EXPECT_NEAR(j["mass_kg"].get<double>(), 30.86, 0.01);
+  EXPECT_NEAR(j["leg_length_m"].get<double>(), 0.4268, 1e-6);
+  EXPECT_GT(j["height_m"].get<double>(), 0.9);
+  ASSERT_EQ(j["joints"].size(), 23u);
+  EXPECT_EQ(j["joints"][0], "RHipSag");
+  EXPECT_EQ(j["joints"][22], "LElbj");
+}
+
+TEST(Cli, WalkStandJsonAndCrossProcessDeterminism) {
+  const CmdResult a = run("walk --controller stand --v-ref 0 --h-ref 0 --duration 2 --seed 5 --json");
+  const CmdResult b = run("walk --controller stand --v-ref 0 --h-ref 0 --duration 2 --seed 5 --json");
+  ASSERT_EQ(a.code, 0) << a.out;
+  const auto ja = json_of(a), jb = json_of(b);
+  for (const char* k : {"status", "fell", "time_s", "distance_m", "mean_speed_mps", "heading_change_rad"})
+    EXPECT_TRUE(ja.contains(k)) << k;
+  EXPECT_EQ(ja["status"], "ok");
+  EXPECT_EQ(ja["fell"], false);
+  EXPECT_EQ(ja["trajectory_hash"], jb["trajectory_hash"]);  // two processes, same seed: same trajectory
+  const auto jc = json_of(run("walk --controller stand --duration 2 --seed 6 --json"));
+  EXPECT_NE(ja["trajectory_hash"], jc["trajectory_hash"]);
+}
+
+TEST(Cli, LimpFalls) {
+  const auto j = json_of(run("walk --controller limp --duration 5 --json"));
+  EXPECT_EQ(j["fell"], true);
+  EXPECT_EQ(j["status"], "fell");
+}
+
+TEST(Cli, BadInputIsRejectedWithAClearMessage) {
+  struct Case {
+    const char* args;
+    const char* expect;  // part of the message
+  };
+  const Case cases[] = {
+      {"walk --no-such-flag", "no-such-flag"},
+      {"walk --duration abc", "abc"},
+      {"walk --duration nan", "finite"},
+      {"walk --duration -1", "-1"},
+      {"walk --v-ref inf", "finite"},
+      {"walk --h-ref 7", "range"},
+      {"walk --seed -3", "seed"},
+      {"walk --controller /no/such/file.toml", "/no/such/file.toml"},
+      {"plot /no/such.csv --out /tmp/x", "/no/such.csv"},
+      {"frobnicate", "frobnicate"},
+      {"bench --steps 5", "steps"},
+  };
+  for (const auto& c : cases) {
+    const CmdResult r = run(c.args);
+    EXPECT_NE(r.code, 0) << c.args;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << " -> " << r.out;
+  }
+}
+
+TEST(Cli, BadControllerFileNamesKeyAndRange) {
+  const auto d = tmpdir();
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(d / name) << text;
+    return (d / name).string();
+  };
+  const std::string unknown = write("unknown.toml", "[controller]\ntype = \"stand\"\n[params]\nbogus = 1\n");
+  CmdResult r = run("walk --controller " + unknown + " --duration 0.1");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("bogus"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(unknown), std::string::npos) << r.out;
+  const std::string range = write("range.toml", "[controller]\ntype = \"stand\"\n[params]\ngain_scale = 50\n");
+  r = run("walk --controller " + range + " --duration 0.1");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("gain_scale"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[0, 10]"), std::string::npos) << r.out;
+  const std::string nan = write("nan.toml", "[controller]\ntype = \"stand\"\n[params.pose]\nRKneeSag = nan\n");
+  r = run("walk --controller " + nan + " --duration 0.1");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("pose.RKneeSag"), std::string::npos) << r.out;
+  const std::string good = write("good.toml", "[controller]\ntype = \"stand\"\n[params]\ngain_scale = 1.1\n");
+  r = run("walk --controller " + good + " --duration 0.5 --json");
+  EXPECT_EQ(r.code, 0) << r.out;
+}
+
+TEST(Cli, RecordPlotAndMetrics) {
+  const auto d = tmpdir();
+  const std::string csv = (d / "stand.csv").string();
+  CmdResult r = run("walk --controller stand --duration 1 --record " + csv + " --record-rate 50 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(json_of(r)["record_rows"], 51);  // t = 0, 0.02, ..., 1.0
+  r = run("plot " + csv + " --out " + (d / "plots").string() + " --times 0.2,0.8");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* png : {"sagittal.png", "frontal.png", "joints.png", "top.png"})
+    EXPECT_GT(std::filesystem::file_size(d / "plots" / png), 1000u) << png;
+  r = run("plot " + csv + " --out " + (d / "plots").string() + " --times 5");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("outside the recording"), std::string::npos) << r.out;
+  r = run("metrics " + csv + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(json_of(r)["fell"], false);
+}
+
+TEST(Cli, BenchJsonKeys) {
+  const CmdResult r = run("bench --json --steps 200 --reps 1");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = json_of(r);
+  for (const char* k : {"physics_step_us", "full_step_us", "rtf_per_core", "dt_s", "solver", "peak_rss_mb"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_GT(j["physics_step_us"].get<double>(), 0);
+}
