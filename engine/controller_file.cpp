@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "model/nms/controller.hpp"
 #include "model/stand_controller.hpp"
 
 namespace nw::engine {
@@ -57,6 +58,11 @@ const std::vector<ControllerType>& controller_types() {
       {"limp", "zero torque on every joint (the robot collapses)", [] { return model::ParamSet{}; },
        [](const model::ParamSet&) -> std::unique_ptr<model::ControllerSpec> {
          return std::make_unique<model::LimpSpec>();
+       }},
+      {"nms", "neuromuscular walking controller (muscles, reflexes, CPG, speed and heading laws; docs/controller.md)",
+       &model::nms::NmsParams::registry,
+       [](const model::ParamSet& p) -> std::unique_ptr<model::ControllerSpec> {
+         return std::make_unique<model::nms::NmsSpec>(model::nms::NmsParams::from(p));
        }},
   };
   return types;

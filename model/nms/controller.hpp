@@ -1,0 +1,169 @@
+#pragma once
+// The neuromuscular walking controller (paper Secs. 2-3, Appendices 7.1-7.2), controller type
+// "nms". Reads only SensorData (encoders, rates, torque sensors, waist IMU, foot F/T), drives the
+// leg joints and the sagittal arm joints with muscle torques (torque mode) and servoes the waist and
+// the shoulder roll/yaw joints (position mode), as in research/nms_walk_spec.md 10-11.
+// docs/controller.md maps every equation to the function that computes it.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "model/controller.hpp"
+#include "model/nms/cpg_networks.hpp"
+#include "model/nms/delays.hpp"
+#include "model/nms/gait_state.hpp"
+#include "model/nms/muscle.hpp"
+#include "model/nms/muscle_table.hpp"
+#include "model/nms/reflexes.hpp"
+#include "model/nms/speed_laws.hpp"
+#include "model/nms/turning.hpp"
+#include "model/params.hpp"
+#include "model/stand_controller.hpp"
+
+namespace nw::model::nms {
+
+/// Soft joint limit (spec 2.5): one-sided nonlinear spring-damper outside [q_min, q_max].
+struct SoftLimit {
+  double q_min = -1e9, q_max = 1e9, k = 0;
+};
+/// tau_raw = k (q_min - q)(w - qd) if q < q_min and qd < w; -k (q - q_max)(w + qd) if q > q_max
+/// and qd > -w; else 0 (w = omega_th).
+double soft_limit_torque(const SoftLimit& s, double q, double qd, double omega_th);
+
+/// The start procedure (spec 9.2 simplified, A9): a joint PD holding the start pose while the
+/// COM shifts over the first stance foot, then WALK with a CPG kick and a torque blend from the
+/// PD to the muscles.
+struct StartParams {
+  double stand_duration = 1.0;  ///< [s] UPRIGHT phase (spec: 2 s)
+  double ramp_duration = 0.8;   ///< [s] COM shift and upper-body references ramp
+  double blend_duration = 0.1;  ///< [s] PD -> muscle torque blend after the switch
+  double pd_scale = 1.0;        ///< scale of the stand PD gains (StandParams::default_gains)
+  int first_swing = 0;          ///< 0 right, 1 left
+  double com_medial = 0.01;     ///< [m] final lateral COM target: medial of the first stance foot
+  double com_shift_gain = 1.0;  ///< fraction of the geometric COM shift applied by the hip/ankle sway
+  double kick = 0.5;            ///< initial membrane state of the neurons of the first step
+};
+
+struct MuscleRunOptions {
+  MuscleOptions muscle;            ///< substeps, activation scheme
+  bool simulate_unused = false;    ///< simulate muscles whose torques are not applied
+  double noise_amplitude = 0.0;    ///< stimulation noise S (1 + n), n piecewise linear in [-a, a]
+  double noise_period = 0.1;       ///< [s] between noise nodes
+  std::uint64_t noise_seed = 1;
+};
+
+/// Every value of the controller (the ParamSet registry maps names to these fields).
+struct NmsParams {
+  CpgKind cpg = CpgKind::kTwelveNeuron;
+  int cpg_substeps = 1;
+  Cpg12Params cpg12;
+  Cpg6Params cpg6;
+  CpgSyncParams sync;
+  SpeedLaws speed = SpeedLaws::defaults();
+  TurningLaws turning;
+  SagittalParams sagittal;
+  LateralParams lateral;
+  bool lateral_torque_mode = true;  ///< 3D rules drive hip roll/yaw and ankle roll in torque mode
+  ArmParams arm;
+  double shoulder_roll_ref = 0.09, shoulder_yaw_ref = 0.14;  ///< position refs (R: -, L: +) [rad]
+  std::array<double, 3> waist_ref{};                          ///< roll, pitch, yaw [rad]
+  std::array<SoftLimit, kNumJoints> soft = default_soft_limits();
+  double soft_omega_th = 0.01745, soft_filter_tau = 0.05;
+  MuscleRunOptions muscles;
+  GaitParams gait;
+  DelayTicks delays;
+  StartParams start;
+  double com_rate_filter_tau = 0.01;  ///< [s] low-pass of finite-difference rates (0 = none)
+
+  static std::array<SoftLimit, kNumJoints> default_soft_limits();
+  /// The named, bounded parameters (names: docs/controller.md).
+  static ParamSet registry();
+  /// Reads every registered value; throws ParamError for unknown names or invalid discrete values.
+  static NmsParams from(const ParamSet& p);
+};
+
+/// What the controller computed at its last tick (tests, studies, plots).
+struct NmsTelemetry {
+  bool walking = false;
+  double walk_start = 0;
+  GaitState gait;
+  CpgOutput cpg;
+  TrState tr;
+  GammaState gamma;
+  TurningParams turn;
+  LateralRefs refs;
+  LateralDemand lateral;
+  std::array<double, kNumSpeedParams> speed{};
+  std::array<double, kNumMuscleInstances> stim{};
+  std::array<double, kNumJoints> tau_muscle{}, tau_soft{};
+  std::array<double, 2> load{}, load_mean{};
+  SensoryInputs sensed;  ///< undelayed signals of this tick
+  double energy = 0;     ///< total metabolic energy of all 48 muscles [J]
+  double blend = 0;      ///< 0: stand PD, 1: muscles
+};
+
+class NmsController final : public Controller {
+ public:
+  NmsController(const RobotModel& model, const NmsParams& p);
+  void reset(const SensorData& s) override;
+  void update(const SensorData& s, const Command& c, ActuatorCommand& out) override;
+  const NmsTelemetry& telemetry() const { return tel_; }
+  const std::array<MuscleState, kNumMuscleInstances>& muscle_states() const { return ms_; }
+  const NmsParams& params() const { return p_; }
+
+ private:
+  void sense(const SensorData& s, double dt);
+  void start_walking(double t);
+
+  const RobotModel& model_;
+  const NmsParams p_;
+  const Cpg cpg_;
+  const std::vector<MuscleInstance> muscles_;
+  std::array<bool, kNumMuscleInstances> simulated_{};
+  double unused_energy_rate_ = 0;
+  double weight_ = 1;
+  std::array<double, kNumBodies> body_mass_{};
+  std::array<Vec3, kNumBodies> body_com_{};  // mass-weighted COM of link + lumped masses
+  double total_mass_ = 1;
+
+  // State.
+  bool initialized_ = false;
+  double t_prev_ = 0, t0_ = 0;
+  std::array<double, kNumJoints> q0_{};
+  double sway_ = 0;  // final hip/ankle roll sway of the standing phase [rad]
+  std::array<double, 2> sole_height_{};  // waist origin above each sole point [m]
+  std::array<double, 2> foot_pitch_{};
+  bool pending_virtual_strike_ = false;
+  std::array<PdGains, kNumJoints> stand_gains_{};
+  CpgState cpg_state_;
+  GaitState gait_;
+  std::array<RunningMean, 2> mean_;
+  SensoryPathways paths_;
+  GammaState gamma_;
+  TrState tr_;
+  std::array<MuscleState, kNumMuscleInstances> ms_{};
+  std::array<double, kNumJoints> soft_f_{};
+  struct Prev {
+    double trunk_pitch = 0, trunk_roll = 0;
+    std::array<double, 2> com_lat{}, foot_roll{};
+    bool valid = false;
+  } prev_;
+  std::array<std::uint64_t, kNumMuscleInstances> rng_{};
+  std::array<double, kNumMuscleInstances> noise_a_{}, noise_b_{};
+  double noise_t0_ = 0;
+  NmsTelemetry tel_;
+};
+
+class NmsSpec final : public ControllerSpec {
+ public:
+  explicit NmsSpec(NmsParams p = {}) : p_(std::move(p)) {}
+  std::string name() const override { return "nms"; }
+  std::unique_ptr<Controller> make(const RobotModel& model) const override;
+  const NmsParams& params() const { return p_; }
+
+ private:
+  NmsParams p_;
+};
+
+}  // namespace nw::model::nms

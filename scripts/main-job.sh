@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# The README's main job (`make run`): a standing episode with its pictures, then (when the campaign
+# engine is present) the small smoke campaign and its tables. Outputs go to results/runs/main/.
+set -euo pipefail
+NW=${1:-build/neurowalk}
+OUT=results/runs/main
+mkdir -p "$OUT"
+echo "== stance episode (PD stand controller, 10 s, seed 1, torque noise on)"
+"$NW" walk --controller stand --duration 10 --seed 1 --record "$OUT/stand.csv" --json | tee "$OUT/stand.json"
+echo "== plots of the recording"
+"$NW" plot "$OUT/stand.csv" --out "$OUT/plots"
+"$NW" metrics "$OUT/stand.csv" --json > "$OUT/stand_metrics.json"
+if "$NW" campaign --help >/dev/null 2>&1 && [ -f experiments/smoke.toml ]; then
+  echo "== smoke campaign (experiments/smoke.toml)"
+  rm -rf "$OUT/smoke"
+  "$NW" campaign run experiments/smoke.toml --out "$OUT/smoke"
+  "$NW" campaign export "$OUT/smoke"
+  echo "-- $OUT/smoke/final.csv"
+  cat "$OUT/smoke/final.csv"
+fi
+echo "== done: $OUT"

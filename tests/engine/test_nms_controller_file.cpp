@@ -1,0 +1,61 @@
+// Controller files of type nms: unknown names and out-of-range values are rejected with the name
+// and the range; a file round-trips; the committed default file matches the registry; an episode
+// runs through the engine.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "engine/controller_file.hpp"
+#include "engine/episode.hpp"
+#include "model/nms/controller.hpp"
+
+namespace ng = nw::engine;
+
+namespace {
+std::string error_of(const std::string& text) {
+  try {
+    ng::parse_controller_config(text, "test.toml");
+  } catch (const ng::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(NmsControllerFile, RejectsUnknownNamesAndOutOfRangeValuesWithNameAndRange) {
+  const std::string head = "[controller]\ntype = \"nms\"\n[params]\n";
+  const std::string unknown = error_of(head + "\"reflex.G_FOO\" = 1.0\n");
+  EXPECT_NE(unknown.find("reflex.G_FOO"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("unknown parameter"), std::string::npos) << unknown;
+  const std::string range = error_of(head + "\"yaw.kp\" = 2000\n");
+  EXPECT_NE(range.find("yaw.kp"), std::string::npos) << range;
+  EXPECT_NE(range.find("1000"), std::string::npos) << range;  // the upper bound is named
+  const std::string table2 = error_of(head + "[params.turn.poly]\nK_y_in = 0.5\n");
+  EXPECT_NE(table2.find("turn.poly.K_y_in"), std::string::npos) << table2;
+  EXPECT_NE(table2.find("0.4"), std::string::npos) << table2;  // Table 2 bound
+  EXPECT_EQ(error_of(head + "\"yaw.kp\" = 300\n\"cpg.network\" = 6\n"), "");
+}
+
+TEST(NmsControllerFile, RoundTripsAndTheDefaultFileMatchesTheRegistry) {
+  ng::ControllerConfig cfg = ng::load_controller_config("nms");
+  ng::apply_params(cfg, {{"speed.tau.L", -0.1234567890123}, {"lat.psi_ref", 0.07}, {"cpg.network", 6}}, "test");
+  const auto again = ng::parse_controller_config(ng::to_toml(cfg), "roundtrip");
+  ASSERT_EQ(again.params.defs().size(), cfg.params.defs().size());
+  for (std::size_t i = 0; i < cfg.params.defs().size(); ++i)
+    EXPECT_EQ(again.params.defs()[i].value, cfg.params.defs()[i].value) << cfg.params.defs()[i].name;
+  const auto file = ng::load_controller_config(std::string(NW_SOURCE_DIR) + "/results/controllers/nms_default.toml");
+  const auto reg = nw::model::nms::NmsParams::registry();
+  ASSERT_EQ(file.params.defs().size(), reg.defs().size()) << "regenerate results/controllers/nms_default.toml";
+  for (std::size_t i = 0; i < reg.defs().size(); ++i)
+    EXPECT_EQ(file.params.defs()[i].value, reg.defs()[i].value) << reg.defs()[i].name;
+}
+
+TEST(NmsControllerFile, EpisodeRunsThroughTheEngineWithoutDiverging) {
+  const auto spec = ng::load_controller("nms");
+  ng::EpisodeSetup setup;
+  setup.duration_s = 2.0;
+  setup.command = [](double) { return nw::model::Command{0.65, 0.0}; };
+  const auto r = ng::run_episode(nw::model::coman(), *spec, setup, 3);
+  EXPECT_NE(r.status, ng::EpisodeStatus::Diverged) << r.message;
+  EXPECT_GT(r.time_s, 1.5);  // stands for 1 s, then starts walking
+}

@@ -1,0 +1,211 @@
+// The nms controller as a whole: turning wiring (Gamma, Eq. 3) inside the controller on a
+// synthetic gait, the parameter registry, and a 2 s episode on the simulated robot without NaN and
+// without allocation in update().
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <set>
+
+#include "model/nms/controller.hpp"
+#include "model/robot.hpp"
+
+namespace nms = nw::model::nms;
+using namespace nw::model;
+
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+// Allocation counter for this test binary (counts only while `g_count_allocs` is set).
+namespace {
+std::atomic<bool> g_count_allocs{false};
+std::atomic<long> g_allocs{0};
+}  // namespace
+void* operator new(std::size_t n) {
+  if (g_count_allocs.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+// Runs the controller on synthetic sensors: stance pose, level IMU, foot loads from a gait
+// schedule (cycle T, each foot unloaded 0.3 s per cycle, right first). Calls f(t, telemetry, out).
+struct Synthetic {
+  nms::NmsParams p;
+  double T = 0.8;
+  template <class F>
+  void run(double duration, double h_after_1s, F&& f) {
+    p.start.stand_duration = 0.2;
+    nms::NmsController c(coman(), p);
+    SensorData s;
+    s.q = stance_pose();
+    c.reset(s);
+    ActuatorCommand out{};
+    for (int k = 0; k <= static_cast<int>(duration * 1000); ++k) {
+      s.t = k * 0.001;
+      const double ph = std::fmod(s.t - 0.5 + 10 * T, T);
+      const bool right_up = s.t >= 0.5 && ph < 0.3;
+      const bool left_up = s.t >= 0.5 && ph >= 0.4 && ph < 0.7;
+      s.ft[0].force = Vec3(0, 0, right_up ? 0.0 : 140.0);
+      s.ft[1].force = Vec3(0, 0, left_up ? 0.0 : 140.0);
+      Command cmd{0.65, s.t >= 1.0 ? h_after_1s : 0.0};
+      c.update(s, cmd, out);
+      f(s.t, c.telemetry(), out);
+    }
+  }
+};
+
+}  // namespace
+
+TEST(NmsController, HeadingCommandDrivesTheHipYawReferencesWithThePaperSigns) {
+  // Straight: every reference exactly 0.
+  Synthetic straight;
+  int strikes = 0;
+  straight.run(4.0, 0.0, [&](double, const nms::NmsTelemetry& t, const ActuatorCommand&) {
+    ASSERT_EQ(t.refs.yaw[0], 0.0);
+    ASSERT_EQ(t.refs.yaw[1], 0.0);
+    strikes = t.gait.strikes;
+  });
+  EXPECT_GE(strikes, 6);
+
+  for (double h : {0.6, -0.6}) {
+    Synthetic turn;
+    const double kin = turn.p.turning.eval(0.65).k_y_in, kout = turn.p.turning.eval(0.65).k_y_out;
+    double min_R = 0, max_L = 0, her_R = 0, her_L = 0;
+    int both = 0;
+    turn.run(5.0, h, [&](double t, const nms::NmsTelemetry& tel, const ActuatorCommand&) {
+      const double yR = tel.refs.yaw[0], yL = tel.refs.yaw[1];
+      // Both turns rotate the right hip to negative and the left to positive yaw references (Eq. 3);
+      // the inner leg gets k_y,in and the outer leg k_y,out.
+      ASSERT_LE(yR, 0.0);
+      ASSERT_GE(yL, 0.0);
+      if (h > 0) {
+        ASSERT_EQ(tel.gamma.L, 0.0);
+        if (t > 1.7) {
+          ASSERT_NEAR(tel.gamma.R, 0.6, 1e-12);
+        }
+      } else {
+        ASSERT_EQ(tel.gamma.R, 0.0);
+        if (t > 1.7) {
+          ASSERT_NEAR(tel.gamma.L, 0.6, 1e-12);
+        }
+      }
+      if (yR < -1e-4 && yL > 1e-4) {
+        ++both;
+        // Right turn: inner = right leg (k_in on phi_R); left turn: inner = left leg.
+        const double ratio = -yR / yL;
+        ASSERT_NEAR(ratio, h > 0 ? kin / kout : kout / kin, 1e-9);
+      }
+      min_R = std::min(min_R, yR);
+      max_L = std::max(max_L, yL);
+      her_R = std::max(her_R, tel.stim[nms::muscle_index(nms::kHER, nms::Side::kRight)]);
+      her_L = std::max(her_L, tel.stim[nms::muscle_index(nms::kHER, nms::Side::kLeft)]);
+    });
+    EXPECT_GT(both, 100) << "h = " << h;
+    EXPECT_LT(min_R, -0.01);
+    EXPECT_GT(max_L, 0.01);
+    // The external rotators receive the transverse PD (the legs stand at yaw 0 here).
+    EXPECT_GT(her_R, 0.5);
+    EXPECT_GT(her_L, 0.5);
+  }
+}
+
+TEST(NmsController, RegistryNamesAreUniqueAndRoundTrip) {
+  const ParamSet reg = nms::NmsParams::registry();
+  std::set<std::string> names;
+  for (const auto& d : reg.defs()) {
+    EXPECT_TRUE(names.insert(d.name).second) << d.name;
+    EXPECT_LE(d.lower, d.value) << d.name;
+    EXPECT_LE(d.value, d.upper) << d.name;
+  }
+  EXPECT_GT(reg.defs().size(), 150u);
+  for (const char* n : {"cpg.network", "speed.tau.K", "speed.tau.M", "speed.G_VAS.L", "turn.mode", "turn.poly.M_v_l",
+                        "reflex.G_TA_st", "lat.kp_psi", "yaw.kp", "upper.arm_gain", "soft.KneeSag.k", "muscle.substeps",
+                        "gait.min_swing", "delay.long", "start.stand_duration"})
+    EXPECT_TRUE(reg.contains(n)) << n;
+  // from(registry()) gives the defaults; a changed value reaches its field, mirrored where it should.
+  ParamSet p = reg;
+  p.set("cpg.network", 6);
+  p.set("yaw.kp", 123);
+  p.set("soft.HipLat.q_min", -0.5);
+  p.set("speed.k_HFL.L", 1.5);
+  const auto v = nms::NmsParams::from(p);
+  EXPECT_EQ(v.cpg, nms::CpgKind::kSixNeuron);
+  EXPECT_EQ(v.lateral.kp_yaw, 123);
+  EXPECT_EQ(v.soft[RHipLat].q_min, -0.5);
+  EXPECT_EQ(v.soft[LHipLat].q_max, 0.5);
+  EXPECT_EQ(v.speed.law[nms::kSpHFL].L, 1.5);
+  const auto d = nms::NmsParams::from(reg);
+  EXPECT_EQ(d.cpg, nms::CpgKind::kTwelveNeuron);
+  EXPECT_EQ(d.lateral.kp_yaw, 500);
+  // Discrete values are checked.
+  p.set("cpg.network", 7);
+  EXPECT_THROW(nms::NmsParams::from(p), ParamError);
+  p.set("cpg.network", 12);
+  p.set("muscle.substeps", 2.5);
+  EXPECT_THROW(nms::NmsParams::from(p), ParamError);
+}
+
+TEST(NmsController, TwoSecondEpisodeWithoutNanOrAllocation) {
+  {  // the counter sees allocations
+    g_allocs = 0;
+    g_count_allocs = true;
+    auto* v = new std::vector<double>(10);
+    g_count_allocs = false;
+    delete v;
+    ASSERT_GE(g_allocs.load(), 2);
+  }
+  for (int net : {12, 6}) {
+    nms::NmsParams p;
+    p.cpg = net == 6 ? nms::CpgKind::kSixNeuron : nms::CpgKind::kTwelveNeuron;
+    p.start.stand_duration = 0.5;
+    ode_thread_init();
+    ode_seed_thread_rng(7);
+    Robot robot(coman(), RobotOptions{}, 11);
+    robot.place(stance_pose());
+    nms::NmsController c(coman(), p);
+    c.reset(robot.sense());
+    ActuatorCommand out{};
+    double max_tau = 0;
+    long allocs = 0;
+    for (int k = 0; k < 2000; ++k) {
+      const SensorData& s = robot.sense();
+      g_allocs = 0;
+      g_count_allocs = true;
+      c.update(s, Command{0.65, 0.3}, out);
+      g_count_allocs = false;
+      allocs += g_allocs;
+      for (int j = 0; j < kNumJoints; ++j) {
+        ASSERT_TRUE(std::isfinite(out.tau_ref[j])) << "joint " << j << " t " << s.t;
+        ASSERT_TRUE(std::isfinite(out.q_ref[j]));
+        if (out.mode[j] == JointMode::Torque) max_tau = std::max(max_tau, std::abs(out.tau_ref[j]));
+      }
+      for (const auto& m : c.muscle_states()) ASSERT_TRUE(std::isfinite(m.F) && std::isfinite(m.l_ce));
+      robot.step(out);
+      if (!robot.world().state_finite()) break;
+    }
+    EXPECT_EQ(allocs, 0) << "network " << net;
+    EXPECT_GT(max_tau, 1.0);    // the muscles do act
+    EXPECT_LT(max_tau, 500.0);  // plausible torques
+    EXPECT_TRUE(std::isfinite(c.telemetry().energy));
+    EXPECT_GT(c.telemetry().energy, 0.0);
+    // Leg joints in torque mode, waist and shoulder roll/yaw in position mode.
+    EXPECT_EQ(out.mode[RHipLat], JointMode::Torque);
+    EXPECT_EQ(out.mode[LHipYaw], JointMode::Torque);
+    EXPECT_EQ(out.mode[WaistSag], JointMode::Position);
+    EXPECT_EQ(out.mode[RShSag], JointMode::Torque);
+    EXPECT_EQ(out.mode[RShLat], JointMode::Position);
+  }
+}
+
+TEST(NmsController, SoftLimitsPushBackOutsideTheComfortRange) {
+  nms::SoftLimit s{-0.1, 0.2, 100};
+  EXPECT_EQ(nms::soft_limit_torque(s, 0.0, 5.0, 0.01745), 0.0);
+  EXPECT_NEAR(nms::soft_limit_torque(s, -0.2, 0.0, 0.01745), 100 * 0.1 * 0.01745, 1e-12);
+  EXPECT_GT(nms::soft_limit_torque(s, -0.2, -1.0, 0.01745), 0.0);
+  EXPECT_EQ(nms::soft_limit_torque(s, -0.2, 1.0, 0.01745), 0.0);  // already returning
+  EXPECT_LT(nms::soft_limit_torque(s, 0.3, 1.0, 0.01745), 0.0);
+}

@@ -1,0 +1,223 @@
+// Reflex rules on analytic inputs (spec 5, paper Appendix 7.1), with the anatomical signs checked
+// through the muscle geometry.
+#include <gtest/gtest.h>
+
+#include <array>
+
+#include "model/nms/muscle_geometry.hpp"
+#include "model/nms/reflexes.hpp"
+
+namespace nms = nw::model::nms;
+using nms::Side;
+
+namespace {
+nms::LegPhase stance_both() {
+  nms::LegPhase ph;
+  ph.stance = {true, true};
+  return ph;
+}
+// Torque a leg muscle would produce on its first joint at q = 0 for a unit force.
+double torque_dir(nms::MuscleType t, Side s) {
+  const auto m = nms::make_muscle(t, s);
+  return nms::joint_torque(m.geometry.joints[0], 0.0, 1.0);
+}
+}  // namespace
+
+TEST(NmsReflexes, SolPositiveForceFeedbackIsProportionalToTheDelayedForce) {
+  nms::SagittalParams p;
+  nms::SagittalSpeedValues v;
+  v.G_SOL = 1.5;
+  nms::CpgOutput y;
+  nms::HipCpgStim cpg;
+  std::array<nms::LegStim, 2> out{};
+  for (double F : {0.0, 0.1, 0.3, 0.6}) {
+    nms::SensoryInputs d;
+    d.F_SOL = {F, 2 * F};
+    nms::sagittal_stimulations(p, v, d, stance_both(), y, cpg, out);
+    EXPECT_DOUBLE_EQ(out[0][nms::kSOL], p.S_min + 1.5 * F);
+    EXPECT_DOUBLE_EQ(out[1][nms::kSOL], p.S_min + 1.5 * 2 * F);
+  }
+  // In swing, SOL is at S_min whatever the force.
+  nms::SensoryInputs d;
+  d.F_SOL = {0.5, 0.5};
+  nms::LegPhase swing;
+  nms::sagittal_stimulations(p, v, d, swing, y, cpg, out);
+  EXPECT_DOUBLE_EQ(out[0][nms::kSOL], p.S_min);
+}
+
+TEST(NmsReflexes, VasForceFeedbackIsCutWhenTheKneeOverExtends) {
+  nms::SagittalParams p;
+  p.phi_off_k = 0.1;
+  p.k_phi_k = 8.0;
+  nms::SagittalSpeedValues v;
+  v.G_VAS = 2.0;
+  nms::CpgOutput y;
+  nms::HipCpgStim cpg;
+  std::array<nms::LegStim, 2> out{};
+  nms::SensoryInputs d;
+  d.F_VAS = {0.2, 0.2};
+  d.knee = {0.5, 0.05};        // right: well flexed; left: near straight
+  d.knee_rate = {-1.0, -1.0};  // both extending
+  p.vas_rule = nms::VasKneeRule::kLiteral;
+  nms::sagittal_stimulations(p, v, d, stance_both(), y, cpg, out);
+  EXPECT_DOUBLE_EQ(out[0][nms::kVAS], p.S0_VAS + 2.0 * 0.2);  // rule off: force feedback
+  EXPECT_DOUBLE_EQ(out[1][nms::kVAS], p.S0_VAS);              // over-extending: cut
+  p.vas_rule = nms::VasKneeRule::kComan;
+  nms::sagittal_stimulations(p, v, d, stance_both(), y, cpg, out);
+  EXPECT_DOUBLE_EQ(out[0][nms::kVAS], p.S0_VAS + 0.4);
+  EXPECT_NEAR(out[1][nms::kVAS], p.S0_VAS + 0.4 + 8.0 * (0.05 - 0.1), 1e-12);
+  // Flexing near straight: no cut.
+  d.knee_rate = {1.0, 1.0};
+  nms::sagittal_stimulations(p, v, d, stance_both(), y, cpg, out);
+  EXPECT_DOUBLE_EQ(out[1][nms::kVAS], p.S0_VAS + 0.4);
+  // Trailing leg (CPG neuron of the other leg's stance above 0.05): S0 only.
+  y.trailing = {0.2, -0.1};
+  nms::sagittal_stimulations(p, v, d, stance_both(), y, cpg, out);
+  EXPECT_DOUBLE_EQ(out[0][nms::kVAS], p.S0_VAS);
+  EXPECT_DOUBLE_EQ(out[1][nms::kVAS], p.S0_VAS + 0.4);
+  p.trailing_source = nms::TrailingSource::kGait;
+  nms::LegPhase ph = stance_both();
+  ph.trailing_gait = {false, true};
+  nms::sagittal_stimulations(p, v, d, ph, y, cpg, out);
+  EXPECT_DOUBLE_EQ(out[0][nms::kVAS], p.S0_VAS + 0.4);
+  EXPECT_DOUBLE_EQ(out[1][nms::kVAS], p.S0_VAS);
+}
+
+TEST(NmsReflexes, TrunkPitchPdOnTheStanceHipMusclesWeightedByLoad) {
+  nms::SagittalParams p;
+  nms::SagittalSpeedValues v;
+  v.theta_ref = 0.1;
+  nms::CpgOutput y;
+  nms::HipCpgStim cpg;
+  cpg.HFL = {0.2, 0.2};
+  cpg.GLU = {0.3, 0.3};
+  std::array<nms::LegStim, 2> out{};
+  nms::SensoryInputs d;
+  d.load = {1.0, 0.5};
+  d.trunk_pitch = -0.1;  // leaning back: HFL pulls the trunk forward
+  nms::sagittal_stimulations(p, v, d, stance_both(), y, cpg, out);
+  EXPECT_NEAR(out[0][nms::kHFL], 0.2 + p.xi1 * 1.0 * 0.2, 1e-12);
+  EXPECT_NEAR(out[1][nms::kHFL], 0.2 + p.xi1 * 0.5 * 0.2, 1e-12);
+  EXPECT_DOUBLE_EQ(out[0][nms::kGLU], 0.3);  // no forward lean
+  d.trunk_pitch = 0.35;                      // beyond the 0.25 rad threshold: GLU
+  nms::sagittal_stimulations(p, v, d, stance_both(), y, cpg, out);
+  EXPECT_NEAR(out[0][nms::kGLU], 0.3 + p.xi1 * 0.1, 1e-12);
+  EXPECT_DOUBLE_EQ(out[0][nms::kHFL], 0.2);
+  // Swing legs: CPG only.
+  nms::sagittal_stimulations(p, v, d, nms::LegPhase{}, y, cpg, out);
+  EXPECT_DOUBLE_EQ(out[0][nms::kGLU], 0.3);
+}
+
+TEST(NmsReflexes, TorsoLeanPdOnTheSupportingHipCorrectsTheLean) {
+  nms::LateralParams p;
+  nms::LateralRefs r;
+  r.psi = {0.05, 0.05};
+  nms::SensoryInputs d;
+  d.load = {1.0, 1.0};
+  nms::HipCpgStim cpg;
+  for (int st : {0, 1}) {
+    const Side side = st == 0 ? Side::kRight : Side::kLeft;
+    const Side other = st == 0 ? Side::kLeft : Side::kRight;
+    // Torso leaning to the right (roll > 0) beyond the reference.
+    d.trunk_roll = 0.3;
+    auto dem = nms::lateral_demands(p, r, d, st);
+    std::array<nms::LegStim, 2> out{};
+    nms::add_lateral_stimulations(dem, cpg, out);
+    const auto& s = out[static_cast<std::size_t>(st)];
+    // The hip roll torque of the supporting leg acts on the pelvis with the opposite sign; a
+    // right lean needs a negative (leftward) roll torque on the pelvis, i.e. a positive hip-roll
+    // torque on the thigh.
+    const double tau = s[nms::kHAB] * torque_dir(nms::kHAB, side) + s[nms::kHAD] * torque_dir(nms::kHAD, side);
+    EXPECT_GT(tau, 0.0) << "stance " << st;
+    // Leaning to the left: the opposite.
+    d.trunk_roll = -0.3;
+    dem = nms::lateral_demands(p, r, d, st);
+    out = {};
+    nms::add_lateral_stimulations(dem, cpg, out);
+    const auto& s2 = out[static_cast<std::size_t>(st)];
+    const double tau2 = s2[nms::kHAB] * torque_dir(nms::kHAB, side) + s2[nms::kHAD] * torque_dir(nms::kHAD, side);
+    EXPECT_LT(tau2, 0.0) << "stance " << st;
+    (void)other;
+  }
+  // Right stance: a right lean recruits the right adductor (HAD_R), not the abductor.
+  d.trunk_roll = 0.3;
+  auto dem = nms::lateral_demands(p, r, d, 0);
+  std::array<nms::LegStim, 2> out{};
+  nms::add_lateral_stimulations(dem, cpg, out);
+  EXPECT_GT(out[0][nms::kHAD], 0.0);
+  EXPECT_EQ(out[0][nms::kHAB], 0.0);
+  // Load weighting: unloaded supporting foot, no torso-lean action.
+  d.load = {0.0, 0.0};
+  dem = nms::lateral_demands(p, r, d, 0);
+  EXPECT_EQ(dem.delta_psi[0], 0.0);
+}
+
+TEST(NmsReflexes, LateralFootPlacementFollowsTheComAndIsMirrored) {
+  nms::LateralParams p;
+  nms::LateralRefs r;
+  r.lambda = {0.04, 0.04};
+  nms::SensoryInputs d;
+  // Right stance, COM drifting left of its target (0.04 m left of the right foot): the left
+  // (swing) foot is placed further left, i.e. its hip roll reference increases (abduction).
+  d.com_lat = {0.08, 0.0};
+  auto dem = nms::lateral_demands(p, r, d, 0);
+  EXPECT_NEAR(dem.hip_roll_ref[1], p.kp_lambda * (0.08 - 0.04), 1e-12);
+  EXPECT_GT(dem.hip_roll[1], 0.0);  // positive torque on the left hip roll = abduction
+  // Mirror: left stance, COM drifting right of the left foot by the same amount.
+  d.com_lat = {0.0, -0.08};
+  dem = nms::lateral_demands(p, r, d, 1);
+  EXPECT_NEAR(dem.hip_roll_ref[0], -p.kp_lambda * (0.08 - 0.04), 1e-12);
+  EXPECT_LT(dem.hip_roll[0], 0.0);  // negative torque on the right hip roll = abduction
+  // The abductor of the swing leg receives it.
+  std::array<nms::LegStim, 2> out{};
+  nms::add_lateral_stimulations(dem, nms::HipCpgStim{}, out);
+  EXPECT_GT(out[0][nms::kHAB], 0.0);
+  EXPECT_EQ(out[0][nms::kHAD], 0.0);
+  EXPECT_LT(torque_dir(nms::kHAB, Side::kRight), 0.0);
+  EXPECT_GT(torque_dir(nms::kHAB, Side::kLeft), 0.0);
+}
+
+TEST(NmsReflexes, HipYawPdUsesThePaperGainsAndTheRotatorPair) {
+  nms::LateralParams p;
+  EXPECT_EQ(p.kp_yaw, 500.0);
+  EXPECT_EQ(p.kd_yaw, 20.0);
+  nms::LateralRefs r;
+  r.yaw = {-0.1, 0.1};  // right-turn references of Eq. 3
+  nms::SensoryInputs d;
+  d.hip_yaw_rate = {0.5, 0.0};
+  const auto dem = nms::lateral_demands(p, r, d, 0);
+  EXPECT_NEAR(dem.hip_yaw[0], 500.0 * -0.1 - 20.0 * 0.5, 1e-12);
+  EXPECT_NEAR(dem.hip_yaw[1], 500.0 * 0.1, 1e-12);
+  std::array<nms::LegStim, 2> out{};
+  nms::add_lateral_stimulations(dem, nms::HipCpgStim{}, out);
+  // Right leg: negative yaw torque = external rotation -> HER_R; left leg: positive yaw torque =
+  // external rotation of the left leg -> HER_L.
+  EXPECT_GT(out[0][nms::kHER], 0.0);
+  EXPECT_EQ(out[0][nms::kHIR], 0.0);
+  EXPECT_GT(out[1][nms::kHER], 0.0);
+  EXPECT_EQ(out[1][nms::kHIR], 0.0);
+  EXPECT_LT(torque_dir(nms::kHER, Side::kRight), 0.0);
+  EXPECT_GT(torque_dir(nms::kHER, Side::kLeft), 0.0);
+}
+
+TEST(NmsReflexes, AnklesAndArms) {
+  nms::LateralParams p;
+  nms::SensoryInputs d;
+  d.ankle_roll = {0.1, 0.0};   // stance right ankle rolled positive
+  d.foot_roll = {0.0, -0.1};   // swing left foot rolled negative
+  const auto dem = nms::lateral_demands(p, nms::LateralRefs{}, d, 0);
+  EXPECT_NEAR(dem.ankle_roll[0], -p.kp_sa * 0.1, 1e-12);
+  EXPECT_NEAR(dem.ankle_roll[1], p.kp_wa * 0.1, 1e-12);
+  // Arms: counter-phase swing, agonist of the positive torque when below the reference.
+  nms::ArmParams a;
+  const auto ref = nms::shoulder_references(a, {-0.3, 0.2});  // right leg forward
+  EXPECT_NEAR(ref[0], 0.3 * 0.5 - 0.3, 1e-12);                 // right arm backward
+  EXPECT_NEAR(ref[1], -0.3 * 0.5 - 0.3, 1e-12);                // left arm forward
+  const auto s = nms::arm_stimulations(a, {ref[0] - 0.1, ref[1] + 0.1}, {-0.25, -0.5}, {-0.3, 0.2});
+  EXPECT_NEAR(s.SET[0], 0.5, 1e-12);
+  EXPECT_EQ(s.SFL[0], 0.0);
+  EXPECT_NEAR(s.SFL[1], 0.5, 1e-12);
+  EXPECT_NEAR(s.EET[1], 5.0 * 0.25, 1e-12);
+  EXPECT_GT(torque_dir(nms::kSET, Side::kRight), 0.0);
+  EXPECT_GT(torque_dir(nms::kEET, Side::kLeft), 0.0);
+}
