@@ -47,18 +47,21 @@ double bare_step_us(const model::WorldOptions& opt, int steps, int reps) {
   return median(times);
 }
 
-double full_step_us(const model::WorldOptions& opt, const model::ControllerSpec& controller, int steps, int reps) {
+double full_step_us(const model::WorldOptions& opt, const model::ControllerSpec& controller, int steps, int reps,
+                    double* controller_us) {
   EpisodeSetup setup;
   setup.robot.world = opt;
   setup.duration_s = steps * opt.dt;
   setup.stop_at_fall = false;
-  std::vector<double> times;
+  std::vector<double> times, ctrl;
   for (int r = 0; r < reps; ++r) {
     const auto t0 = Clock::now();
     const EpisodeResult res = run_episode(model::coman(), controller, setup, 1);
     const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
     times.push_back(us / std::max(1L, res.steps));
+    ctrl.push_back(1e6 * res.controller_s / std::max(1L, res.steps));
   }
+  if (controller_us) *controller_us = median(ctrl);
   return median(times);
 }
 

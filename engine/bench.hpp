@@ -13,7 +13,9 @@ namespace nw::engine {
 double bare_step_us(const model::WorldOptions& opt, int steps, int reps);
 
 // Full step: a real episode (sensors, controller, series-elastic actuators, contacts, metrics). [us/step]
-double full_step_us(const model::WorldOptions& opt, const model::ControllerSpec& controller, int steps, int reps);
+// `controller_us`, if given, receives the median time per step spent in the controller's update().
+double full_step_us(const model::WorldOptions& opt, const model::ControllerSpec& controller, int steps, int reps,
+                    double* controller_us = nullptr);
 
 // Accuracy versus cost of ODE step settings on a squat-and-sway stance motion (5 s, no noise), against a
 // dWorldStep reference at dt = 0.25 ms. Errors are RMS over samples every 10 ms.

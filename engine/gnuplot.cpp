@@ -36,10 +36,10 @@ void run_gnuplot(const std::string& script, const std::string& expected_png) {
     return ss.str();
   };
   if (status == -1) throw std::runtime_error("cannot start a shell to run gnuplot");
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   if (code == 127) throw std::runtime_error("gnuplot not found (install gnuplot-nox): " + log_text());
   if (code != 0) throw std::runtime_error("gnuplot failed (status " + std::to_string(code) + ") on " + script + ": " + log_text());
-  if (!fs::exists(expected_png)) throw std::runtime_error("gnuplot wrote no " + expected_png + ": " + log_text());
+  if (!fs::exists(expected_png) || fs::file_size(expected_png) == 0) throw std::runtime_error("gnuplot wrote no " + expected_png + ": " + log_text());
 }
 
 }  // namespace nw::engine

@@ -1,5 +1,7 @@
 #include "engine/metrics/plot.hpp"
 
+#include "engine/gnuplot.hpp"
+
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -29,24 +31,6 @@ std::array<std::array<double, 2>, 5> footprint_corners(const Footprint& f, const
 }
 
 namespace {
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char ch : s) {
-    if (ch == '\'') q += "'\\''";
-    else q += ch;
-  }
-  return q + "'";
-}
-
-std::string gp_string(const std::string& s) {  // gnuplot single-quoted string
-  std::string q = "'";
-  for (char ch : s) {
-    if (ch == '\'') q += "''";
-    else q += ch;
-  }
-  return q + "'";
-}
 
 void write_file(const std::filesystem::path& p, const std::string& text) {
   std::ofstream out(p);
@@ -126,39 +110,18 @@ void plot_top_view(const GaitTrace& tr, const std::string& out_png, const Report
       "set size ratio -1\nset grid\nset key below horizontal\n"
       "plot {} with lines lc rgb '#c0392b' lw 1 title 'right foot', \\\n"
       "     {} with lines lc rgb '#2471a3' lw 1 title 'left foot'",
-      width, height, x0, x1, y0, y1, gp_string(png.string()),
-      gp_string(title.empty() ? png.stem().string() : title),
-      gp_string((dir / "footprints_r.dat").string()), gp_string((dir / "footprints_l.dat").string()));
+      width, height, x0, x1, y0, y1, gnuplot_quote(png.string()),
+      gnuplot_quote(title.empty() ? png.stem().string() : title),
+      gnuplot_quote((dir / "footprints_r.dat").string()), gnuplot_quote((dir / "footprints_l.dat").string()));
   if (have_cop)  // under the COM line
     script += fmt::format(", \\\n     {} using 2:3 with lines lc rgb '#27ae60' lw 0.5 title 'COP'",
-                          gp_string((dir / "cop.dat").string()));
+                          gnuplot_quote((dir / "cop.dat").string()));
   script += fmt::format(", \\\n     {} using 2:3 with lines lc rgb 'black' lw 2 title 'COM'",
-                        gp_string((dir / "com.dat").string()));
+                        gnuplot_quote((dir / "com.dat").string()));
   script += "\nunset output\n";
   write_file(dir / "plot.gp", script);
 
-  fs::remove(png, ec);
-  const fs::path log = dir / "gnuplot.log";
-  const std::string cmd = fmt::format("gnuplot {} > {} 2>&1", shell_quote((dir / "plot.gp").string()),
-                                      shell_quote(log.string()));
-  const int status = std::system(cmd.c_str());
-  auto log_text = [&] {
-    std::ifstream in(log);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  if (status == -1) throw std::runtime_error("plot_top_view: cannot start a shell to run gnuplot");
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  if (code == 127)
-    throw std::runtime_error("plot_top_view: gnuplot not found (install gnuplot-nox): " + log_text());
-  if (code != 0)
-    throw std::runtime_error(
-        fmt::format("plot_top_view: gnuplot failed with status {} on {}: {}", code,
-                    (dir / "plot.gp").string(), log_text()));
-  if (!fs::exists(png) || fs::file_size(png) == 0)
-    throw std::runtime_error(
-        fmt::format("plot_top_view: gnuplot exited 0 but wrote no {}: {}", png.string(), log_text()));
+  run_gnuplot((dir / "plot.gp").string(), png.string());
 }
 
 }  // namespace nw::engine::metrics

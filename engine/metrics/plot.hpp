@@ -21,7 +21,7 @@ struct FootShape {
 std::array<std::array<double, 2>, 5> footprint_corners(const Footprint& f, const FootShape& shape = {});
 
 // Writes <out_png without extension>.gnuplot/{footprints_r.dat, footprints_l.dat, com.dat,
-// cop.dat, plot.gp, gnuplot.log} next to the output, runs `gnuplot plot.gp` (pngcairo) and checks
+// cop.dat, plot.gp, plot.gp.log} next to the output, runs `gnuplot plot.gp` (pngcairo) and checks
 // its exit status and that the PNG exists. The folder is kept, so the figure can be re-made or
 // restyled. Throws std::runtime_error with gnuplot's message on failure. Footprint yaw: the
 // recorded foot yaw when present, else the waist yaw.

@@ -72,7 +72,8 @@ void add_bench_command(CLI::App& app) {
     }
     const model::WorldOptions opt = f->physics.options();
     const double bare = engine::bare_step_us(opt, f->steps, f->reps);
-    const double full = engine::full_step_us(opt, *spec, f->steps, f->reps);
+    double ctrl = 0;
+    const double full = engine::full_step_us(opt, *spec, f->steps, f->reps, &ctrl);
     nlohmann::json j;
     j["dt_s"] = opt.dt;
     j["solver"] = model::solver_name(opt);
@@ -81,7 +82,9 @@ void add_bench_command(CLI::App& app) {
     j["reps"] = f->reps;
     j["physics_step_us"] = bare;
     j["full_step_us"] = full;
-    j["controller_overhead_ratio"] = full / bare;
+    j["controller_step_us"] = ctrl;
+    j["controller_over_physics"] = ctrl / bare;
+    j["full_over_physics"] = full / bare;
     j["rtf_physics_per_core"] = opt.dt / (bare * 1e-6);
     j["rtf_per_core"] = opt.dt / (full * 1e-6);
     j["peak_rss_mb"] = engine::peak_rss_mb();

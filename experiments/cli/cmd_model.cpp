@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/cli/commands.hpp"
+#include "model/nms/muscle_table.hpp"
 #include "model/robot_model.hpp"
 
 namespace nw::cli {
@@ -35,6 +36,7 @@ void add_model_command(CLI::App& app) {
                          {"k_spring_Nm_per_rad", js.actuator.k_spring}});
     }
     j["joints"] = joints;
+    j["muscles"] = {{"types", model::nms::muscle_type_names()}, {"instances", model::nms::muscle_instance_count()}};
     j["joint_details"] = details;
     nlohmann::json links = nlohmann::json::array();
     for (const auto& l : m.links) {
