@@ -1,6 +1,7 @@
 #include "engine/episode.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -40,6 +41,29 @@ std::string to_string(EpisodeStatus s) {
   return "?";
 }
 
+void apply_walking_start(EpisodeSetup& setup, const WalkingStart& w) {
+  using namespace nw::model;
+  auto& q = setup.start_pose;
+  auto& qd = setup.start_qd;
+  q = stance_pose();
+  qd.fill(0);
+  q[LHipSag] = w.st_hip, q[LKneeSag] = w.st_knee, q[LAnkSag] = w.st_ankle;
+  qd[LHipSag] = w.st_hip_rate, qd[LKneeSag] = w.st_knee_rate, qd[LAnkSag] = w.st_ankle_rate;
+  q[RHipSag] = w.sw_hip, q[RKneeSag] = w.sw_knee, q[RAnkSag] = w.sw_ankle;
+  qd[RHipSag] = w.sw_hip_rate, qd[RKneeSag] = w.sw_knee_rate, qd[RAnkSag] = w.sw_ankle_rate;
+  // Hip rolls: the pelvis shifted over the left (stance) foot; the ankle rolls keep the soles level.
+  q[LHipLat] = w.hip_roll, q[LAnkLat] = -w.hip_roll;
+  q[RHipLat] = w.hip_roll, q[RAnkLat] = -w.hip_roll;
+  q[WaistSag] = w.trunk_pitch;
+  // Arms in counter-phase (spec 9.1): R = 0.3 (q_h,L - q_h,R) - 0.3, L = -0.3 (q_h,L - q_h,R) - 0.3.
+  const double dh = q[LHipSag] - q[RHipSag], dhd = qd[LHipSag] - qd[RHipSag];
+  q[RShSag] = 0.3 * dh - 0.3, qd[RShSag] = 0.3 * dhd;
+  q[LShSag] = -0.3 * dh - 0.3, qd[LShSag] = -0.3 * dhd;
+  q[RElbj] = q[LElbj] = -0.25;
+  setup.start_base_velocity = Vec3(w.speed_mps, w.lateral_mps, 0);
+  setup.start_clearance = w.clearance_m;
+}
+
 std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b) {
   std::uint64_t z = a + 0x9e3779b97f4a7c15ull * (b + 1);
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
@@ -55,7 +79,12 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
   try {
     model::ode_thread_init();
     Robot robot(robot_model, setup.robot, mix_seed(seed, 2));  // seeds noise and the world's solver order
-    robot.place(setup.start_pose, setup.start_heading);
+    {
+      const Vec3 v0 = Eigen::AngleAxisd(setup.start_heading, Vec3::UnitZ()) * setup.start_base_velocity;
+      robot.place(setup.start_pose, setup.start_heading, setup.start_clearance, &setup.start_qd, v0);
+    }
+    LateralAssist assist(setup.lateral_assist);
+    assist.capture(robot.world());
     auto controller = controller_spec.make(robot_model);
     World& w = robot.world();
     const double dt = w.dt();
@@ -84,13 +113,18 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     for (long k = 0; k < n_steps; ++k) {
       const double t = robot.time();
       if (setup.command) command = setup.command(t);
-      if (k % ctrl_every == 0) controller->update(*s, command, cmd);
+      if (k % ctrl_every == 0) {
+        const auto c0 = std::chrono::steady_clock::now();
+        controller->update(*s, command, cmd);
+        res.controller_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+      }
       while (next_push < pushes.size() && t >= pushes[next_push].t_start_s + pushes[next_push].duration_s) ++next_push;
       for (size_t p = next_push; p < pushes.size() && pushes[p].t_start_s <= t; ++p)
         if (pushes[p].active_at(t)) {
           const auto f = pushes[p].force_N();
           w.add_force_at_link_point(kTorsoBody, Vec3(f[0], f[1], f[2]), Vec3(0, 0, setup.pushes.height_m));
         }
+      assist.apply(w);
       robot.step(cmd);
       s = &robot.sense();
       ++res.steps;

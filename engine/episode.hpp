@@ -6,6 +6,7 @@
 #include <functional>
 #include <string>
 
+#include "model/assist.hpp"
 #include "model/controller.hpp"
 #include "engine/scenario.hpp"
 #include "model/robot.hpp"
@@ -17,6 +18,32 @@ class Recorder;
 enum class EpisodeStatus { Ok, Fell, Diverged };
 std::string to_string(EpisodeStatus s);
 
+// The standard walking start (spec 9.1, our design): the robot placed in mid-stride with the base
+// moving forward, so that episodes begin in a walking state instead of the stand-and-kick start.
+// The left leg is the stance leg (sole flat on the ground, moving backward under the body); the right
+// leg has just pushed off (behind, knee bent) and is about to swing, which matches the nms
+// controller's right-first start (`start.first_swing = 0`). Angles in the robot's convention (hip
+// pitch > 0 = extension, knee > 0 = flexion, ankle > 0 = plantar flexion). Use it with a controller
+// file whose `start.stand_duration = 0` (the controller then starts walking at its first tick).
+struct WalkingStart {
+  double speed_mps = 0.65;      // forward base velocity along the heading
+  double lateral_mps = 0.0;     // lateral base velocity (+ = left)
+  double trunk_pitch = 0.10;    // waist pitch joint (trunk forward)
+  // Stance (left) leg.
+  double st_hip = -0.15, st_knee = 0.25, st_ankle = -0.10;
+  double st_hip_rate = 1.2, st_knee_rate = 0.0, st_ankle_rate = -1.2;
+  // Swing (right) leg at push-off.
+  double sw_hip = 0.20, sw_knee = 0.60, sw_ankle = -0.25;
+  double sw_hip_rate = -2.0, sw_knee_rate = 2.0, sw_ankle_rate = 0.0;
+  // Lateral: hip rolls shifting the pelvis over the stance foot (+ = towards the stance side).
+  double hip_roll = 0.0;
+  double clearance_m = 0.0;     // lowest sole above the ground
+};
+
+// Fills start_pose, start_qd, start_base_velocity and start_clearance of a setup from a walking start.
+struct EpisodeSetup;
+void apply_walking_start(EpisodeSetup& setup, const WalkingStart& w = {});
+
 // What to run. The command schedule is a function of time (a constant by default).
 struct EpisodeSetup {
   double duration_s = 10.0;
@@ -24,6 +51,13 @@ struct EpisodeSetup {
   model::RobotOptions robot;                      // world step, solver, terrain, torque noise
   std::array<double, model::kNumJoints> start_pose = model::stance_pose();
   double start_heading = 0;
+  // Initial joint rates, base velocity (world frame, before the heading rotation: x forward) and sole
+  // clearance; zero = at rest on the ground (the "stance" start).
+  std::array<double, model::kNumJoints> start_qd{};
+  model::Vec3 start_base_velocity = model::Vec3::Zero();
+  double start_clearance = 0;
+  // Lateral-assist training stage: stiff spring-damper on the waist's lateral position, roll and yaw.
+  model::LateralAssistParams lateral_assist;
   bool stop_at_fall = true;
   PushSettings pushes;  // drawn per episode from the seed (Section 5.3); applied to the torso
   double control_period_s = 0.001;  // the controller runs every control period (>= dt)
@@ -41,6 +75,7 @@ struct EpisodeResult {
   int leg_collisions = 0;         // leg-leg collision events (rising edges)
   int pushes = 0;                 // pushes started during the episode
   long steps = 0;
+  double controller_s = 0;            // wall time spent in the controller's update()
   std::uint64_t trajectory_hash = 0;  // FNV-1a over the state after every step
   std::string message;                // reason for a fall or divergence
 };

@@ -117,8 +117,9 @@ void check_schedule(const std::string& source, const std::string& key, const Sch
 void validate(const Scenario& sc, const std::string& source) {
   const double dur = sc.options.duration_s;
   check_range(source, "options.duration_s", dur, 1e-3, kMaxDurationS, " s");
-  if (sc.options.start_state != "stance")
-    fail(source, "options.start_state", "unknown start state '" + sc.options.start_state + "' (allowed: stance)");
+  if (sc.options.start_state != "stance" && sc.options.start_state != "walking")
+    fail(source, "options.start_state",
+         "unknown start state '" + sc.options.start_state + "' (allowed: stance, walking)");
   check_schedule(source, "v_ref", sc.v_ref, kVRefMin, kVRefMax, dur);
   check_schedule(source, "h_ref", sc.h_ref, kHRefMin, kHRefMax, dur);
 

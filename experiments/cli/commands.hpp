@@ -8,4 +8,8 @@ void add_model_command(CLI::App& app);
 void add_walk_command(CLI::App& app);
 void add_plot_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_metrics_command(CLI::App& app);
+void add_controller_command(CLI::App& app);
+void add_campaign_command(CLI::App& app);  // cmd_campaign.cpp
+void add_analyze_command(CLI::App& app);   // cmd_analyze.cpp
 }  // namespace nw::cli

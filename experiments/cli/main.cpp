@@ -13,6 +13,23 @@ int main(int argc, char** argv) {
   nw::cli::add_walk_command(app);
   nw::cli::add_plot_command(app);
   nw::cli::add_bench_command(app);
+  nw::cli::add_metrics_command(app);
+  nw::cli::add_controller_command(app);
+  nw::cli::add_campaign_command(app);
+  nw::cli::add_analyze_command(app);
+  // A first word that is not a command gets a message naming it (CLI11 would only say one is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      known |= sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "error: unknown command '" << argv[1] << "' (commands: " << names << "; see --help)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,488 @@
+#include "engine/campaign/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+namespace nw::engine::campaign {
+namespace fs = std::filesystem;
+
+std::string to_string(ObjectiveType type) {
+  switch (type) {
+    case ObjectiveType::walk: return "walk";
+    case ObjectiveType::stand: return "stand";
+    case ObjectiveType::analytic_sphere: return "analytic_sphere";
+  }
+  return "?";
+}
+
+std::uint64_t fnv1a64(const std::string& bytes, std::uint64_t h) {
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string hex64(std::uint64_t v) { return fmt::format("{:016x}", v); }
+
+std::size_t OptimizerConfig::max_iterations() const {
+  if (type == OptimizerType::pso) return pso.max_iterations;
+  return (budget + iteration_size - 1) / iteration_size;
+}
+
+std::size_t OptimizerConfig::batch_size() const {
+  return type == OptimizerType::pso ? pso.swarm_size : iteration_size;
+}
+
+int CampaignConfig::axis_index(const std::string& n) const {
+  for (std::size_t i = 0; i < axes.size(); ++i)
+    if (axes[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+double CampaignConfig::job_v_ref(const JobSpec& job) const {
+  const int i = axis_index("v_ref");
+  if (i >= 0) return job.values[static_cast<std::size_t>(i)];
+  return scenario.v_ref.default_value;
+}
+
+ControllerConfig CampaignConfig::job_controller(const JobSpec& job) const {
+  ControllerConfig c = base;
+  std::map<std::string, double> values;
+  for (std::size_t i = 0; i < axes.size(); ++i)
+    if (axes[i].name != "v_ref" && axes[i].name != "h_ref") values[axes[i].name] = job.values[i];
+  apply_params(c, values, source + " [grid]");
+  return c;
+}
+
+Scenario CampaignConfig::job_scenario(const JobSpec& job) const {
+  Scenario s = scenario;
+  if (const int i = axis_index("v_ref"); i >= 0) s.v_ref = Schedule::constant(job.values[static_cast<std::size_t>(i)]);
+  if (const int i = axis_index("h_ref"); i >= 0) s.h_ref = Schedule::constant(job.values[static_cast<std::size_t>(i)]);
+  return s;
+}
+
+namespace {
+
+std::string join(const std::set<std::string>& s) {
+  std::string out;
+  for (const auto& a : s) out += (out.empty() ? "" : ", ") + a;
+  return out;
+}
+
+std::string read_text(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CampaignError(fmt::format("{}: cannot open {}", path, what));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string fmt_num(double v) { return fmt::format("{}", v); }
+
+// Error reporting and typed access for one file.
+struct Reader {
+  std::string file;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
+    throw CampaignError(fmt::format("{}: key '{}': {}", file, key, why));
+  }
+
+  void allow(const toml::table& t, const std::string& prefix, const std::set<std::string>& allowed) const {
+    for (const auto& [k, v] : t) {
+      const std::string name(k.str());
+      if (!allowed.count(name))
+        fail(prefix + name, "unknown key (allowed: " + join(allowed) + ")");
+    }
+  }
+
+  const toml::table* table(const toml::table& t, const std::string& prefix, const std::string& k,
+                           bool required) const {
+    const toml::node* n = t.get(k);
+    if (!n) {
+      if (required) fail(prefix + k, "missing table");
+      return nullptr;
+    }
+    const auto* tt = n->as_table();
+    if (!tt) fail(prefix + k, "expected a table");
+    return tt;
+  }
+
+  std::optional<double> number(const toml::table& t, const std::string& prefix, const std::string& k,
+                               double lo, double hi) const {
+    const toml::node* n = t.get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_number()) fail(prefix + k, "expected a number");
+    const double v = n->value<double>().value();
+    if (std::isnan(v)) fail(prefix + k, "NaN is not allowed");
+    if (!(v >= lo && v <= hi))
+      fail(prefix + k, fmt::format("{} outside the allowed range [{}, {}]", fmt_num(v), fmt_num(lo), fmt_num(hi)));
+    return v;
+  }
+
+  std::optional<std::int64_t> integer(const toml::table& t, const std::string& prefix, const std::string& k,
+                                      std::int64_t lo, std::int64_t hi) const {
+    const toml::node* n = t.get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_integer()) fail(prefix + k, "expected an integer");
+    const std::int64_t v = n->value<std::int64_t>().value();
+    if (v < lo || v > hi) fail(prefix + k, fmt::format("{} outside the allowed range [{}, {}]", v, lo, hi));
+    return v;
+  }
+
+  std::optional<std::string> string(const toml::table& t, const std::string& prefix, const std::string& k) const {
+    const toml::node* n = t.get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_string()) fail(prefix + k, "expected a string");
+    return n->value<std::string>().value();
+  }
+
+  std::optional<bool> boolean(const toml::table& t, const std::string& prefix, const std::string& k) const {
+    const toml::node* n = t.get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_boolean()) fail(prefix + k, "expected true or false");
+    return n->value<bool>().value();
+  }
+
+  std::string choice(const toml::table& t, const std::string& prefix, const std::string& k,
+                     const std::set<std::string>& allowed, const std::string& def) const {
+    const auto s = string(t, prefix, k);
+    if (!s) {
+      if (def.empty()) fail(prefix + k, "missing (allowed: " + join(allowed) + ")");
+      return def;
+    }
+    if (!allowed.count(*s)) fail(prefix + k, "'" + *s + "' is not allowed (allowed: " + join(allowed) + ")");
+    return *s;
+  }
+};
+
+// Values of one grid axis: a list, or { from, to, step }.
+std::vector<double> axis_values(const Reader& r, const toml::node& n, const std::string& key, double lo, double hi) {
+  std::vector<double> out;
+  auto check = [&](double v, const std::string& k) {
+    if (!std::isfinite(v)) r.fail(k, "values must be finite");
+    if (!(v >= lo && v <= hi))
+      r.fail(k, fmt::format("{} outside the allowed range [{}, {}]", fmt_num(v), fmt_num(lo), fmt_num(hi)));
+  };
+  if (const auto* arr = n.as_array()) {
+    if (arr->empty()) r.fail(key, "empty list of values");
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::node& e = *arr->get(i);
+      const std::string k = fmt::format("{}[{}]", key, i);
+      if (!e.is_number()) r.fail(k, "expected a number");
+      const double v = e.value<double>().value();
+      check(v, k);
+      out.push_back(v);
+    }
+  } else if (const auto* t = n.as_table()) {
+    r.allow(*t, key + ".", {"from", "to", "step"});
+    const auto from = r.number(*t, key + ".", "from", lo, hi);
+    const auto to = r.number(*t, key + ".", "to", lo, hi);
+    const auto step = r.number(*t, key + ".", "step", 1e-12, 1e12);
+    if (!from || !to || !step) r.fail(key, "a range needs from, to and step");
+    if (*to < *from) r.fail(key + ".to", fmt::format("{} is below from = {}", fmt_num(*to), fmt_num(*from)));
+    const double count = std::floor((*to - *from) / *step + 1e-9) + 1;
+    if (count > 100000) r.fail(key, "more than 100000 values");
+    for (long k = 0; k < static_cast<long>(count); ++k) {
+      // from + k step, rounded to 12 significant digits (0.4 + 11 * 0.05 is 0.95, not 0.9500000000000001)
+      const double v = std::stod(fmt::format("{:.12g}", *from + static_cast<double>(k) * *step));
+      out.push_back(std::clamp(v, *from, *to));
+    }
+  } else {
+    r.fail(key, "expected a list of values or a table { from, to, step }");
+  }
+  for (std::size_t i = 1; i < out.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (out[i] == out[j]) r.fail(key, fmt::format("value {} appears twice", fmt_num(out[i])));
+  return out;
+}
+
+// Flattens [free] (nested tables give dotted names) into name -> node.
+void flatten_free(const Reader& r, const toml::table& t, const std::string& prefix,
+                  std::map<std::string, const toml::node*>& out) {
+  for (const auto& [k, v] : t) {
+    const std::string name = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const auto* sub = v.as_table())
+      flatten_free(r, *sub, name, out);
+    else
+      out[name] = &v;
+  }
+}
+
+CampaignConfig parse(const std::string& text, const std::string& source, const std::string& base_dir) {
+  const Reader r{source};
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw CampaignError(fmt::format("{}:{}:{}: TOML syntax error: {}", source, e.source().begin.line,
+                                    e.source().begin.column, e.description()));
+  }
+  r.allow(root, "", {"campaign", "grid", "scenario", "physics", "controller", "free", "optimizer", "objective"});
+
+  CampaignConfig c;
+  c.source = source;
+  c.base_dir = base_dir;
+  auto resolve = [&](const std::string& p) {
+    const fs::path path(p);
+    return (path.is_absolute() ? path : fs::path(base_dir) / path).lexically_normal().string();
+  };
+
+  // [campaign]
+  c.name = fs::path(source).stem().string();
+  if (const auto* t = r.table(root, "", "campaign", false)) {
+    r.allow(*t, "campaign.", {"name", "description", "seed", "concurrent_jobs"});
+    if (auto s = r.string(*t, "campaign.", "name")) c.name = *s;
+    if (auto s = r.string(*t, "campaign.", "description")) c.description = *s;
+    if (auto s = r.integer(*t, "campaign.", "seed", 0, std::numeric_limits<std::int64_t>::max()))
+      c.seed = static_cast<std::uint64_t>(*s);
+    if (auto s = r.integer(*t, "campaign.", "concurrent_jobs", 0, 100000))
+      c.concurrent_jobs = static_cast<std::size_t>(*s);
+  }
+
+  // [controller]
+  {
+    const auto* t = r.table(root, "", "controller", true);
+    r.allow(*t, "controller.", {"base"});
+    const auto base = r.string(*t, "controller.", "base");
+    if (!base) r.fail("controller.base", "missing (a controller type name or a controller file)");
+    c.base_controller = *base;
+    bool is_type = false;
+    for (const auto& ct : controller_types()) is_type = is_type || ct.name == *base;
+    try {
+      if (is_type) {
+        c.base = load_controller_config(*base);
+      } else {
+        c.base_controller_file = resolve(*base);
+        c.base = load_controller_config(c.base_controller_file);
+      }
+    } catch (const ConfigError& e) {
+      r.fail("controller.base", e.what());
+    }
+  }
+  const model::ParamSet& registered = c.base.params;
+
+  // [free]
+  {
+    const auto* t = r.table(root, "", "free", true);
+    std::map<std::string, const toml::node*> leaves;
+    flatten_free(r, *t, "", leaves);
+    if (leaves.empty()) r.fail("free", "no free parameter (name = [lower, upper])");
+    for (const auto& [name, node] : leaves) {
+      const std::string key = "free." + name;
+      const model::ParamDef* def = nullptr;
+      for (const auto& d : registered.defs())
+        if (d.name == name) def = &d;
+      if (!def) r.fail(key, fmt::format("unknown parameter for controller type '{}'", c.base.type));
+      double lo = def->lower, hi = def->upper;
+      if (const auto* arr = node->as_array()) {
+        if (arr->size() != 2 || !arr->get(0)->is_number() || !arr->get(1)->is_number())
+          r.fail(key, "expected [lower, upper] (two numbers) or \"registered\"");
+        lo = arr->get(0)->value<double>().value();
+        hi = arr->get(1)->value<double>().value();
+        if (!std::isfinite(lo) || !std::isfinite(hi)) r.fail(key, "bounds must be finite");
+        if (lo < def->lower || hi > def->upper)
+          r.fail(key, fmt::format("bounds [{}, {}] outside the registered range [{}, {}]", fmt_num(lo), fmt_num(hi),
+                                  fmt_num(def->lower), fmt_num(def->upper)));
+        if (!(lo < hi)) r.fail(key, fmt::format("lower bound {} must be below the upper bound {}", fmt_num(lo), fmt_num(hi)));
+      } else if (!(node->is_string() && node->value<std::string>().value() == "registered")) {
+        r.fail(key, "expected [lower, upper] (two numbers) or \"registered\"");
+      }
+      if (!(lo < hi)) r.fail(key, "the registered range is empty");
+      c.free.push_back(optim::Parameter::free(name, lo, hi));
+    }
+    try {
+      c.space = optim::ParamSpace(c.free);
+    } catch (const optim::ParamError& e) {
+      r.fail("free", e.what());
+    }
+  }
+  auto is_free = [&](const std::string& n) { return c.space.contains(n); };
+
+  // [grid]
+  if (const auto* t = r.table(root, "", "grid", false)) {
+    for (const auto& [k, v] : *t) {
+      const std::string name(k.str());
+      const std::string key = "grid." + name;
+      if (name == "repeats") {
+        c.repeats = static_cast<std::size_t>(*r.integer(*t, "grid.", "repeats", 1, 100000));
+        continue;
+      }
+      double lo, hi;
+      if (name == "v_ref") {
+        lo = kVRefMin, hi = kVRefMax;
+      } else if (name == "h_ref") {
+        lo = kHRefMin, hi = kHRefMax;
+      } else if (registered.contains(name)) {
+        if (is_free(name)) r.fail(key, "a free parameter cannot also be a grid axis");
+        const model::ParamDef* def = nullptr;
+        for (const auto& d : registered.defs())
+          if (d.name == name) def = &d;
+        lo = def->lower, hi = def->upper;
+      } else if (v.is_table() && !v.as_table()->contains("from")) {
+        r.fail(key, "unknown grid axis (use v_ref, h_ref, repeats or a controller parameter; dotted names "
+                    "such as \"pose.RHipSag\" must be quoted)");
+      } else {
+        r.fail(key, fmt::format("unknown grid axis (allowed: repeats, v_ref, h_ref, or a parameter of controller "
+                                "type '{}')", c.base.type));
+      }
+      c.axes.push_back({name, axis_values(r, v, key, lo, hi)});
+    }
+  }
+  std::sort(c.axes.begin(), c.axes.end(), [](const GridAxis& a, const GridAxis& b) { return a.name < b.name; });
+  {
+    std::size_t n = c.repeats;
+    for (const auto& a : c.axes) {
+      n *= a.values.size();
+      if (n > 1000000) r.fail("grid", "more than 1000000 jobs");
+    }
+    c.jobs.resize(n);
+    for (std::size_t id = 0; id < n; ++id) {
+      JobSpec& j = c.jobs[id];
+      j.id = id;
+      std::size_t rest = id;
+      j.repeat = rest % c.repeats;
+      rest /= c.repeats;
+      j.values.resize(c.axes.size());
+      for (std::size_t a = c.axes.size(); a-- > 0;) {
+        j.values[a] = c.axes[a].values[rest % c.axes[a].values.size()];
+        rest /= c.axes[a].values.size();
+      }
+    }
+  }
+
+  // [objective]
+  {
+    const auto* t = r.table(root, "", "objective", true);
+    const std::string type = r.choice(*t, "objective.", "type", {"walk", "stand", "analytic_sphere"}, "");
+    ObjectiveConfig& o = c.objective;
+    o.type = type == "walk" ? ObjectiveType::walk : type == "stand" ? ObjectiveType::stand : ObjectiveType::analytic_sphere;
+    if (o.type == ObjectiveType::analytic_sphere) {
+      r.allow(*t, "objective.", {"type", "trials", "centre", "noise", "fail_threshold", "delay_s"});
+      if (auto v = r.number(*t, "objective.", "centre", 0, 1)) o.centre = *v;
+      if (auto v = r.number(*t, "objective.", "noise", 0, 1e6)) o.noise = *v;
+      if (auto v = r.number(*t, "objective.", "fail_threshold", -1e300, 1e300)) o.fail_threshold = *v;
+      if (auto v = r.number(*t, "objective.", "delay_s", 0, 10)) o.delay_s = *v;
+    } else {
+      r.allow(*t, "objective.", {"type", "trials"});
+    }
+    if (auto v = r.integer(*t, "objective.", "trials", 1, 1000)) o.trials = static_cast<std::size_t>(*v);
+  }
+
+  // [scenario]
+  if (const auto* t = r.table(root, "", "scenario", c.objective.needs_robot())) {
+    c.has_scenario = true;
+    if (t->contains("file")) {
+      r.allow(*t, "scenario.", {"file"});
+      c.scenario_file = resolve(*r.string(*t, "scenario.", "file"));
+      try {
+        c.scenario = load_scenario(c.scenario_file);
+      } catch (const ScenarioError& e) {
+        r.fail("scenario.file", e.what());
+      }
+    } else {
+      r.allow(*t, "scenario.", {"duration_s", "v_ref", "h_ref", "torque_noise", "stop_at_fall"});
+      const auto d = r.number(*t, "scenario.", "duration_s", 1e-3, kMaxDurationS);
+      if (!d) r.fail("scenario.duration_s", "missing (or give scenario.file)");
+      const double v = r.number(*t, "scenario.", "v_ref", kVRefMin, kVRefMax).value_or(0.0);
+      const double h = r.number(*t, "scenario.", "h_ref", kHRefMin, kHRefMax).value_or(0.0);
+      c.scenario = default_scenario(v, h, *d);
+      c.scenario.name = "inline";
+      c.scenario.options.torque_noise = r.boolean(*t, "scenario.", "torque_noise").value_or(false);
+      c.scenario.options.stop_at_fall = r.boolean(*t, "scenario.", "stop_at_fall").value_or(true);
+    }
+    const std::string key = c.scenario_file.empty() ? "scenario" : "scenario.file";
+    if (c.objective.needs_robot() && !c.scenario.options.stop_at_fall)
+      r.fail(key, "stop_at_fall = false is not allowed in a campaign (the objectives count the time until a fall)");
+    if (c.scenario.pushes.enabled) r.fail(key, "pushes are not supported by the episode runner yet");
+    if (!c.scenario.terrain.slopes.empty() || !c.scenario.terrain.steps.empty())
+      r.fail(key, "slopes and steps are not supported by the episode runner yet (flat ground and holes are)");
+    if (c.objective.type == ObjectiveType::walk && c.axis_index("v_ref") < 0 && !c.scenario.v_ref.is_constant())
+      r.fail(key, "the walk objective needs a constant v_ref (or a grid.v_ref axis)");
+  } else {
+    c.scenario = default_scenario(0.0, 0.0, 1.0);
+  }
+
+  // [physics]
+  if (const auto* t = r.table(root, "", "physics", false)) {
+    r.allow(*t, "physics.", {"dt_s", "solver", "quickstep_iterations"});
+    if (auto v = r.number(*t, "physics.", "dt_s", 1e-5, 0.005)) c.physics.dt = *v;
+    const std::string s = r.choice(*t, "physics.", "solver", {"quickstep", "worldstep"}, "quickstep");
+    c.physics.solver = s == "worldstep" ? model::Solver::WorldStep : model::Solver::QuickStep;
+    if (auto v = r.integer(*t, "physics.", "quickstep_iterations", 1, 1000))
+      c.physics.quickstep_iterations = static_cast<int>(*v);
+  }
+
+  // [optimizer]
+  {
+    const auto* t = r.table(root, "", "optimizer", true);
+    const std::string type = r.choice(*t, "optimizer.", "type", {"pso", "nlopt"}, "");
+    OptimizerConfig& o = c.optimizer;
+    if (type == "pso") {
+      o.type = OptimizerType::pso;
+      r.allow(*t, "optimizer.", {"type", "variant", "swarm", "iterations", "max_velocity"});
+      const std::string variant = r.choice(*t, "optimizer.", "variant", {"inertia", "spso2011"}, "inertia");
+      o.pso = variant == "inertia" ? optim::PsoOptions::inertia_vdn() : optim::PsoOptions::spso2011();
+      if (auto v = r.integer(*t, "optimizer.", "swarm", 2, 100000)) o.pso.swarm_size = static_cast<std::size_t>(*v);
+      if (auto v = r.integer(*t, "optimizer.", "iterations", 1, 10000000))
+        o.pso.max_iterations = static_cast<std::size_t>(*v);
+      if (auto v = r.number(*t, "optimizer.", "max_velocity", 0, 1)) o.pso.max_velocity = *v;
+      std::string err;
+      if (!o.pso.is_valid(&err)) r.fail("optimizer", err);
+    } else {
+      o.type = OptimizerType::nlopt;
+      r.allow(*t, "optimizer.",
+              {"type", "algorithm", "budget", "population", "iteration_size", "initial_step", "failure_cost"});
+      const std::string alg =
+          r.choice(*t, "optimizer.", "algorithm", {"crs2_lm", "esch", "isres", "subplex", "bobyqa"}, "crs2_lm");
+      o.nlopt.algorithm = optim::nlopt_algorithm_from_string(alg);
+      const auto budget = r.integer(*t, "optimizer.", "budget", 1, 1000000000);
+      if (!budget) r.fail("optimizer.budget", "missing (evaluations per job)");
+      o.budget = static_cast<std::size_t>(*budget);
+      if (auto v = r.integer(*t, "optimizer.", "population", 0, 1000000))
+        o.nlopt.population = static_cast<std::size_t>(*v);
+      if (auto v = r.integer(*t, "optimizer.", "iteration_size", 1, 1000000))
+        o.iteration_size = static_cast<std::size_t>(*v);
+      if (auto v = r.number(*t, "optimizer.", "initial_step", 0, 1)) o.nlopt.initial_step = *v;
+      if (auto v = r.number(*t, "optimizer.", "failure_cost", -1e300, std::numeric_limits<double>::infinity()))
+        o.nlopt.failure_cost = *v;
+      try {
+        optim::NloptMinimiser check(c.space.dimension(), o.nlopt);
+      } catch (const std::invalid_argument& e) {
+        r.fail("optimizer", e.what());
+      }
+    }
+  }
+
+  // the effective content: this file, the scenario file and the base controller file
+  std::uint64_t h = fnv1a64("neurowalk-campaign-config-v1\n");
+  h = fnv1a64(text, h);
+  h = fnv1a64("\n--scenario--\n", h);
+  if (!c.scenario_file.empty()) h = fnv1a64(read_text(c.scenario_file, "scenario file"), h);
+  h = fnv1a64("\n--controller--\n", h);
+  if (!c.base_controller_file.empty()) h = fnv1a64(read_text(c.base_controller_file, "controller file"), h);
+  c.hash = h;
+  return c;
+}
+
+}  // namespace
+
+CampaignConfig parse_campaign_config(const std::string& toml_text, const std::string& source,
+                                     const std::string& base_dir) {
+  return parse(toml_text, source, base_dir);
+}
+
+CampaignConfig load_campaign_config(const std::string& path) {
+  const std::string text = read_text(path, "campaign config");
+  const fs::path dir = fs::absolute(fs::path(path)).parent_path();
+  return parse(text, path, dir.string());
+}
+
+}  // namespace nw::engine::campaign

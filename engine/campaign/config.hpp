@@ -1,0 +1,137 @@
+// Campaign configuration: a TOML file that defines a grid of jobs, the scenario, the base controller
+// and its free parameters, the optimizer, the objective and the seeds. Loaded and validated in one
+// go; every error names the file, the key and the allowed range or values. The format is documented
+// in docs/campaigns.md.
+//
+//   [campaign]   name, description, seed, concurrent_jobs
+//   [grid]       repeats, v_ref / h_ref / any non-free controller parameter:
+//                { from, to, step } or a list of values
+//   [scenario]   file = "..." (relative to the config) or inline duration_s, v_ref, h_ref,
+//                torque_noise, stop_at_fall
+//   [physics]    dt_s, solver, quickstep_iterations
+//   [controller] base = "stand" (a type) or a controller file (relative to the config)
+//   [free]       name = [lower, upper] (or "registered" for the registered range)
+//   [optimizer]  type = "pso" (variant, swarm, iterations, max_velocity) or
+//                type = "nlopt" (algorithm, budget, population, iteration_size, initial_step,
+//                failure_cost)
+//   [objective]  type = "walk" | "stand" | "analytic_sphere", trials, and the type's options
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/controller_file.hpp"
+#include "engine/scenario.hpp"
+#include "model/ode_world.hpp"
+#include "optim/nlopt_opt.hpp"
+#include "optim/param_space.hpp"
+#include "optim/pso.hpp"
+
+namespace nw::engine::campaign {
+
+// Any problem with a campaign (config, directory, checkpoints). Messages name the file and key.
+class CampaignError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One grid axis: a name ("v_ref", "h_ref" or a controller parameter) and its values.
+struct GridAxis {
+  std::string name;
+  std::vector<double> values;
+};
+
+// One job of the grid: its id (0-based, row-major over the axes in name order, repeat innermost),
+// its grid values (in axis order) and its repeat index.
+struct JobSpec {
+  std::size_t id = 0;
+  std::vector<double> values;  // one per axis
+  std::size_t repeat = 0;
+};
+
+enum class OptimizerType { pso, nlopt };
+enum class ObjectiveType { walk, stand, analytic_sphere };
+std::string to_string(ObjectiveType type);
+
+struct OptimizerConfig {
+  OptimizerType type = OptimizerType::pso;
+  optim::PsoOptions pso;      // type == pso (max_iterations = iterations)
+  optim::NloptOptions nlopt;  // type == nlopt
+  std::size_t budget = 0;     // nlopt: evaluations per job
+  std::size_t iteration_size = 20;  // nlopt: evaluations per checkpoint / history row
+  // iterations a job makes at most (pso: iterations; nlopt: ceil(budget / iteration_size))
+  std::size_t max_iterations() const;
+  // candidates per iteration (pso: swarm; nlopt: iteration_size)
+  std::size_t batch_size() const;
+};
+
+struct ObjectiveConfig {
+  ObjectiveType type = ObjectiveType::walk;
+  std::size_t trials = 1;  // episodes per candidate, costs averaged
+  // analytic_sphere only (a test objective, no robot)
+  double centre = 0.3;  // optimum of every normalised coordinate
+  double noise = 0.0;   // amplitude of a deterministic per-trial perturbation drawn from the seed
+  double fail_threshold = std::numeric_limits<double>::infinity();  // x01[0] >= this: failure
+  double delay_s = 0.0;  // sleep per evaluation (to test kills at arbitrary moments)
+  bool needs_robot() const { return type != ObjectiveType::analytic_sphere; }
+};
+
+struct CampaignConfig {
+  std::string source;       // the config file (as given)
+  std::string base_dir;     // its directory (relative paths are resolved against it)
+  std::string name;
+  std::string description;
+  std::uint64_t seed = 1;
+  std::size_t concurrent_jobs = 0;  // 0 = automatic (see docs/campaigns.md)
+
+  std::vector<GridAxis> axes;  // sorted by name
+  std::size_t repeats = 1;
+  std::vector<JobSpec> jobs;
+
+  bool has_scenario = false;
+  std::string scenario_file;  // resolved path, empty for an inline scenario
+  Scenario scenario;
+  model::WorldOptions physics;
+
+  std::string base_controller;  // as written in the config
+  std::string base_controller_file;  // resolved path, empty for a type name
+  ControllerConfig base;
+
+  std::vector<optim::Parameter> free;  // sorted by name; bounds inside the registered ranges
+  optim::ParamSpace space;             // the free parameters
+
+  OptimizerConfig optimizer;
+  ObjectiveConfig objective;
+
+  // FNV-1a 64 over the effective content: the config text, the scenario file and the base
+  // controller file. Checkpoints carry it; resume refuses a different one unless forced.
+  std::uint64_t hash = 0;
+
+  // index of a grid axis by name, or -1
+  int axis_index(const std::string& name) const;
+  // v_ref / h_ref of a job (grid value if the axis exists, else the scenario's constant value)
+  double job_v_ref(const JobSpec& job) const;
+  // the base controller with the job's grid parameters applied
+  ControllerConfig job_controller(const JobSpec& job) const;
+  // the job's scenario (grid v_ref / h_ref replace the scenario's schedules by constants)
+  Scenario job_scenario(const JobSpec& job) const;
+};
+
+// Reads and validates a campaign config. Throws CampaignError naming the file, the key and the
+// allowed range. Unknown keys are rejected.
+CampaignConfig load_campaign_config(const std::string& path);
+// Same, from text; `source` names it in messages, `base_dir` resolves relative paths.
+CampaignConfig parse_campaign_config(const std::string& toml_text, const std::string& source,
+                                     const std::string& base_dir);
+
+// FNV-1a 64 of bytes, continuing from `h`.
+std::uint64_t fnv1a64(const std::string& bytes, std::uint64_t h = 1469598103934665603ull);
+std::string hex64(std::uint64_t v);
+
+}  // namespace nw::engine::campaign

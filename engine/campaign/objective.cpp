@@ -1,0 +1,158 @@
+#include "engine/campaign/objective.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "model/robot.hpp"
+
+namespace nw::engine::campaign {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double time_fraction(const EpisodeResult& r, double duration_s) {
+  return duration_s > 0 ? std::clamp(r.time_s / duration_s, 0.0, 1.0) : 0.0;
+}
+}  // namespace
+
+double walk_cost(const EpisodeResult& r, double v_ref, double duration_s) {
+  const double f = time_fraction(r, duration_s);
+  const double f_time = 500.0 * f;
+  const double d = r.mean_speed_mps * r.time_s;
+  const double f_dist = 500.0 * std::clamp(d / (0.25 * duration_s), 0.0, 1.0);
+  const double e = r.mean_speed_mps - v_ref;
+  const double s = std::abs(e) <= 0.05 ? 300.0 : 300.0 * std::exp(-10.0 * e * e);
+  return 1300.0 - (f_time + f_dist + f * s);
+}
+
+double stand_cost(const EpisodeResult& r, double max_drift_m, double duration_s) {
+  return 1000.0 * (1.0 - time_fraction(r, duration_s)) + 100.0 * max_drift_m;
+}
+
+double sphere_cost(const optim::Point& x, const ObjectiveConfig& o, std::uint64_t seed, bool* failed) {
+  *failed = !x.empty() && x[0] >= o.fail_threshold;
+  if (*failed) return kInf;
+  double s = 0;
+  for (double v : x) s += (v - o.centre) * (v - o.centre);
+  if (o.noise > 0) s += o.noise * optim::uniform01(mix_seed(seed, 7));
+  return s;
+}
+
+EpisodeSetup make_setup(const Scenario& sc, const model::WorldOptions& physics) {
+  EpisodeSetup s;
+  s.duration_s = sc.options.duration_s;
+  s.robot.world = physics;
+  s.robot.torque_noise = sc.options.torque_noise;
+  s.stop_at_fall = sc.options.stop_at_fall;
+  for (const Hole& h : sc.terrain.holes) s.robot.terrain.holes.push_back({h.x_m, h.y_m, h.size_m, h.size_m});
+  const Schedule v = sc.v_ref, h = sc.h_ref;
+  s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
+  return s;
+}
+
+std::uint64_t job_seed(std::uint64_t campaign_seed, std::size_t job) { return mix_seed(campaign_seed, job); }
+
+std::uint64_t episode_seed(std::uint64_t js, std::size_t iteration, std::size_t particle, std::size_t trial) {
+  return mix_seed(mix_seed(mix_seed(js, iteration), particle), trial);
+}
+
+std::uint64_t optimizer_seed(std::uint64_t js) { return mix_seed(js, ~0ull); }
+
+JobEvaluator::JobEvaluator(const CampaignConfig& cfg, const JobSpec& job)
+    : cfg_(cfg), job_(job), job_seed_(job_seed(cfg.seed, job.id)), controller_(cfg.job_controller(job)) {
+  const Scenario sc = cfg.job_scenario(job);
+  setup_ = make_setup(sc, cfg.physics);
+  v_ref_ = cfg.job_v_ref(job);
+}
+
+ControllerConfig JobEvaluator::controller_for(const optim::Point& x01) const {
+  ControllerConfig c = controller_;
+  const std::vector<double> phys = cfg_.space.to_physical(x01);
+  const auto names = cfg_.space.names();
+  std::map<std::string, double> values;
+  for (std::size_t i = 0; i < names.size(); ++i) values[names[i]] = phys[i];
+  apply_params(c, values, cfg_.source + " [free]");
+  return c;
+}
+
+std::vector<CandidateOutcome> JobEvaluator::evaluate(Farm& farm, const std::vector<optim::Point>& xs,
+                                                      std::size_t iteration, std::size_t first_particle) const {
+  const std::size_t trials = cfg_.objective.trials;
+  const ObjectiveConfig& obj = cfg_.objective;
+  struct Trial {
+    double cost = 0;
+    bool diverged = false;
+    EpisodeResult r;
+  };
+  std::vector<Trial> out(xs.size() * trials);
+  std::vector<std::shared_ptr<const model::ControllerSpec>> specs(xs.size());
+  std::vector<std::function<void()>> tasks;
+  tasks.reserve(out.size());
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    if (obj.needs_robot()) specs[k] = make_controller(controller_for(xs[k]));
+    for (std::size_t t = 0; t < trials; ++t) {
+      const std::uint64_t seed = episode_seed(job_seed_, iteration, first_particle + k, t);
+      Trial* slot = &out[k * trials + t];
+      const optim::Point* x = &xs[k];
+      const model::ControllerSpec* spec = specs[k].get();
+      tasks.push_back([this, slot, x, spec, seed, &obj] {
+        if (obj.type == ObjectiveType::analytic_sphere) {
+          if (obj.delay_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(obj.delay_s));
+          bool failed = false;
+          slot->cost = sphere_cost(*x, obj, seed, &failed);
+          slot->diverged = failed;
+          return;
+        }
+        EpisodeSetup s = setup_;
+        bool have_origin = false;
+        double x0 = 0, y0 = 0, drift2 = 0;
+        if (obj.type == ObjectiveType::stand) {
+          s.on_step = [&](const model::Robot& robot) {
+            const auto p = robot.world().link_pose(model::kWaistBody).p;
+            if (!have_origin) {
+              x0 = p.x(), y0 = p.y(), have_origin = true;
+            }
+            drift2 = std::max(drift2, (p.x() - x0) * (p.x() - x0) + (p.y() - y0) * (p.y() - y0));
+          };
+        }
+        slot->r = run_episode(model::coman(), *spec, s, seed);
+        slot->diverged = slot->r.status == EpisodeStatus::Diverged;
+        if (slot->diverged) {
+          slot->cost = kInf;
+        } else if (obj.type == ObjectiveType::walk) {
+          slot->cost = walk_cost(slot->r, v_ref_, setup_.duration_s);
+        } else {
+          slot->cost = stand_cost(slot->r, std::sqrt(drift2), setup_.duration_s);
+        }
+      });
+    }
+  }
+  farm.run(std::move(tasks));
+
+  std::vector<CandidateOutcome> res(xs.size());
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    CandidateOutcome& c = res[k];
+    double sum = 0;
+    for (std::size_t t = 0; t < trials; ++t) {
+      const Trial& tr = out[k * trials + t];
+      ++c.episodes;
+      if (tr.diverged) ++c.diverged;
+      sum += tr.cost;
+      c.sim_s += tr.r.time_s;
+      c.time_s += tr.r.time_s;
+      c.distance_m += tr.r.distance_m;
+      c.mean_speed_mps += tr.r.mean_speed_mps;
+    }
+    c.failed = c.diverged > 0;
+    c.cost = c.failed ? kInf : sum / static_cast<double>(trials);
+    c.time_s /= static_cast<double>(trials);
+    c.distance_m /= static_cast<double>(trials);
+    c.mean_speed_mps /= static_cast<double>(trials);
+  }
+  return res;
+}
+
+}  // namespace nw::engine::campaign

@@ -1,0 +1,77 @@
+// Campaign objectives: the cost (minimised) of a candidate, computed from its episodes, and the job
+// evaluator that turns candidates (normalised points) into farm tasks with derived seeds.
+//
+// Costs per episode (T = scenario duration, t = time walked until a fall or T, docs/campaigns.md):
+//   walk:  1300 - (F_time + F_dist + F_speed), in [0, 1300]
+//          F_time  = 500 t / T
+//          F_dist  = 500 clamp(d / (0.25 T), 0, 1), d = mean_speed_mps * t (COM displacement along
+//                    the initial heading)
+//          F_speed = (t / T) S(v - v_ref), S(e) = 300 if |e| <= 0.05 m/s else 300 exp(-10 e^2),
+//                    v = mean_speed_mps
+//   stand: 1000 (1 - t / T) + 100 D, D = largest horizontal distance of the waist from its
+//          position after the first step [m]
+//   analytic_sphere (a test objective, no robot): sum_i (x01_i - centre)^2 + noise u(seed),
+//          u uniform in [0, 1) from the episode seed; a failure if x01_0 >= fail_threshold
+// A candidate's cost is the mean over its trials; a candidate with a diverged episode (NaN,
+// exploding state, ODE error) is a failure (+inf), counted as such.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "engine/campaign/config.hpp"
+#include "engine/episode.hpp"
+#include "engine/farm.hpp"
+#include "optim/optimizer.hpp"
+
+namespace nw::engine::campaign {
+
+double walk_cost(const EpisodeResult& r, double v_ref, double duration_s);
+double stand_cost(const EpisodeResult& r, double max_drift_m, double duration_s);
+double sphere_cost(const optim::Point& x01, const ObjectiveConfig& o, std::uint64_t seed, bool* failed);
+
+// The episode setup of a scenario under the campaign's physics.
+EpisodeSetup make_setup(const Scenario& scenario, const model::WorldOptions& physics);
+
+// What one candidate gave.
+struct CandidateOutcome {
+  double cost = 0;           // mean over trials; +inf if failed
+  bool failed = false;
+  std::size_t episodes = 0;  // trials run
+  std::size_t diverged = 0;  // trials that diverged
+  double sim_s = 0;          // simulated time of all its episodes
+  // means over trials (0 for analytic objectives)
+  double time_s = 0, distance_m = 0, mean_speed_mps = 0;
+};
+
+// Seeds: job = mix(campaign seed, job id); episode = mix(mix(mix(job, iteration), particle), trial);
+// optimizer = mix(job, 2^64 - 1). mix = engine::mix_seed.
+std::uint64_t job_seed(std::uint64_t campaign_seed, std::size_t job);
+std::uint64_t episode_seed(std::uint64_t job_seed, std::size_t iteration, std::size_t particle, std::size_t trial);
+std::uint64_t optimizer_seed(std::uint64_t job_seed);
+
+// Evaluates candidates of one job on a farm. Immutable after construction; thread-safe.
+class JobEvaluator {
+ public:
+  JobEvaluator(const CampaignConfig& cfg, const JobSpec& job);
+
+  // Candidate k of `xs` is particle first_particle + k of `iteration`. Results in order.
+  std::vector<CandidateOutcome> evaluate(Farm& farm, const std::vector<optim::Point>& xs, std::size_t iteration,
+                                         std::size_t first_particle) const;
+
+  std::uint64_t seed() const { return job_seed_; }
+  // the job's controller config with a candidate's free parameters applied
+  ControllerConfig controller_for(const optim::Point& x01) const;
+
+ private:
+  const CampaignConfig& cfg_;
+  JobSpec job_;
+  std::uint64_t job_seed_;
+  ControllerConfig controller_;  // base + grid parameters
+  EpisodeSetup setup_;
+  double v_ref_ = 0;
+};
+
+}  // namespace nw::engine::campaign

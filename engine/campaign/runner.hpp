@@ -1,0 +1,98 @@
+// Campaign runner: many jobs (one optimization each) at once on one farm, a checkpoint after every
+// iteration of every job, exact resume, CSV export, status. docs/campaigns.md has the guarantees.
+//
+// Directory layout (DIR):
+//   campaign.json          checked file: format, version, config path and hash (written first)
+//   campaign.toml          a copy of the config, for reference
+//   checkpoints/job_<id>.ckpt (+ .prev)  the complete state of a job after its last iteration
+//   log.jsonl              one JSON line per job iteration (with wall times)
+//   final.csv, history.csv deterministic tables (byte-identical for any thread count and resume)
+//   timing.csv             wall times per job (not deterministic, kept out of the tables above)
+//   best/job_<id>.toml     the best controller of each job (neurowalk walk --controller ...)
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/campaign/config.hpp"
+#include "optim/optimizer.hpp"
+
+namespace nw::engine::campaign {
+
+// One row of history.csv: iteration k of a job (0-based).
+struct HistoryRow {
+  std::size_t iteration = 0;
+  double best_cost = std::numeric_limits<double>::infinity();            // best so far
+  double iteration_best_cost = std::numeric_limits<double>::infinity();  // best of this iteration
+  double mean_cost = std::numeric_limits<double>::quiet_NaN();    // over its finite costs (nan if none)
+  double median_cost = std::numeric_limits<double>::quiet_NaN();  // idem
+  std::size_t evaluations = 0;  // candidates evaluated so far (cumulative)
+  std::size_t failures = 0;     // failed candidates in this iteration
+  std::size_t diverged = 0;     // diverged episodes in this iteration
+};
+
+// Everything about one job; saved after every iteration.
+struct JobState {
+  std::size_t job = 0;
+  std::string status = "pending";  // pending, running, done, failed
+  std::string message;             // why it failed or how it stopped
+  std::size_t iterations = 0;      // iterations completed
+  std::size_t evaluations = 0;     // candidates evaluated
+  std::size_t episodes = 0;
+  std::size_t failures = 0;        // failed candidates
+  double sim_s = 0;                // simulated time of all episodes
+  optim::Point best_x;             // normalised
+  double best_cost = std::numeric_limits<double>::infinity();
+  double best_time_s = 0, best_distance_m = 0, best_mean_speed_mps = 0;  // of the best candidate
+  std::vector<HistoryRow> history;
+  nlohmann::json optimizer;              // PSO save(); null for NLopt
+  std::vector<optim::Evaluation> nlopt_log;  // NLopt: every evaluation (replayed on resume)
+  double wall_s = 0;                     // wall time spent on the job (all runs; not deterministic)
+  std::string config_hash;
+
+  nlohmann::json to_json() const;
+  static JobState from_json(const nlohmann::json& j);  // throws CampaignError
+};
+
+struct RunOptions {
+  std::size_t threads = 0;          // farm threads; 0 = all hardware threads
+  std::size_t concurrent_jobs = 0;  // 0 = the config's, else automatic
+  bool progress = false;            // a progress line with ETA on stderr
+  std::ostream* messages = nullptr; // messages (nullptr = std::cerr)
+  // Test hook: called after each checkpoint written in this run with their count so far; returning
+  // true stops the run as a kill would (no further checkpoint, no export).
+  std::function<bool(std::size_t)> stop_after_checkpoint;
+};
+
+struct RunSummary {
+  std::size_t jobs = 0, done = 0, failed = 0, errors = 0;
+  bool stopped = false;  // stopped by the hook (incomplete)
+  std::size_t iterations = 0, episodes = 0;  // in this run
+  double sim_s = 0, wall_s = 0;              // in this run
+  std::vector<std::string> error_messages;
+};
+
+// Starts a campaign in DIR (created; refused if it already holds anything).
+RunSummary run_campaign(const std::string& config_path, const std::string& dir, const RunOptions& options);
+
+struct ResumeOptions {
+  bool force = false;           // accept a changed config
+  std::string config_override;  // the config's path if it moved ("" = the recorded one)
+};
+// Continues a campaign from its checkpoints. Refuses a changed config unless forced.
+RunSummary resume_campaign(const std::string& dir, const RunOptions& options, const ResumeOptions& resume = {});
+
+// Writes final.csv, history.csv, timing.csv and best/job_<id>.toml from the checkpoints.
+void export_campaign(const std::string& dir, const ResumeOptions& resume = {}, std::ostream* messages = nullptr);
+
+// Per-job status from the checkpoints (no writes).
+nlohmann::json campaign_status(const std::string& dir);
+
+}  // namespace nw::engine::campaign

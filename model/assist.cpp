@@ -1,0 +1,65 @@
+#include "model/assist.hpp"
+
+#include <cmath>
+
+namespace nw::model {
+namespace {
+
+double wrap(double a) {
+  while (a > M_PI) a -= 2 * M_PI;
+  while (a <= -M_PI) a += 2 * M_PI;
+  return a;
+}
+
+}  // namespace
+
+void LateralAssist::capture(const World& w) {
+  const LinkPose lp = w.link_pose(kWaistBody);
+  p0_ = lp.p;
+  yaw0_ = std::atan2(lp.R(1, 0), lp.R(0, 0));
+}
+
+LateralAssist::Errors LateralAssist::errors(const World& w) const {
+  const LinkPose lp = w.link_pose(kWaistBody);
+  const Vec3 left(-std::sin(yaw0_), std::cos(yaw0_), 0);
+  Errors e;
+  e.lateral = (lp.p - p0_).dot(left);
+  // Roll and yaw as ZYX angles of the waist in the start-heading frame.
+  const Mat3 Rh = Eigen::AngleAxisd(-yaw0_, Vec3::UnitZ()).toRotationMatrix() * lp.R;
+  e.roll = std::atan2(Rh(2, 1), Rh(2, 2));
+  e.yaw = wrap(std::atan2(Rh(1, 0), Rh(0, 0)));
+  return e;
+}
+
+void LateralAssist::apply(World& w) const {
+  if (!p_.enabled) return;
+  const Errors e = errors(w);
+  const Vec3 fwd(std::cos(yaw0_), std::sin(yaw0_), 0), left(-std::sin(yaw0_), std::cos(yaw0_), 0);
+  const Vec3 v = w.body_linear_velocity(kWaistBody);
+  const Vec3 om = w.body_angular_velocity(kWaistBody);
+  // Lateral force at the waist COM.
+  const double fy = -p_.k_y * e.lateral - p_.d_y * v.dot(left);
+  const LinkPose lp = w.link_pose(kWaistBody);
+  const Vec3 com_link = lp.R.transpose() * (w.body_position(kWaistBody) - lp.p);
+  w.add_force_at_link_point(kWaistBody, fy * left, com_link);
+  // Torque (world frame): roll about the heading axis, yaw about z.
+  const double tr = -p_.k_roll * e.roll - p_.d_roll * om.dot(fwd);
+  const double tz = -p_.k_yaw * e.yaw - p_.d_yaw * om.z();
+  const Vec3 tau = tr * fwd + tz * Vec3::UnitZ();
+  // A pure torque as a force couple: forces +-f at the COM +- h u with 2 h (u x f) = tau. With two
+  // couples, u = z for the horizontal components and u = fwd for the vertical one.
+  constexpr double h = 0.1;
+  const Vec3 tau_h(tau.x(), tau.y(), 0);
+  // z x f = tau_h  ->  f = tau_h x z / |z|^2 ... (z x (tau_h x z) = tau_h for tau_h orthogonal to z)
+  const Vec3 f1 = tau_h.cross(Vec3::UnitZ()) / (2 * h);
+  const Vec3 uz = lp.R.transpose() * (h * Vec3::UnitZ());
+  w.add_force_at_link_point(kWaistBody, f1, com_link + uz);
+  w.add_force_at_link_point(kWaistBody, -f1, com_link - uz);
+  // fwd x f = tau_z z with f along left: fwd x left = z.
+  const Vec3 f2 = (tau.z() / (2 * h)) * left;
+  const Vec3 ux = lp.R.transpose() * (h * fwd);
+  w.add_force_at_link_point(kWaistBody, f2, com_link + ux);
+  w.add_force_at_link_point(kWaistBody, -f2, com_link - ux);
+}
+
+}  // namespace nw::model

@@ -1,0 +1,47 @@
+// Lateral assist: a stiff spring-damper on the waist's lateral translation, roll and yaw, the ODE
+// stand-in for the authors' "locked" lateral degrees of freedom (their default 2D/assisted build
+// constrains the floating base's y, roll and yaw). Used as a training stage: the sagittal gait can be
+// optimized while lateral balance is held, then the assist is released.
+//
+// Realised as external wrenches on the waist body (a force at its COM and a torque from a force
+// couple), recomputed every physics step from the waist pose and twist. The references are captured
+// at `capture` (the start of the episode): lateral position along the start heading's left axis,
+// zero roll, the start yaw. The forward, vertical and pitch motion is left free.
+#pragma once
+
+#include "model/ode_world.hpp"
+
+namespace nw::model {
+
+struct LateralAssistParams {
+  bool enabled = false;
+  // Explicit wrenches at dt = 1 ms: the damping is bounded by the waist body's own inertia (the
+  // damping rows above about 20-30 N m s/rad made the waist diverge in 0.2 s), the stiffness by
+  // k dt^2 / I. The roll stiffness is several times the robot's gravity toppling stiffness
+  // (m g h = 31 x 9.81 x 0.5 = 150 N m/rad).
+  double k_y = 5000, d_y = 200;       // [N/m], [N s/m] lateral translation of the waist origin
+  double k_roll = 1000, d_roll = 15;  // [N m/rad], [N m s/rad] waist roll (about the heading axis)
+  double k_yaw = 600, d_yaw = 10;     // [N m/rad], [N m s/rad] waist yaw
+};
+
+class LateralAssist {
+ public:
+  explicit LateralAssist(const LateralAssistParams& p) : p_(p) {}
+  // Captures the references from the current waist pose.
+  void capture(const World& w);
+  // Adds this step's wrench to the waist (call before every World::step).
+  void apply(World& w) const;
+  // Current errors (lateral [m], roll [rad], yaw [rad]) relative to the references.
+  struct Errors {
+    double lateral = 0, roll = 0, yaw = 0;
+  };
+  Errors errors(const World& w) const;
+  const LateralAssistParams& params() const { return p_; }
+
+ private:
+  LateralAssistParams p_;
+  Vec3 p0_ = Vec3::Zero();
+  double yaw0_ = 0;
+};
+
+}  // namespace nw::model

@@ -1,0 +1,200 @@
+// `neurowalk campaign`: the real binary, killed with SIGKILL at several moments and resumed, must end
+// with final.csv and history.csv byte-identical to an uninterrupted run; plus the refusals and exit
+// codes of run/resume/status/export.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path root_dir() { return fs::temp_directory_path() / ("nw_test_campaign_cli_" + std::to_string(::getpid())); }
+
+class TempCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(root_dir(), ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kTempCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+
+fs::path test_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path d = root_dir() / info->name();
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Starts the binary with `args`; stdout and stderr go to `log`.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+    }
+    std::vector<char*> argv;
+    std::string bin = NW_BINARY;
+    argv.push_back(bin.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(bin.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+int run(const std::vector<std::string>& args, const fs::path& log) { return wait_exit(spawn(args, log)); }
+
+std::size_t line_count(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n;
+}
+
+// Kills `pid` with SIGKILL once log.jsonl in `dir` has at least `lines` lines (or after `delay_s`
+// when lines == 0). Returns true if it was killed (false: it had finished already).
+bool kill_when(pid_t pid, const fs::path& dir, std::size_t lines, double delay_s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return false;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if ((lines > 0 && line_count(dir / "log.jsonl") >= lines) || (lines == 0 && el >= delay_s) || el > 30) break;
+    std::this_thread::sleep_for(std::chrono::microseconds(300));
+  }
+  ::kill(pid, SIGKILL);
+  wait_exit(pid);
+  return true;
+}
+
+const char* kConfig = R"(
+[campaign]
+name = "kill"
+seed = 9
+[grid]
+repeats = 3
+v_ref = [0.5]
+[controller]
+base = "stand"
+[free]
+gain_scale = [0.5, 2.0]
+squat_amplitude = [0.0, 0.3]
+[optimizer]
+type = "pso"
+swarm = 6
+iterations = 6
+[objective]
+type = "analytic_sphere"
+noise = 0.001
+delay_s = 0.002
+)";
+
+std::string write_config(const fs::path& d, const std::string& text) {
+  const fs::path p = d / "c.toml";
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+}  // namespace
+
+TEST(CampaignCli, SigkillAtSeveralMomentsThenResumeEqualsUninterrupted) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_config(d, kConfig);
+  const fs::path out = d / "cmd.log";
+  ASSERT_EQ(run({"campaign", "run", cfg, "--out", (d / "ref").string(), "--threads", "2"}, out), 0) << read_file(out);
+  const std::string ref_final = read_file(d / "ref" / "final.csv");
+  const std::string ref_hist = read_file(d / "ref" / "history.csv");
+  ASSERT_FALSE(ref_final.empty());
+
+  // (lines in log.jsonl, or 0 = a fixed delay) for the first kill; then a second kill during the
+  // first resume; then a resume to the end
+  const std::vector<std::pair<std::size_t, double>> kills = {{0, 0.0}, {0, 0.03}, {1, 0}, {7, 0}, {15, 0}};
+  int n = 0;
+  int killed = 0;
+  for (const auto& [lines, delay] : kills) {
+    const fs::path dir = d / fmt::format("k{}", n++);
+    killed += kill_when(spawn({"campaign", "run", cfg, "--out", dir.string(), "--threads", "2"}, out), dir, lines, delay);
+    // a kill before campaign.json was complete leaves nothing to resume: run again (allowed)
+    auto cont = [&](const std::vector<std::string>& extra) {
+      std::vector<std::string> a = fs::exists(dir / "campaign.json")
+                                       ? std::vector<std::string>{"campaign", "resume", dir.string()}
+                                       : std::vector<std::string>{"campaign", "run", cfg, "--out", dir.string()};
+      a.insert(a.end(), extra.begin(), extra.end());
+      return a;
+    };
+    killed += kill_when(spawn(cont({"--threads", "1"}), out), dir, line_count(dir / "log.jsonl") + 3, 0);
+    ASSERT_EQ(run(cont({"--threads", "2"}), out), 0) << read_file(out);
+    EXPECT_EQ(read_file(dir / "final.csv"), ref_final) << "kill point " << n;
+    EXPECT_EQ(read_file(dir / "history.csv"), ref_hist) << "kill point " << n;
+  }
+  EXPECT_GE(killed, 5);  // most kills hit a running process
+}
+
+TEST(CampaignCli, RefusalsExitCodesStatusAndExport) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_config(d, kConfig);
+  const fs::path out = d / "cmd.log";
+  const std::string dir = (d / "c").string();
+  ASSERT_EQ(run({"campaign", "run", cfg, "--out", dir}, out), 0) << read_file(out);
+  const std::string fin = read_file(d / "c" / "final.csv");
+  // run into an existing campaign: refused, data untouched
+  EXPECT_EQ(run({"campaign", "run", cfg, "--out", dir}, out), 2);
+  EXPECT_NE(read_file(out).find("already holds a campaign"), std::string::npos);
+  EXPECT_EQ(read_file(d / "c" / "final.csv"), fin);
+  // status --json
+  const fs::path js = d / "status.json";
+  ASSERT_EQ(run({"campaign", "status", dir, "--json"}, js), 0);
+  const auto j = nlohmann::json::parse(read_file(js));
+  EXPECT_EQ(j["done"], 3);
+  EXPECT_EQ(j["complete"], true);
+  EXPECT_EQ(run({"campaign", "status", dir}, out), 0);
+  // export rewrites the same tables
+  fs::remove(d / "c" / "final.csv");
+  ASSERT_EQ(run({"campaign", "export", dir}, out), 0);
+  EXPECT_EQ(read_file(d / "c" / "final.csv"), fin);
+  // a changed config: resume refused without --force
+  write_config(d, std::string(kConfig) + "\n# edited\n");
+  EXPECT_EQ(run({"campaign", "resume", dir}, out), 2);
+  EXPECT_NE(read_file(out).find("--force"), std::string::npos);
+  EXPECT_EQ(run({"campaign", "resume", dir, "--force"}, out), 0) << read_file(out);
+  // errors in the config name file and key
+  const fs::path bad = d / "bad.toml";
+  std::ofstream(bad) << "[optimizer]\ntype = \"pso\"\nswarm = 0\n";
+  EXPECT_EQ(run({"campaign", "run", bad.string(), "--out", (d / "b").string()}, out), 2);
+  EXPECT_NE(read_file(out).find("bad.toml: key"), std::string::npos) << read_file(out);
+  EXPECT_EQ(run({"campaign", "status", (d / "nothing").string()}, out), 2);
+}

@@ -1,0 +1,580 @@
+// Campaigns: config validation, the grid, seeds and objectives, runs with analytic and real
+// objectives, determinism across thread counts, exact resume after an injected stop at several
+// points, corrupted and truncated checkpoints, changed configs, failures, exports.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "engine/campaign/checkpoint.hpp"
+#include "engine/campaign/config.hpp"
+#include "engine/campaign/objective.hpp"
+#include "engine/campaign/runner.hpp"
+#include "engine/controller_file.hpp"
+#include "optim/analyzer.hpp"
+
+using namespace nw;
+using namespace nw::engine;
+using namespace nw::engine::campaign;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path root_dir() { return fs::temp_directory_path() / ("nw_test_campaign_" + std::to_string(::getpid())); }
+
+class TempCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(root_dir(), ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kTempCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+
+// a fresh directory for the current test
+fs::path test_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path d = root_dir() / (std::string(info->test_suite_name()) + "." + info->name());
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string write_file(const fs::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
+  return p.string();
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const char* kAnalytic = R"(
+[campaign]
+name = "analytic"
+seed = 5
+
+[grid]
+repeats = 2
+v_ref = [0.4, 0.6]
+
+[controller]
+base = "stand"
+
+[free]
+gain_scale = [0.5, 2.0]
+squat_amplitude = [0.0, 0.3]
+motion_frequency = "registered"
+
+[optimizer]
+type = "pso"
+swarm = 8
+iterations = 6
+
+[objective]
+type = "analytic_sphere"
+trials = 2
+noise = 0.001
+)";
+
+const char* kAnalyticNlopt = R"(
+[campaign]
+seed = 11
+[grid]
+repeats = 3
+[controller]
+base = "stand"
+[free]
+gain_scale = [0.5, 2.0]
+squat_amplitude = [0.0, 0.3]
+[optimizer]
+type = "nlopt"
+algorithm = "crs2_lm"
+budget = 65
+iteration_size = 10
+[objective]
+type = "analytic_sphere"
+noise = 0.01
+)";
+
+const char* kRealStand = R"(
+[campaign]
+seed = 3
+[grid]
+repeats = 2
+[scenario]
+duration_s = 0.3
+torque_noise = true
+[controller]
+base = "stand"
+[free]
+gain_scale = [0.02, 1.5]
+[optimizer]
+type = "pso"
+swarm = 4
+iterations = 2
+[objective]
+type = "stand"
+)";
+
+RunOptions quiet(std::ostream& msg, std::size_t threads = 2) {
+  RunOptions o;
+  o.threads = threads;
+  o.messages = &msg;
+  return o;
+}
+
+void expect_same_tables(const fs::path& a, const fs::path& b) {
+  for (const char* f : {"final.csv", "history.csv"}) {
+    ASSERT_TRUE(fs::exists(a / f)) << (a / f);
+    ASSERT_TRUE(fs::exists(b / f)) << (b / f);
+    EXPECT_EQ(read_file(a / f), read_file(b / f)) << f << " differs between " << a << " and " << b;
+  }
+}
+
+// Parsing a config must fail with a message holding every fragment.
+void expect_config_error(const std::string& text, std::initializer_list<std::string> fragments) {
+  try {
+    parse_campaign_config(text, "bad.toml", root_dir().string());
+    ADD_FAILURE() << "no error for:\n" << text;
+  } catch (const CampaignError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind("bad.toml", 0), 0u) << m;
+    for (const auto& f : fragments) EXPECT_NE(m.find(f), std::string::npos) << "'" << f << "' not in: " << m;
+  }
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto p = s.find(from);
+  EXPECT_NE(p, std::string::npos) << from;
+  if (p != std::string::npos) s.replace(p, from.size(), to);
+  return s;
+}
+
+}  // namespace
+
+// ---- config --------------------------------------------------------------------------------------
+
+TEST(CampaignConfig, GridFromToStepAndRepeats) {
+  const std::string text = replace(replace(kAnalytic, "v_ref = [0.4, 0.6]", "v_ref = { from = 0.4, to = 0.9, step = 0.05 }"),
+                                   "repeats = 2", "repeats = 10");
+  const CampaignConfig c = parse_campaign_config(text, "grid.toml", ".");
+  ASSERT_EQ(c.axes.size(), 1u);
+  const auto& v = c.axes[0].values;
+  ASSERT_EQ(v.size(), 11u);
+  EXPECT_EQ(v.front(), 0.4);
+  EXPECT_EQ(v[2], 0.5);
+  EXPECT_EQ(v[5], 0.65);
+  EXPECT_EQ(v.back(), 0.9);
+  ASSERT_EQ(c.jobs.size(), 110u);
+  EXPECT_EQ(c.jobs[13].repeat, 3u);
+  EXPECT_EQ(c.jobs[13].values[0], 0.45);
+  EXPECT_EQ(c.job_v_ref(c.jobs[109]), 0.9);
+  // free parameters in name order, bounds as given or registered
+  const auto names = c.space.free_names();
+  EXPECT_EQ(names, (std::vector<std::string>{"gain_scale", "motion_frequency", "squat_amplitude"}));
+  EXPECT_EQ(c.free[1].lower, 0.0);
+  EXPECT_EQ(c.free[1].upper, 5.0);
+  EXPECT_EQ(c.optimizer.max_iterations(), 6u);
+  EXPECT_EQ(c.optimizer.batch_size(), 8u);
+}
+
+TEST(CampaignConfig, ControllerParameterGridAxis) {
+  const std::string text = replace(kAnalytic, "v_ref = [0.4, 0.6]", "\"pose.RKneeSag\" = [0.2, 0.4, 0.6]");
+  const CampaignConfig c = parse_campaign_config(text, "grid.toml", ".");
+  ASSERT_EQ(c.jobs.size(), 6u);
+  EXPECT_EQ(c.job_controller(c.jobs[5]).params.get("pose.RKneeSag"), 0.6);
+  EXPECT_EQ(c.job_controller(c.jobs[0]).params.get("pose.RKneeSag"), 0.2);
+}
+
+TEST(CampaignConfig, ErrorsNameFileKeyAndRange) {
+  expect_config_error(std::string(kAnalytic) + "\n[foo]\nx = 1\n", {"key 'foo'", "unknown key"});
+  expect_config_error(replace(kAnalytic, "swarm = 8", "swarms = 8"), {"key 'optimizer.swarms'", "unknown key"});
+  expect_config_error(replace(kAnalytic, "swarm = 8", "swarm = 1"), {"key 'optimizer.swarm'", "[2, 100000]"});
+  expect_config_error(replace(kAnalytic, "iterations = 6", "iterations = 2.5"), {"optimizer.iterations", "integer"});
+  expect_config_error(replace(kAnalytic, "gain_scale = [0.5, 2.0]", "gain_scale = [0.5, 11]"),
+                      {"key 'free.gain_scale'", "registered range [0, 10]"});
+  expect_config_error(replace(kAnalytic, "gain_scale = [0.5, 2.0]", "gain_scale = [2.0, 0.5]"),
+                      {"free.gain_scale", "below the upper bound"});
+  expect_config_error(replace(kAnalytic, "gain_scale = [0.5, 2.0]", "nope = [0, 1]"),
+                      {"key 'free.nope'", "unknown parameter", "stand"});
+  expect_config_error(replace(kAnalytic, "v_ref = [0.4, 0.6]", "v_ref = { from = 0.4, to = 2.0, step = 0.1 }"),
+                      {"grid.v_ref", "outside the allowed range [0, 1.5]"});
+  expect_config_error(replace(kAnalytic, "v_ref = [0.4, 0.6]", "gain_scale = [1, 2]"),
+                      {"grid.gain_scale", "free parameter"});
+  expect_config_error(replace(kAnalytic, "v_ref = [0.4, 0.6]", "speed = [1, 2]"), {"grid.speed", "unknown grid axis"});
+  expect_config_error(replace(kAnalytic, "type = \"pso\"", "type = \"cma\""), {"optimizer.type", "pso"});
+  expect_config_error(replace(kAnalytic, "type = \"analytic_sphere\"", "type = \"walk\""),
+                      {"key 'objective.noise'", "unknown key"});
+  expect_config_error(replace(replace(kAnalytic, "type = \"analytic_sphere\"", "type = \"walk\""), "noise = 0.001", ""),
+                      {"key 'scenario'", "missing table"});
+  expect_config_error(replace(kRealStand, "torque_noise = true", "stop_at_fall = false"), {"stop_at_fall"});
+  expect_config_error(replace(kAnalytic, "noise = 0.001", "noise = nan"), {"objective.noise", "NaN"});
+  expect_config_error(replace(kAnalytic, "base = \"stand\"", "base = \"no_such.toml\""),
+                      {"controller.base", "no such controller file"});
+  expect_config_error(replace(kAnalyticNlopt, "budget = 65", "budget = 0"), {"optimizer.budget", "[1, 1000000000]"});
+  expect_config_error(replace(kAnalyticNlopt, "crs2_lm", "simplex"), {"optimizer.algorithm", "subplex"});
+  expect_config_error(replace(kRealStand, "duration_s = 0.3", "duration_s = -1"), {"scenario.duration_s"});
+  expect_config_error(replace(kRealStand, "torque_noise = true", "torque_noise = 1"),
+                      {"scenario.torque_noise", "true or false"});
+  expect_config_error("[campaign\n", {"TOML syntax error"});
+}
+
+TEST(CampaignConfig, ScenarioAndControllerFilesRelativeToTheConfig) {
+  const fs::path d = test_dir();
+  fs::create_directories(d / "sub");
+  write_file(d / "sub" / "sc.toml", "name = \"s\"\nv_ref = 0.5\n[options]\nduration_s = 2.0\n");
+  write_file(d / "sub" / "ctl.toml", "[controller]\ntype = \"stand\"\n[params]\ngain_scale = 1.25\n");
+  std::string text = replace(kRealStand, "duration_s = 0.3\ntorque_noise = true", "file = \"sc.toml\"");
+  text = replace(text, "base = \"stand\"", "base = \"ctl.toml\"");
+  text = replace(text, "gain_scale = [0.02, 1.5]", "squat_amplitude = [0, 0.1]");
+  const std::string path = write_file(d / "sub" / "c.toml", text);
+  const CampaignConfig c = load_campaign_config(path);
+  EXPECT_EQ(c.scenario.options.duration_s, 2.0);
+  EXPECT_EQ(c.job_v_ref(c.jobs[0]), 0.5);
+  EXPECT_EQ(c.base.params.get("gain_scale"), 1.25);
+  // the hash covers the referenced files
+  write_file(d / "sub" / "ctl.toml", "[controller]\ntype = \"stand\"\n[params]\ngain_scale = 1.5\n");
+  EXPECT_NE(load_campaign_config(path).hash, c.hash);
+}
+
+// ---- seeds and objectives ------------------------------------------------------------------------
+
+TEST(CampaignObjective, SeedsAreDerivedAndDistinct) {
+  std::set<std::uint64_t> seen;
+  const std::uint64_t js = job_seed(5, 3);
+  EXPECT_EQ(js, mix_seed(5, 3));
+  for (std::size_t it = 0; it < 4; ++it)
+    for (std::size_t p = 0; p < 4; ++p)
+      for (std::size_t t = 0; t < 3; ++t) seen.insert(episode_seed(js, it, p, t));
+  EXPECT_EQ(seen.size(), 48u);
+  EXPECT_EQ(episode_seed(js, 1, 2, 0), mix_seed(mix_seed(mix_seed(js, 1), 2), 0));
+  EXPECT_NE(optimizer_seed(js), optimizer_seed(job_seed(5, 4)));
+}
+
+TEST(CampaignObjective, WalkAndStandFormulas) {
+  EpisodeResult r;
+  r.time_s = 10.0;
+  r.mean_speed_mps = 0.62;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.65, 10.0), 0.0);  // full time, distance saturated, |e| <= 0.05
+  r.mean_speed_mps = 0.45;                           // e = -0.2
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.65, 10.0), 300.0 - 300.0 * std::exp(-10.0 * 0.04));
+  r.time_s = 5.0;
+  r.mean_speed_mps = 0.0;
+  r.fell = true;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.65, 10.0), 1300.0 - 250.0 - 0.5 * 300.0 * std::exp(-10.0 * 0.65 * 0.65));
+  r.mean_speed_mps = 0.2;  // d = 1 m over 0.25 * 10 = 2.5 m of saturation
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0), 1300.0 - 250.0 - 200.0 - 150.0);
+  r.time_s = 2.0;
+  EXPECT_DOUBLE_EQ(stand_cost(r, 0.01, 2.0), 1.0);
+  r.time_s = 1.0;
+  EXPECT_DOUBLE_EQ(stand_cost(r, 0.0, 2.0), 500.0);
+  ObjectiveConfig o;
+  o.type = ObjectiveType::analytic_sphere;
+  bool failed = true;
+  EXPECT_DOUBLE_EQ(sphere_cost({0.3, 0.5}, o, 1, &failed), 0.04);
+  EXPECT_FALSE(failed);
+  o.fail_threshold = 0.5;
+  EXPECT_TRUE(std::isinf(sphere_cost({0.6, 0.5}, o, 1, &failed)));
+  EXPECT_TRUE(failed);
+}
+
+// ---- checkpoints ---------------------------------------------------------------------------------
+
+TEST(CampaignCheckpoint, DetectsTruncationAndCorruptionAndFallsBack) {
+  const fs::path d = test_dir();
+  const std::string p = (d / "x.ckpt").string();
+  write_checked_file(p, R"({"a": 1})");
+  write_checked_file(p, R"({"a": 2})");
+  EXPECT_EQ(read_checked_file(p), R"({"a": 2})");
+  EXPECT_EQ(read_checked_file(p + ".prev"), R"({"a": 1})");
+  std::string text = read_file(p);
+  write_file(p, text.substr(0, text.size() - 2));
+  try {
+    read_checked_file(p);
+    ADD_FAILURE();
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+  text[text.size() - 2] = '3';
+  write_file(p, text);
+  try {
+    read_checked_file(p);
+    ADD_FAILURE();
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("checksum mismatch"), std::string::npos) << e.what();
+  }
+  std::vector<std::string> msgs;
+  const auto loaded = load_checked_json(p, &msgs);
+  ASSERT_TRUE(loaded);
+  EXPECT_EQ(loaded->body["a"], 1);
+  EXPECT_FALSE(loaded->current_good);
+  ASSERT_EQ(msgs.size(), 1u);
+  write_file(p + ".prev", "garbage");
+  EXPECT_FALSE(load_checked_json(p, &msgs));
+  EXPECT_FALSE(load_checked_json((d / "none").string(), nullptr));
+}
+
+// ---- runs ----------------------------------------------------------------------------------------
+
+TEST(CampaignRun, AnalyticPsoCampaignConvergesAndExports) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  const RunSummary s = run_campaign(cfg, (d / "out").string(), quiet(msg));
+  EXPECT_EQ(s.jobs, 4u);
+  EXPECT_EQ(s.done, 4u);
+  EXPECT_EQ(s.failed, 0u);
+  EXPECT_EQ(s.errors, 0u);
+  EXPECT_EQ(s.iterations, 24u);
+  EXPECT_EQ(s.episodes, 4u * 6u * 8u * 2u);
+
+  const auto fin = optim::read_csv_file((d / "out" / "final.csv").string());
+  EXPECT_EQ(fin.header, (std::vector<std::string>{"job", "v_ref", "repeat", "seed", "status", "best_cost", "gain_scale",
+                                                  "motion_frequency", "squat_amplitude", "iterations", "evaluations",
+                                                  "episodes", "failures", "simulated_time_s", "best_time_s",
+                                                  "best_distance_m", "best_mean_speed_mps", "message"}));
+  ASSERT_EQ(fin.rows.size(), 4u);
+  const auto best = fin.numeric_column("best_cost");
+  for (double b : best) EXPECT_LT(b, 0.15);  // 3 coordinates, random start ~0.3; 6 iterations of 8 improve it
+  EXPECT_EQ(fin.rows[1][fin.column("v_ref")], "0.4");
+  EXPECT_EQ(fin.rows[1][fin.column("repeat")], "1");
+  EXPECT_EQ(fin.rows[2][fin.column("v_ref")], "0.6");
+  EXPECT_EQ(fin.rows[0][fin.column("status")], "done");
+  EXPECT_EQ(fin.rows[0][fin.column("evaluations")], "48");
+  EXPECT_EQ(fin.rows[0][fin.column("seed")], std::to_string(job_seed(5, 0)));
+
+  const auto hist = optim::read_csv_file((d / "out" / "history.csv").string());
+  ASSERT_EQ(hist.rows.size(), 24u);
+  const auto hb = hist.numeric_column("best_cost");
+  for (std::size_t i = 1; i < 6; ++i) EXPECT_LE(hb[i], hb[i - 1]);  // best so far never rises
+  EXPECT_EQ(hb[5], best[0]);
+
+  // the best controller file loads and holds the exported values
+  const ControllerConfig c = load_controller_config((d / "out" / "best" / "job_0.toml").string());
+  EXPECT_EQ(c.type, "stand");
+  EXPECT_EQ(c.params.get("gain_scale"), std::stod(fin.rows[0][fin.column("gain_scale")]));
+  EXPECT_EQ(c.params.get("squat_amplitude"), std::stod(fin.rows[0][fin.column("squat_amplitude")]));
+
+  // the log: one line per job iteration
+  std::ifstream log(d / "out" / "log.jsonl");
+  std::size_t lines = 0;
+  for (std::string line; std::getline(log, line);) {
+    ++lines;
+    EXPECT_TRUE(nlohmann::json::parse(line).is_object());
+  }
+  EXPECT_EQ(lines, 24u);
+  EXPECT_TRUE(fs::exists(d / "out" / "timing.csv"));
+
+  const auto st = campaign_status((d / "out").string());
+  EXPECT_EQ(st["done"], 4);
+  EXPECT_EQ(st["complete"], true);
+  EXPECT_EQ(st["iterations_done"], 24);
+
+  // export again: the same bytes
+  const std::string before = read_file(d / "out" / "final.csv");
+  export_campaign((d / "out").string(), {}, &msg);
+  EXPECT_EQ(read_file(d / "out" / "final.csv"), before);
+}
+
+TEST(CampaignRun, RefusesADirectoryThatHoldsData) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  run_campaign(cfg, (d / "out").string(), quiet(msg));
+  const std::string before = read_file(d / "out" / "final.csv");
+  try {
+    run_campaign(cfg, (d / "out").string(), quiet(msg));
+    ADD_FAILURE();
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("already holds a campaign"), std::string::npos) << e.what();
+  }
+  fs::create_directories(d / "other");
+  write_file(d / "other" / "precious.txt", "data");
+  EXPECT_THROW(run_campaign(cfg, (d / "other").string(), quiet(msg)), CampaignError);
+  EXPECT_EQ(read_file(d / "out" / "final.csv"), before);
+  EXPECT_EQ(read_file(d / "other" / "precious.txt"), "data");
+}
+
+TEST(CampaignRun, OneAndTwoThreadsGiveIdenticalTables) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  run_campaign(cfg, (d / "t1").string(), quiet(msg, 1));
+  RunOptions o = quiet(msg, 2);
+  o.concurrent_jobs = 3;
+  run_campaign(cfg, (d / "t2").string(), o);
+  expect_same_tables(d / "t1", d / "t2");
+}
+
+TEST(CampaignRun, RealStandEpisodesOneAndTwoThreadsIdentical) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kRealStand);
+  std::ostringstream msg;
+  const RunSummary s1 = run_campaign(cfg, (d / "t1").string(), quiet(msg, 1));
+  const RunSummary s2 = run_campaign(cfg, (d / "t2").string(), quiet(msg, 2));
+  EXPECT_EQ(s1.done, 2u);
+  EXPECT_EQ(s1.episodes, 16u);
+  EXPECT_GT(s1.sim_s, 0.5);
+  EXPECT_EQ(s1.sim_s, s2.sim_s);
+  expect_same_tables(d / "t1", d / "t2");
+  const auto fin = optim::read_csv_file((d / "t1" / "final.csv").string());
+  for (double b : fin.numeric_column("best_cost")) EXPECT_LT(b, 100.0);  // a gain that stands 0.3 s was found
+  // the best controller runs with `walk`
+  const ControllerConfig c = load_controller_config((d / "t1" / "best" / "job_1.toml").string());
+  EXPECT_GE(c.params.get("gain_scale"), 0.02);
+}
+
+// Stops after k checkpoints (as a kill would), resumes, and compares with the uninterrupted run.
+void check_resume_identity(const char* text, std::initializer_list<std::size_t> kill_points) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", text);
+  std::ostringstream msg;
+  run_campaign(cfg, (d / "ref").string(), quiet(msg));
+  int n = 0;
+  for (std::size_t k : kill_points) {
+    const fs::path out = d / fmt::format("k{}", n++);
+    RunOptions o = quiet(msg);
+    o.stop_after_checkpoint = [k](std::size_t c) { return c >= k; };
+    const RunSummary s = run_campaign(cfg, out.string(), o);
+    EXPECT_TRUE(s.stopped);
+    EXPECT_FALSE(fs::exists(out / "final.csv"));
+    // a second stop during the resume, then the final resume
+    RunOptions o2 = quiet(msg, 1);
+    o2.stop_after_checkpoint = [](std::size_t c) { return c >= 3; };
+    resume_campaign(out.string(), o2);
+    const RunSummary r = resume_campaign(out.string(), quiet(msg));
+    EXPECT_FALSE(r.stopped);
+    EXPECT_EQ(r.done + r.failed, r.jobs);
+    expect_same_tables(d / "ref", out);
+  }
+}
+
+TEST(CampaignResume, PsoStopAtSeveralPointsResumesExactly) { check_resume_identity(kAnalytic, {1, 6, 13, 22}); }
+
+TEST(CampaignResume, NloptStopAtSeveralPointsResumesExactly) {
+  check_resume_identity(kAnalyticNlopt, {1, 5, 12, 20});
+}
+
+TEST(CampaignResume, CorruptedOrTruncatedCheckpointFallsBackToPrevious) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  run_campaign(cfg, (d / "ref").string(), quiet(msg));
+  RunOptions o = quiet(msg);
+  o.concurrent_jobs = 1;  // jobs one after the other: jobs 0 and 1 done, job 2 at iteration 3
+  o.stop_after_checkpoint = [](std::size_t c) { return c >= 15; };
+  run_campaign(cfg, (d / "x").string(), o);
+  // job 0: flip a byte; job 1: truncate; job 2: both files bad
+  const fs::path ck = d / "x" / "checkpoints";
+  std::string t0 = read_file(ck / "job_0.ckpt");
+  t0[t0.size() / 2] ^= 0x01;
+  write_file(ck / "job_0.ckpt", t0);
+  const std::string t1 = read_file(ck / "job_1.ckpt");
+  write_file(ck / "job_1.ckpt", t1.substr(0, t1.size() / 3));
+  ASSERT_TRUE(fs::exists(ck / "job_2.ckpt.prev"));
+  write_file(ck / "job_2.ckpt", "x");
+  write_file(ck / "job_2.ckpt.prev", "y");
+
+  const auto st = campaign_status((d / "x").string());
+  EXPECT_TRUE(st["job_list"][0].contains("checkpoint_note"));
+
+  std::ostringstream rmsg;
+  const RunSummary r = resume_campaign((d / "x").string(), quiet(rmsg));
+  const std::string m = rmsg.str();
+  EXPECT_NE(m.find("job 0: " + (ck / "job_0.ckpt").string() + ": checksum mismatch"), std::string::npos) << m;
+  EXPECT_NE(m.find("job 0: using the previous checkpoint"), std::string::npos) << m;
+  EXPECT_NE(m.find("job 1: " + (ck / "job_1.ckpt").string() + ": truncated"), std::string::npos) << m;
+  EXPECT_NE(m.find("job 2: no good checkpoint; the job starts again"), std::string::npos) << m;
+  EXPECT_EQ(r.done, 4u);
+  expect_same_tables(d / "ref", d / "x");
+}
+
+TEST(CampaignResume, ChangedConfigIsRefusedUnlessForced) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  RunOptions o = quiet(msg);
+  o.stop_after_checkpoint = [](std::size_t c) { return c >= 5; };
+  run_campaign(cfg, (d / "x").string(), o);
+  write_file(d / "c.toml", replace(kAnalytic, "iterations = 6", "iterations = 7"));
+  try {
+    resume_campaign((d / "x").string(), quiet(msg));
+    ADD_FAILURE();
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("changed since the campaign started"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(export_campaign((d / "x").string(), {}, &msg), CampaignError);
+  std::ostringstream fmsg;
+  const RunSummary r = resume_campaign((d / "x").string(), quiet(fmsg), {true, ""});
+  EXPECT_NE(fmsg.str().find("config changed"), std::string::npos);
+  EXPECT_EQ(r.done, 4u);
+  const auto hist = optim::read_csv_file((d / "x" / "history.csv").string());
+  EXPECT_EQ(hist.rows.size(), 28u);
+  // the accepted change needs no --force afterwards
+  EXPECT_NO_THROW(export_campaign((d / "x").string(), {}, &msg));
+}
+
+TEST(CampaignFailures, CountedPerIterationAndAWhollyFailedIterationStopsTheJob) {
+  const fs::path d = test_dir();
+  std::ostringstream msg;
+  // about half the candidates fail: counted, the jobs finish
+  const std::string half = write_file(d / "half.toml", replace(kAnalytic, "noise = 0.001", "fail_threshold = 0.5"));
+  const RunSummary s = run_campaign(half, (d / "half").string(), quiet(msg));
+  EXPECT_EQ(s.done, 4u);
+  const auto hist = optim::read_csv_file((d / "half" / "history.csv").string());
+  const auto f = hist.numeric_column("failures");
+  EXPECT_GT(f[0], 0.0);
+  EXPECT_LT(f[0], 8.0);
+  // every candidate fails: each job stops after its first iteration, with a message
+  const std::string all = write_file(d / "all.toml", replace(kAnalytic, "noise = 0.001", "fail_threshold = 0"));
+  std::ostringstream amsg;
+  const RunSummary a = run_campaign(all, (d / "all").string(), quiet(amsg));
+  EXPECT_EQ(a.failed, 4u);
+  EXPECT_EQ(a.done, 0u);
+  EXPECT_NE(amsg.str().find("every candidate of iteration 0 failed"), std::string::npos) << amsg.str();
+  const auto fin = optim::read_csv_file((d / "all" / "final.csv").string());
+  EXPECT_EQ(fin.rows[0][fin.column("status")], "failed");
+  EXPECT_EQ(fin.rows[0][fin.column("best_cost")], "inf");
+  EXPECT_NE(fin.rows[0][fin.column("message")].find("every candidate"), std::string::npos);
+  EXPECT_EQ(optim::read_csv_file((d / "all" / "history.csv").string()).rows.size(), 4u);
+  EXPECT_FALSE(fs::exists(d / "all" / "best" / "job_0.toml"));
+  // resuming a finished campaign changes nothing
+  const std::string before = read_file(d / "all" / "final.csv");
+  const RunSummary r = resume_campaign((d / "all").string(), quiet(msg));
+  EXPECT_EQ(r.iterations, 0u);
+  EXPECT_EQ(read_file(d / "all" / "final.csv"), before);
+}
+
+TEST(CampaignSmoke, SmokeConfigLoads) {
+  const CampaignConfig c = load_campaign_config(std::string(NW_SOURCE_DIR) + "/experiments/smoke.toml");
+  EXPECT_GE(c.jobs.size(), 2u);
+  EXPECT_EQ(c.objective.type, ObjectiveType::stand);
+  EXPECT_EQ(c.base.type, "stand");
+}
+
+TEST(CampaignResume, ForcedLargerIterationsExtendFinishedPsoJobsExactly) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  run_campaign(cfg, (d / "x").string(), quiet(msg));
+  const std::string longer = replace(kAnalytic, "iterations = 6", "iterations = 8");
+  write_file(d / "c.toml", longer);
+  const RunSummary r = resume_campaign((d / "x").string(), quiet(msg), {true, ""});
+  EXPECT_EQ(r.iterations, 8u);  // 2 more for each of the 4 jobs
+  // equal to a campaign run with 8 iterations from the start
+  const std::string cfg8 = write_file(d / "c8.toml", longer);
+  run_campaign(cfg8, (d / "y").string(), quiet(msg));
+  expect_same_tables(d / "x", d / "y");
+}

@@ -1,0 +1,118 @@
+// The lateral-assist training stage and the standard walking start (docs/walking.md).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/episode.hpp"
+#include "model/assist.hpp"
+#include "model/robot.hpp"
+#include "model/stand_controller.hpp"
+
+using namespace nw;
+using namespace nw::engine;
+
+namespace {
+
+struct PushOutcome {
+  double max_lateral = 0, max_roll = 0, max_yaw = 0;
+};
+
+// PD stance, a 120 N sideways push on the torso for 0.3 s starting at 0.3 s, 1.2 s in all.
+PushOutcome push_stance(bool assist_on, model::LateralAssistParams p = {}) {
+  model::ode_thread_init();
+  model::RobotOptions opt;
+  opt.torque_noise = false;
+  model::Robot robot(model::coman(), opt, 7);
+  robot.place(model::stance_pose());
+  model::StandSpec stand;
+  auto ctrl = stand.make(model::coman());
+  p.enabled = assist_on;
+  model::LateralAssist assist(p);
+  assist.capture(robot.world());
+  model::LateralAssist probe(model::LateralAssistParams{});  // measures the same errors when off
+  probe.capture(robot.world());
+  const model::SensorData* s = &robot.sense();
+  ctrl->reset(*s);
+  model::ActuatorCommand cmd{};
+  PushOutcome out;
+  for (int k = 0; k < 1200; ++k) {
+    const double t = robot.time();
+    ctrl->update(*s, model::Command{}, cmd);
+    if (t >= 0.3 && t < 0.6)
+      robot.world().add_force_at_link_point(model::kTorsoBody, model::Vec3(0, 120, 0), model::Vec3(0, 0, 0.1));
+    assist.apply(robot.world());
+    robot.step(cmd);
+    s = &robot.sense();
+    const auto e = probe.errors(robot.world());
+    out.max_lateral = std::max(out.max_lateral, std::abs(e.lateral));
+    out.max_roll = std::max(out.max_roll, std::abs(e.roll));
+    out.max_yaw = std::max(out.max_yaw, std::abs(e.yaw));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(LateralAssist, HoldsTheWaistUnderASidewaysPush) {
+  // Default gains (the training stage): 120 N moves the waist by about k_y^-1 F = 2.4 cm.
+  const PushOutcome on = push_stance(true);
+  EXPECT_LT(on.max_lateral, 0.035);  // m
+  EXPECT_LT(on.max_roll, 0.05);      // rad
+  EXPECT_LT(on.max_yaw, 0.02);       // rad
+  // Stiff gains: nearly a lock.
+  model::LateralAssistParams stiff;
+  stiff.k_y = 20000, stiff.d_y = 500, stiff.k_roll = 4000, stiff.d_roll = 15, stiff.k_yaw = 2000, stiff.d_yaw = 10;
+  const PushOutcome lock = push_stance(true, stiff);
+  EXPECT_LT(lock.max_lateral, 0.01);
+  EXPECT_LT(lock.max_roll, 0.015);
+  EXPECT_LT(lock.max_yaw, 0.01);
+  // Without the assist the same push moves the waist clearly more (the assist is what holds it).
+  const PushOutcome off = push_stance(false);
+  EXPECT_GT(off.max_lateral + off.max_roll, 3 * (on.max_lateral + on.max_roll));
+}
+
+TEST(LateralAssist, IsOffByDefaultAndLeavesTheEpisodeUnchanged) {
+  EpisodeSetup a;
+  a.duration_s = 0.3;
+  EpisodeSetup b = a;
+  b.lateral_assist.enabled = false;
+  model::StandSpec stand;
+  EXPECT_FALSE(a.lateral_assist.enabled);
+  EXPECT_EQ(run_episode(model::coman(), stand, a, 3).trajectory_hash,
+            run_episode(model::coman(), stand, b, 3).trajectory_hash);
+}
+
+TEST(WalkingStart, SetsTheBaseVelocityAndAMidStridePosture) {
+  EpisodeSetup setup;
+  setup.duration_s = 0.05;
+  setup.start_heading = 0.5;
+  WalkingStart ws;
+  ws.speed_mps = 0.65;
+  apply_walking_start(setup, ws);
+  EXPECT_DOUBLE_EQ(setup.start_base_velocity.x(), 0.65);
+  EXPECT_DOUBLE_EQ(setup.start_pose[model::RHipSag], ws.sw_hip);
+  EXPECT_DOUBLE_EQ(setup.start_qd[model::LHipSag], ws.st_hip_rate);
+  bool first = true;
+  model::Vec3 v0 = model::Vec3::Zero();
+  double right_sole_z = 0, left_sole_z = 0;
+  setup.on_step = [&](const model::Robot& r) {
+    if (!first) return;
+    first = false;
+    v0 = r.world().body_linear_velocity(model::kWaistBody);
+    right_sole_z = r.world().foot_sensor_point(0).z();
+    left_sole_z = r.world().foot_sensor_point(1).z();
+  };
+  model::StandSpec stand;
+  const EpisodeResult res = run_episode(model::coman(), stand, setup, 1);
+  EXPECT_EQ(res.status, EpisodeStatus::Ok);
+  // After one 1 ms step the waist moves forward along the heading at about the start speed.
+  const double along = v0.x() * std::cos(0.5) + v0.y() * std::sin(0.5);
+  EXPECT_NEAR(along, 0.65, 0.1);
+  EXPECT_NEAR(-v0.x() * std::sin(0.5) + v0.y() * std::cos(0.5), 0.0, 0.1);
+  // The left (stance) foot is on the ground, the right (swing) foot above it.
+  EXPECT_GT(right_sole_z, left_sole_z + 0.005);
+  // The stance start is unchanged: at rest.
+  EpisodeSetup rest;
+  EXPECT_EQ(rest.start_base_velocity.norm(), 0.0);
+  for (double v : rest.start_qd) EXPECT_EQ(v, 0.0);
+}
