@@ -328,7 +328,8 @@ Scenario from_table(const toml::table& root, const std::string& source) {
   sc.h_ref = r.schedule(root, "h_ref", sc.h_ref.default_value);
 
   if (const toml::table* o = r.table(root, "", "options")) {
-    r.allow_only(*o, "options", {"torque_noise", "start_state", "duration_s", "stop_at_fall"});
+    r.allow_only(*o, "options", {"torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist"});
+    r.boolean(*o, "options", "lateral_assist", sc.options.lateral_assist);
     r.boolean(*o, "options", "torque_noise", sc.options.torque_noise);
     r.string(*o, "options", "start_state", sc.options.start_state);
     r.number(*o, "options", "duration_s", sc.options.duration_s);
@@ -462,7 +463,8 @@ nlohmann::json to_json(const Scenario& sc) {
       {"terrain", {{"holes", holes}, {"slopes", slopes}, {"steps", steps}}},
       {"options",
        {{"torque_noise", sc.options.torque_noise}, {"start_state", sc.options.start_state},
-        {"duration_s", sc.options.duration_s}, {"stop_at_fall", sc.options.stop_at_fall}}},
+        {"duration_s", sc.options.duration_s}, {"stop_at_fall", sc.options.stop_at_fall},
+        {"lateral_assist", sc.options.lateral_assist}}},
   };
 }
 

@@ -105,6 +105,7 @@ struct ScenarioOptions {
   std::string start_state = "stance";   // "stance": at rest in the PD stance pose (see engine/episode.hpp)
   double duration_s = 10.0;
   bool stop_at_fall = true;
+  bool lateral_assist = false;          // training stage: springs hold the waist's lateral position, roll, yaw
 };
 
 struct Scenario {

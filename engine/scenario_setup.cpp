@@ -66,6 +66,8 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   s.robot.torque_noise = sc.options.torque_noise;
   s.robot.terrain = terrain_spec(sc.terrain, source);
   s.pushes = sc.pushes;
+  if (sc.options.start_state == "walking") apply_walking_start(s);
+  s.lateral_assist.enabled = sc.options.lateral_assist;
   const Schedule v = sc.v_ref, h = sc.h_ref;
   s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
   return s;

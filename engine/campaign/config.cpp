@@ -388,22 +388,29 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
         r.fail("scenario.file", e.what());
       }
     } else {
-      r.allow(*t, "scenario.", {"duration_s", "v_ref", "h_ref", "torque_noise", "stop_at_fall"});
+      r.allow(*t, "scenario.",
+              {"duration_s", "v_ref", "h_ref", "torque_noise", "stop_at_fall", "start_state", "lateral_assist"});
       const auto d = r.number(*t, "scenario.", "duration_s", 1e-3, kMaxDurationS);
       if (!d) r.fail("scenario.duration_s", "missing (or give scenario.file)");
       const double v = r.number(*t, "scenario.", "v_ref", kVRefMin, kVRefMax).value_or(0.0);
       const double h = r.number(*t, "scenario.", "h_ref", kHRefMin, kHRefMax).value_or(0.0);
       c.scenario = default_scenario(v, h, *d);
       c.scenario.name = "inline";
-      c.scenario.options.torque_noise = r.boolean(*t, "scenario.", "torque_noise").value_or(false);
+      c.scenario.options.torque_noise = r.boolean(*t, "scenario.", "torque_noise").value_or(true);
       c.scenario.options.stop_at_fall = r.boolean(*t, "scenario.", "stop_at_fall").value_or(true);
+      c.scenario.options.lateral_assist = r.boolean(*t, "scenario.", "lateral_assist").value_or(false);
+      if (const auto st = r.string(*t, "scenario.", "start_state")) {
+        c.scenario.options.start_state = *st;
+        try {
+          validate(c.scenario, c.source);
+        } catch (const ScenarioError& e) {
+          r.fail("scenario.start_state", e.what());
+        }
+      }
     }
     const std::string key = c.scenario_file.empty() ? "scenario" : "scenario.file";
     if (c.objective.needs_robot() && !c.scenario.options.stop_at_fall)
       r.fail(key, "stop_at_fall = false is not allowed in a campaign (the objectives count the time until a fall)");
-    if (c.scenario.pushes.enabled) r.fail(key, "pushes are not supported by the episode runner yet");
-    if (!c.scenario.terrain.slopes.empty() || !c.scenario.terrain.steps.empty())
-      r.fail(key, "slopes and steps are not supported by the episode runner yet (flat ground and holes are)");
     if (c.objective.type == ObjectiveType::walk && c.axis_index("v_ref") < 0 && !c.scenario.v_ref.is_constant())
       r.fail(key, "the walk objective needs a constant v_ref (or a grid.v_ref axis)");
   } else {

@@ -1,5 +1,7 @@
 #include "engine/campaign/objective.hpp"
 
+#include "engine/scenario_setup.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -42,15 +44,7 @@ double sphere_cost(const optim::Point& x, const ObjectiveConfig& o, std::uint64_
 }
 
 EpisodeSetup make_setup(const Scenario& sc, const model::WorldOptions& physics) {
-  EpisodeSetup s;
-  s.duration_s = sc.options.duration_s;
-  s.robot.world = physics;
-  s.robot.torque_noise = sc.options.torque_noise;
-  s.stop_at_fall = sc.options.stop_at_fall;
-  for (const Hole& h : sc.terrain.holes) s.robot.terrain.holes.push_back({h.x_m, h.y_m, h.size_m, h.size_m});
-  const Schedule v = sc.v_ref, h = sc.h_ref;
-  s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
-  return s;
+  return episode_setup(sc, physics, sc.name);
 }
 
 std::uint64_t job_seed(std::uint64_t campaign_seed, std::size_t job) { return mix_seed(campaign_seed, job); }

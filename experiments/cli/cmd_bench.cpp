@@ -12,7 +12,7 @@ namespace nw::cli {
 namespace {
 struct BenchFlags {
   int steps = 10000, reps = 5;
-  std::string controller = "stand";
+  std::string controller = "nms";  // the active (neuromuscular) controller
   bool json = false, study = false;
   PhysicsFlags physics;
 };
@@ -23,7 +23,7 @@ void add_bench_command(CLI::App& app) {
   auto* b = app.add_subcommand("bench", "Measure the physics and full step costs (median of repetitions)");
   b->add_option("--steps", f->steps, "steps per repetition")->check(CLI::Range(100, 10000000))->capture_default_str();
   b->add_option("--reps", f->reps, "repetitions")->check(CLI::Range(1, 100))->capture_default_str();
-  b->add_option("--controller", f->controller, "controller for the full step")->capture_default_str();
+  b->add_option("--controller", f->controller, "controller for the full step (type or file)")->capture_default_str();
   b->add_flag("--json", f->json, "print JSON");
   b->add_flag("--solver-study", f->study,
               "accuracy versus cost of QuickStep iterations and dt against a dWorldStep 0.25 ms reference");
