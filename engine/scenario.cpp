@@ -117,6 +117,8 @@ void check_schedule(const std::string& source, const std::string& key, const Sch
 void validate(const Scenario& sc, const std::string& source) {
   const double dur = sc.options.duration_s;
   check_range(source, "options.duration_s", dur, 1e-3, kMaxDurationS, " s");
+  check_range(source, "options.start_lateral_mps", sc.options.start_lateral_mps, -1.0, 1.0, " m/s");
+  check_range(source, "options.start_hip_roll_rad", sc.options.start_hip_roll_rad, -0.3, 0.3, " rad");
   if (sc.options.start_state != "stance" && sc.options.start_state != "walking")
     fail(source, "options.start_state",
          "unknown start state '" + sc.options.start_state + "' (allowed: stance, walking)");
@@ -328,7 +330,10 @@ Scenario from_table(const toml::table& root, const std::string& source) {
   sc.h_ref = r.schedule(root, "h_ref", sc.h_ref.default_value);
 
   if (const toml::table* o = r.table(root, "", "options")) {
-    r.allow_only(*o, "options", {"torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist"});
+    r.allow_only(*o, "options", {"torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist",
+                                 "start_lateral_mps", "start_hip_roll_rad"});
+    r.number(*o, "options", "start_lateral_mps", sc.options.start_lateral_mps);
+    r.number(*o, "options", "start_hip_roll_rad", sc.options.start_hip_roll_rad);
     r.boolean(*o, "options", "lateral_assist", sc.options.lateral_assist);
     r.boolean(*o, "options", "torque_noise", sc.options.torque_noise);
     r.string(*o, "options", "start_state", sc.options.start_state);
@@ -464,7 +469,8 @@ nlohmann::json to_json(const Scenario& sc) {
       {"options",
        {{"torque_noise", sc.options.torque_noise}, {"start_state", sc.options.start_state},
         {"duration_s", sc.options.duration_s}, {"stop_at_fall", sc.options.stop_at_fall},
-        {"lateral_assist", sc.options.lateral_assist}}},
+        {"lateral_assist", sc.options.lateral_assist}, {"start_lateral_mps", sc.options.start_lateral_mps},
+        {"start_hip_roll_rad", sc.options.start_hip_roll_rad}}},
   };
 }
 

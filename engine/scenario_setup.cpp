@@ -66,7 +66,12 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   s.robot.torque_noise = sc.options.torque_noise;
   s.robot.terrain = terrain_spec(sc.terrain, source);
   s.pushes = sc.pushes;
-  if (sc.options.start_state == "walking") apply_walking_start(s);
+  if (sc.options.start_state == "walking") {
+    WalkingStart w;
+    w.lateral_mps = sc.options.start_lateral_mps;
+    w.hip_roll = sc.options.start_hip_roll_rad;
+    apply_walking_start(s, w);
+  }
   s.lateral_assist.enabled = sc.options.lateral_assist;
   const Schedule v = sc.v_ref, h = sc.h_ref;
   s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
