@@ -1,8 +1,18 @@
+#include <sys/types.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "engine/bench.hpp"
+#include "engine/campaign/runner.hpp"
+#include "engine/farm.hpp"
 #include "engine/controller_file.hpp"
 #include "experiments/cli/commands.hpp"
 #include "experiments/cli/common.hpp"
@@ -13,9 +23,83 @@ namespace {
 struct BenchFlags {
   int steps = 10000, reps = 5;
   std::string controller = "nms";  // the active (neuromuscular) controller
-  bool json = false, study = false;
+  bool json = false, study = false, farm = false;
+  int threads = 0;
+  std::string campaign = "experiments/smoke.toml";
   PhysicsFlags physics;
 };
+nlohmann::json farm_bench(const BenchFlags& f) {
+  using Clock = std::chrono::steady_clock;
+  const std::size_t T = f.threads > 0 ? static_cast<std::size_t>(f.threads) : std::max(1u, std::thread::hardware_concurrency());
+  std::shared_ptr<const model::ControllerSpec> stand = engine::load_controller("stand");
+  std::vector<engine::EpisodeRequest> batch;
+  for (std::size_t i = 0; i < 4 * T; ++i) {
+    engine::EpisodeRequest r;
+    r.controller = stand;
+    r.setup.duration_s = 1.0;
+    r.seed = i + 1;
+    batch.push_back(r);
+  }
+  auto time_batch = [&](std::size_t threads) {
+    engine::Farm farm(threads);
+    const auto t0 = Clock::now();
+    const auto res = farm.run_episodes(batch);
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    return std::make_pair(s, res);
+  };
+  const auto [t1, r1] = time_batch(1);
+  const auto [tT, rT] = time_batch(T);
+  bool identical = true;
+  for (std::size_t i = 0; i < r1.size(); ++i) identical &= r1[i].trajectory_hash == rT[i].trajectory_hash;
+  const double eps1 = batch.size() / t1, epsT = batch.size() / tT;
+  // Dispatch: empty tasks through the pool.
+  double dispatch_us;
+  {
+    engine::Farm farm(T);
+    std::vector<std::function<void()>> tasks(20000, [] {});
+    const auto t0 = Clock::now();
+    farm.run(std::move(tasks));
+    dispatch_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / 20000.0;
+  }
+  const double episode_us = 1e6 * t1 / batch.size();
+  nlohmann::json j;
+  j["threads"] = T;
+  j["episodes"] = batch.size();
+  j["episode_s"] = 1.0;
+  j["episodes_per_s_1_thread"] = eps1;
+  j["episodes_per_s_all_threads"] = epsT;
+  j["farm_speedup"] = epsT / eps1;
+  j["farm_efficiency_per_core"] = epsT / eps1 / T;
+  j["results_identical_1_vs_all_threads"] = identical;
+  j["dispatch_us_per_task"] = dispatch_us;
+  j["dispatch_over_episode"] = dispatch_us / episode_us;
+  // A real campaign in a temporary folder: throughput and the checkpoints' share of the time.
+  namespace fs = std::filesystem;
+  if (!f.campaign.empty()) {
+    const fs::path dir = fs::temp_directory_path() / ("nw_bench_campaign_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    engine::campaign::RunOptions ro;
+    ro.threads = T;
+    std::ostringstream quiet;
+    ro.messages = &quiet;
+    const auto sum = engine::campaign::run_campaign(f.campaign, dir.string(), ro);
+    double ck = 0, wall = 0;
+    std::ifstream log(dir / "log.jsonl");
+    for (std::string line; std::getline(log, line);) {
+      const auto e = nlohmann::json::parse(line, nullptr, false);
+      if (e.is_discarded()) continue;
+      ck += e.value("checkpoint_s", 0.0);
+      wall += e.value("wall_s", 0.0);
+    }
+    fs::remove_all(dir);
+    j["campaign"] = f.campaign;
+    j["campaign_episodes"] = sum.episodes;
+    j["campaign_sim_s_per_wall_s"] = sum.wall_s > 0 ? sum.sim_s / sum.wall_s : 0.0;
+    j["checkpoint_share_of_iteration"] = wall > 0 ? ck / wall : 0.0;
+  }
+  return j;
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
@@ -25,6 +109,10 @@ void add_bench_command(CLI::App& app) {
   b->add_option("--reps", f->reps, "repetitions")->check(CLI::Range(1, 100))->capture_default_str();
   b->add_option("--controller", f->controller, "controller for the full step (type or file)")->capture_default_str();
   b->add_flag("--json", f->json, "print JSON");
+  b->add_flag("--farm", f->farm,
+              "farm efficiency (all threads over 1), dispatch overhead, checkpoint share and campaign throughput");
+  b->add_option("--threads", f->threads, "farm threads for --farm (0 = all hardware threads)")->check(CLI::Range(0, 1024));
+  b->add_option("--campaign", f->campaign, "campaign config run by --farm (in a temporary folder)")->capture_default_str();
   b->add_flag("--solver-study", f->study,
               "accuracy versus cost of QuickStep iterations and dt against a dWorldStep 0.25 ms reference");
   f->physics.add(*b);
@@ -35,6 +123,11 @@ void add_bench_command(CLI::App& app) {
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       throw CLI::RuntimeError(2);
+    }
+    if (f->farm) {
+      const nlohmann::json j = farm_bench(*f);
+      std::cout << (f->json ? j.dump(2) : j.dump()) << "\n";
+      return;
     }
     if (f->study) {
       std::vector<model::WorldOptions> cands;
