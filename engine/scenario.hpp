@@ -106,6 +106,7 @@ struct ScenarioOptions {
   double duration_s = 10.0;
   bool stop_at_fall = true;
   bool lateral_assist = false;          // training stage: springs hold the waist's lateral position, roll, yaw
+  double lateral_assist_scale = 1.0;    // multiplies the assist's stiffness and damping (curriculum 1 -> 0)
   // Walking start only (engine::WalkingStart): lateral base velocity towards the stance side [m/s] and
   // hip roll shifting the pelvis over the stance foot [rad].
   double start_lateral_mps = 0.0;

@@ -73,6 +73,10 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
     apply_walking_start(s, w);
   }
   s.lateral_assist.enabled = sc.options.lateral_assist;
+  const double k = sc.options.lateral_assist_scale;
+  for (double* g : {&s.lateral_assist.k_y, &s.lateral_assist.d_y, &s.lateral_assist.k_roll, &s.lateral_assist.d_roll,
+                    &s.lateral_assist.k_yaw, &s.lateral_assist.d_yaw})
+    *g *= k;
   const Schedule v = sc.v_ref, h = sc.h_ref;
   s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
   return s;

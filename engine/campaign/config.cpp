@@ -390,7 +390,7 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     } else {
       r.allow(*t, "scenario.",
               {"duration_s", "v_ref", "h_ref", "torque_noise", "stop_at_fall", "start_state", "lateral_assist",
-               "start_lateral_mps", "start_hip_roll_rad"});
+               "start_lateral_mps", "start_hip_roll_rad", "lateral_assist_scale"});
       const auto d = r.number(*t, "scenario.", "duration_s", 1e-3, kMaxDurationS);
       if (!d) r.fail("scenario.duration_s", "missing (or give scenario.file)");
       const double v = r.number(*t, "scenario.", "v_ref", kVRefMin, kVRefMax).value_or(0.0);
@@ -402,6 +402,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       c.scenario.options.lateral_assist = r.boolean(*t, "scenario.", "lateral_assist").value_or(false);
       c.scenario.options.start_lateral_mps = r.number(*t, "scenario.", "start_lateral_mps", -1.0, 1.0).value_or(0.0);
       c.scenario.options.start_hip_roll_rad = r.number(*t, "scenario.", "start_hip_roll_rad", -0.3, 0.3).value_or(0.0);
+      c.scenario.options.lateral_assist_scale =
+          r.number(*t, "scenario.", "lateral_assist_scale", 0.0, 1.0).value_or(1.0);
       if (const auto st = r.string(*t, "scenario.", "start_state")) {
         c.scenario.options.start_state = *st;
         try {
