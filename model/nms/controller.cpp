@@ -103,7 +103,10 @@ NmsController::NmsController(const RobotModel& model, const NmsParams& p)
       unused_energy_rate_ += metabolic_rate(mp, mp.S_min, mp.S_min, mp.l_opt, 0.0, 0.0, 0.0);
     }
   }
-  for (std::size_t i = 0; i < muscles_.size(); ++i) ms_[i] = initial_state(muscles_[i].params);
+  for (std::size_t i = 0; i < muscles_.size(); ++i) {
+    ms_[i] = initial_state(muscles_[i].params);
+    geom_[i] = PreparedGeometry(muscles_[i].geometry);
+  }
   mean_ = {RunningMean(p.gait.mean_window), RunningMean(p.gait.mean_window)};
   cpg_state_ = cpg_.make_state();
   stand_gains_ = StandParams::default_gains();
@@ -391,9 +394,10 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
     const MuscleInstance& mi = muscles_[i];
     double S = stim[i];
     if (na > 0) S *= 1.0 + (1.0 - noise_s) * noise_a_[i] + noise_s * noise_b_[i];
-    const double l = mtu_length(mi.params.l_opt, mi.params.l_slack, mi.geometry, qs);
+    std::array<double, 2> arms;
+    const double l = geom_[i].length(mi.params.l_opt, mi.params.l_slack, qs, arms);
     const double F = step(mi.params, ms_[i], l, S, dt, p_.muscles.muscle);
-    add_torques(mi.geometry, qs, F, std::span<double>(tau_m.data(), tau_m.size()));
+    geom_[i].add_torques(arms, F, std::span<double>(tau_m.data(), tau_m.size()));
     energy_rate += ms_[i].energy_rate;
   }
   tel_.energy += energy_rate * dt;

@@ -14,6 +14,7 @@
 #include "model/nms/delays.hpp"
 #include "model/nms/gait_state.hpp"
 #include "model/nms/muscle.hpp"
+#include "model/nms/muscle_geometry.hpp"
 #include "model/nms/muscle_table.hpp"
 #include "model/nms/reflexes.hpp"
 #include "model/nms/speed_laws.hpp"
@@ -120,6 +121,7 @@ class NmsController final : public Controller {
   const NmsParams p_;
   const Cpg cpg_;
   const std::vector<MuscleInstance> muscles_;
+  std::array<PreparedGeometry, kNumMuscleInstances> geom_{};  // muscles_[i].geometry, prepared
   std::array<bool, kNumMuscleInstances> simulated_{};
   double unused_energy_rate_ = 0;
   double weight_ = 1;

@@ -8,14 +8,15 @@ namespace nw::model::nms {
 DelayLine::DelayLine(int delay_ticks) : d_(std::clamp(delay_ticks, 0, kMaxDelayTicks)) {}
 
 void DelayLine::push(double x) {
-  head_ = (head_ + 1) % (kMaxDelayTicks + 1);
+  static_assert((kMaxDelayTicks & (kMaxDelayTicks + 1)) == 0, "capacity must be a power of two");
+  head_ = (head_ + 1) & kMaxDelayTicks;
   buf_[static_cast<std::size_t>(head_)] = x;
   if (count_ <= d_) ++count_;
 }
 
 double DelayLine::out() const {
   if (count_ <= d_) return 0.0;
-  const int i = ((head_ - d_) % (kMaxDelayTicks + 1) + kMaxDelayTicks + 1) % (kMaxDelayTicks + 1);
+  const int i = (head_ - d_) & kMaxDelayTicks;  // two's complement: the index modulo the capacity
   return buf_[static_cast<std::size_t>(i)];
 }
 

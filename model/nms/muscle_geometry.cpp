@@ -32,4 +32,39 @@ void add_torques(const MuscleGeometry& g, std::span<const double> q, double F,
   }
 }
 
+PreparedGeometry::PreparedGeometry(const MuscleGeometry& g) : g_(g) {
+  for (int k = 0; k < g_.count; ++k) {
+    const auto& a = g_.joints[static_cast<std::size_t>(k)];
+    sin_ref_[static_cast<std::size_t>(k)] = a.form == LeverForm::kCosine ? std::sin(a.phi_ref - a.phi_max) : 0.0;
+  }
+}
+
+double PreparedGeometry::length(double l_opt, double l_slack, std::span<const double> q,
+                                std::array<double, 2>& r) const {
+  double l = l_opt + l_slack;
+  for (int k = 0; k < g_.count; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const auto& a = g_.joints[kk];
+    const double qj = q[static_cast<std::size_t>(a.joint)];
+    if (a.form == LeverForm::kConstant) {
+      r[kk] = a.r0;
+      l += a.s * a.rho * a.r0 * (qj - a.phi_ref);
+    } else {
+      const double x = qj - a.phi_max;
+      const double sn = std::sin(x), cs = std::cos(x);  // one sincos
+      r[kk] = a.r0 * cs;
+      l += a.s * a.rho * a.r0 * (sn - sin_ref_[kk]);
+    }
+  }
+  return l;
+}
+
+void PreparedGeometry::add_torques(const std::array<double, 2>& r, double F, std::span<double> tau) const {
+  for (int k = 0; k < g_.count; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const auto& a = g_.joints[kk];
+    tau[static_cast<std::size_t>(a.joint)] += -a.s * r[kk] * F;
+  }
+}
+
 }  // namespace nw::model::nms

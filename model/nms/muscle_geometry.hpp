@@ -48,4 +48,22 @@ double mtu_length(double l_opt, double l_slack, const MuscleGeometry& g,
 void add_torques(const MuscleGeometry& g, std::span<const double> q, double F,
                  std::span<double> tau);
 
+/// A muscle's geometry prepared for the per-tick loop: the constant sin(phi_ref - phi_max) of each
+/// cosine attachment precomputed, one sin/cos pair per cosine attachment per tick, the lever arms
+/// kept from the length computation for the torques. Gives the same values as mtu_length and
+/// add_torques, bit for bit.
+class PreparedGeometry {
+ public:
+  PreparedGeometry() = default;
+  explicit PreparedGeometry(const MuscleGeometry& g);
+  /// l_mtu (as mtu_length) and the lever arms r(q) of the spanned joints into `r`.
+  double length(double l_opt, double l_slack, std::span<const double> q, std::array<double, 2>& r) const;
+  /// tau_j += -s r_j F with the arms from length() (as add_torques).
+  void add_torques(const std::array<double, 2>& r, double F, std::span<double> tau) const;
+
+ private:
+  MuscleGeometry g_;
+  std::array<double, 2> sin_ref_{};  // sin(phi_ref - phi_max) of cosine attachments
+};
+
 }  // namespace nw::model::nms

@@ -342,3 +342,36 @@ TEST(MuscleGeometry, LeftIsMirrorOfRight) {
     }
   }
 }
+
+TEST(MuscleGeometry, PreparedGeometryMatchesMtuLengthAndAddTorquesBitForBit) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (const auto& m : nms::coman_muscles()) {
+    const nms::PreparedGeometry pg(m.geometry);
+    for (int trial = 0; trial < 50; ++trial) {
+      std::vector<double> q(nms::kNumJoints);
+      for (auto& x : q) x = u(rng);
+      std::array<double, 2> r{};
+      const double l = pg.length(m.params.l_opt, m.params.l_slack, q, r);
+      EXPECT_EQ(l, nms::mtu_length(m.params.l_opt, m.params.l_slack, m.geometry, q)) << m.name;
+      std::vector<double> t1(nms::kNumJoints, 0.5), t2(nms::kNumJoints, 0.5);
+      nms::add_torques(m.geometry, q, 321.0, t1);
+      pg.add_torques(r, 321.0, t2);
+      EXPECT_EQ(t1, t2) << m.name;
+    }
+  }
+}
+
+TEST(MuscleHill, MetabolicRateMatchesTheLibmFormula) {
+  // The series for sin and 1 - cos used by metabolic_rate agree with libm to ~1e-15.
+  const MuscleParams p = sol();
+  constexpr double h = std::numbers::pi / 2.0;
+  for (double S = 0.0; S <= 1.0; S += 0.01)
+    for (double A : {0.0, 0.01, 0.37, 0.999, 1.0}) {
+      const double lam = p.lambda, m = p.mass;
+      const double act = m * (40.0 * lam * std::sin(h * S) + 133.0 * (1.0 - lam) * (1.0 - std::cos(h * S)));
+      const double maint = m * 1.0 * (74.0 * lam * std::sin(h * A) + 111.0 * (1.0 - lam) * (1.0 - std::cos(h * A)));
+      const double expected = act + maint + 0.0225 * m;
+      EXPECT_NEAR(nms::metabolic_rate(p, S, A, p.l_opt, 0.0, 100.0, 100.0), expected, 1e-13 * expected) << S << " " << A;
+    }
+}
