@@ -132,3 +132,19 @@ TEST(OdeWorld, ThreadLocalSolverGenerator) {
   (void)dRandInt(10);
   EXPECT_NE(dRandGetSeed(), before);
 }
+
+// Leg-leg collisions are detected (and counted by episodes): none in the stance, one when the legs
+// are adducted into each other.
+TEST(OdeWorld, LegLegCollisionDetection) {
+  const RobotModel& m = coman();
+  World w(m, WorldOptions{});
+  w.set_pose(stance_pose());
+  w.step();
+  EXPECT_FALSE(w.leg_collision());
+  auto q = stance_pose();
+  q[RHipLat] = 0.30;   // right leg towards the left (adduction)
+  q[LHipLat] = -0.30;  // left leg towards the right
+  w.set_pose(q);
+  w.step();
+  EXPECT_TRUE(w.leg_collision());
+}
