@@ -71,7 +71,7 @@ void run_walk(const WalkFlags& f) {
     ws.hip_roll = f.start_hip_roll;
     engine::apply_walking_start(setup, ws);
   }
-  setup.lateral_assist.enabled = f.lateral_assist;
+  if (f.lateral_assist) setup.lateral_assist.enabled = true;  // a scenario may also switch it on
   std::unique_ptr<engine::Recorder> rec;
   if (!f.record.empty()) rec = std::make_unique<engine::Recorder>(f.record, f.record_rate);
   const auto t0 = std::chrono::steady_clock::now();
