@@ -88,6 +88,15 @@ Pso::Pso(std::size_t dimension, PsoOptions options, std::uint64_t seed)
     for (std::size_t d = 0; d < dim_; ++d) x_[i][d] = draw();
     for (std::size_t d = 0; d < dim_; ++d) v_[i][d] = draw() - x_[i][d];
   }
+  if (options_.initial_points.size() > n) throw std::invalid_argument("Pso: more initial points than particles");
+  for (std::size_t i = 0; i < options_.initial_points.size(); ++i) {
+    const auto& q = options_.initial_points[i];
+    if (q.size() != dim_) throw std::invalid_argument("Pso: initial point " + std::to_string(i) + " has the wrong dimension");
+    for (std::size_t d = 0; d < dim_; ++d) {
+      if (!(q[d] >= 0.0 && q[d] <= 1.0)) throw std::invalid_argument("Pso: initial point " + std::to_string(i) + " outside [0, 1]");
+      x_[i][d] = q[d];
+    }
+  }
   p_ = x_;
   p_cost_.assign(n, std::numeric_limits<double>::infinity());
   if (options_.variant == PsoVariant::spso2011) redraw_topology();

@@ -50,6 +50,10 @@ struct PsoOptions {
   std::size_t informants = 3;
   // velocity clamp per coordinate in normalised units; 0 = none
   double max_velocity = 0.0;
+  // Positions of the first particles of the initial swarm (normalised, each of the dimension, in
+  // [0, 1]); the others are drawn. The random draws are the same with or without them, so a swarm
+  // seeded with a known point differs from the unseeded one only in those particles.
+  std::vector<std::vector<double>> initial_points;
 
   // Stopping criteria (checked by done(); they are not part of the saved state, so a resumed run
   // may be given a larger budget).

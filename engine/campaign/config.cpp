@@ -439,7 +439,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     OptimizerConfig& o = c.optimizer;
     if (type == "pso") {
       o.type = OptimizerType::pso;
-      r.allow(*t, "optimizer.", {"type", "variant", "swarm", "iterations", "max_velocity"});
+      r.allow(*t, "optimizer.", {"type", "variant", "swarm", "iterations", "max_velocity", "start_from_base"});
+      o.start_from_base = r.boolean(*t, "optimizer.", "start_from_base").value_or(false);
       const std::string variant = r.choice(*t, "optimizer.", "variant", {"inertia", "spso2011"}, "inertia");
       o.pso = variant == "inertia" ? optim::PsoOptions::inertia_vdn() : optim::PsoOptions::spso2011();
       if (auto v = r.integer(*t, "optimizer.", "swarm", 2, 100000)) o.pso.swarm_size = static_cast<std::size_t>(*v);

@@ -62,6 +62,7 @@ std::string to_string(ObjectiveType type);
 struct OptimizerConfig {
   OptimizerType type = OptimizerType::pso;
   optim::PsoOptions pso;      // type == pso (max_iterations = iterations)
+  bool start_from_base = false;  // pso: particle 0 starts at the base controller's values (clamped to the bounds)
   optim::NloptOptions nlopt;  // type == nlopt
   std::size_t budget = 0;     // nlopt: evaluations per job
   std::size_t iteration_size = 20;  // nlopt: evaluations per checkpoint / history row

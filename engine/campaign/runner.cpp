@@ -366,7 +366,18 @@ class Run {
     JobState& st = lj.state;
     const JobSpec& job = cfg_.jobs[st.job];
     const JobEvaluator ev(cfg_, job);
-    optim::Pso pso(cfg_.space.dimension(), cfg_.optimizer.pso, optimizer_seed(ev.seed()));
+    optim::PsoOptions po = cfg_.optimizer.pso;
+    if (cfg_.optimizer.start_from_base) {
+      // The job's controller (base file + grid values) in normalised free coordinates.
+      const ControllerConfig base = cfg_.job_controller(job);
+      std::vector<double> phys;
+      for (const auto& prm : cfg_.space.parameters()) {
+        const double v = prm.fixed ? *prm.fixed : base.params.get(prm.name);
+        phys.push_back(prm.fixed ? v : std::clamp(v, prm.lower, prm.upper));
+      }
+      po.initial_points = {cfg_.space.to_normalised(phys)};
+    }
+    optim::Pso pso(cfg_.space.dimension(), po, optimizer_seed(ev.seed()));
     if (!st.optimizer.is_null()) {
       try {
         pso.load(st.optimizer);

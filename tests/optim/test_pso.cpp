@@ -305,3 +305,22 @@ TEST(Pso, SpsoTopologyIncludesSelf) {
 
 }  // namespace
 }  // namespace nw::optim
+
+// A seeded initial particle: particle 0 starts at the given point, the others are exactly the
+// unseeded swarm's (the random draws do not change).
+TEST(PsoInitialPoints, FirstParticleStartsAtTheGivenPoint) {
+  nw::optim::PsoOptions o;
+  o.swarm_size = 6;
+  nw::optim::Pso plain(3, o, 77);
+  o.initial_points = {{0.25, 0.5, 0.75}};
+  nw::optim::Pso seeded(3, o, 77);
+  const auto a = plain.ask(), b = seeded.ask();
+  ASSERT_EQ(b.size(), 6u);
+  EXPECT_EQ(b[0], (std::vector<double>{0.25, 0.5, 0.75}));
+  EXPECT_NE(a[0], b[0]);
+  for (std::size_t i = 1; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]);
+  o.initial_points = {{0.25, 1.5, 0.75}};
+  EXPECT_THROW(nw::optim::Pso(3, o, 77), std::invalid_argument);
+  o.initial_points = {{0.25, 0.5}};
+  EXPECT_THROW(nw::optim::Pso(3, o, 77), std::invalid_argument);
+}
