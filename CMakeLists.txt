@@ -95,3 +95,12 @@ if(bench_srcs)
   add_executable(nw_bench ${bench_srcs})
   target_link_libraries(nw_bench PRIVATE nw_engine benchmark::benchmark)
 endif()
+
+# Heavy scenario checks (`make check-long`, label "long"; not in `make test`).
+add_test(NAME long.AssistedStraightWalk20s
+         COMMAND neurowalk walk --controller ${CMAKE_SOURCE_DIR}/results/reference/straight.toml --start walking
+                 --lateral-assist --v-ref 0.65 --duration 20 --seed 2 --json)
+set_tests_properties(long.AssistedStraightWalk20s PROPERTIES LABELS long PASS_REGULAR_EXPRESSION "\"fell\": false")
+add_test(NAME long.FarmBench COMMAND neurowalk bench --farm --json)
+set_tests_properties(long.FarmBench PROPERTIES LABELS long WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     PASS_REGULAR_EXPRESSION "\"results_identical_1_vs_all_threads\": true")
