@@ -45,11 +45,13 @@ void run_walk(const WalkFlags& f) {
   }
   engine::EpisodeSetup setup;
   std::string scenario_name = "constant";
+  std::string start_name = f.start;
   if (!f.scenario.empty()) {
     try {
       const engine::Scenario sc = engine::load_scenario(f.scenario);
       setup = engine::episode_setup(sc, f.physics.options(), f.scenario);
       scenario_name = sc.name;
+      start_name = sc.options.start_state;
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       throw CLI::RuntimeError(2);
@@ -96,7 +98,7 @@ void run_walk(const WalkFlags& f) {
     j["scenario_file"] = f.scenario;
   }
   j["duration_s"] = setup.duration_s;
-  j["start"] = f.start;
+  j["start"] = f.start == "walking" ? f.start : start_name;
   j["lateral_assist"] = f.lateral_assist;
   j["pushes"] = r.pushes;
   j["dt_s"] = setup.robot.world.dt;

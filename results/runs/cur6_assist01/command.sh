@@ -1,0 +1,1 @@
+build/neurowalk campaign run experiments/walking_stages/stage6_assist01.toml --out results/runs/cur6_assist01 --threads 2
