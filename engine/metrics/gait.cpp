@@ -158,13 +158,15 @@ double mean_forward_speed(const std::vector<double>& t,
   return std::hypot(com[i1][0] - com[i0][0], com[i1][1] - com[i0][1]) / (t[i1] - t[i0]);
 }
 
-FallInfo time_walked(const std::vector<double>& t, const std::vector<double>& com_z, double z_fall_m,
-                     double t_start_s, double cap_s) {
+namespace {
+// The first sample where `fallen(i)` holds ends the walk; time walked is capped to [0, cap_s].
+template <class Fallen>
+FallInfo first_fall(const std::vector<double>& t, size_t n, double t_start_s, double cap_s, Fallen fallen) {
   FallInfo f;
   f.fall_time_s = kNaN;
   if (t.empty()) return f;
-  for (size_t i = 0; i < t.size() && i < com_z.size(); ++i) {
-    if (!(com_z[i] >= z_fall_m)) {
+  for (size_t i = 0; i < t.size() && i < n; ++i) {
+    if (fallen(i)) {
       f.fell = true;
       f.fall_time_s = t[i];
       break;
@@ -174,22 +176,16 @@ FallInfo time_walked(const std::vector<double>& t, const std::vector<double>& co
   f.time_walked_s = std::clamp(end - t_start_s, 0.0, cap_s);
   return f;
 }
+}  // namespace
+
+FallInfo time_walked(const std::vector<double>& t, const std::vector<double>& com_z, double z_fall_m,
+                     double t_start_s, double cap_s) {
+  return first_fall(t, com_z.size(), t_start_s, cap_s, [&](size_t i) { return !(com_z[i] >= z_fall_m); });
+}
 
 FallInfo time_walked(const std::vector<double>& t, const std::vector<uint8_t>& fallen,
                      double t_start_s, double cap_s) {
-  FallInfo f;
-  f.fall_time_s = kNaN;
-  if (t.empty()) return f;
-  for (size_t i = 0; i < t.size() && i < fallen.size(); ++i) {
-    if (fallen[i]) {
-      f.fell = true;
-      f.fall_time_s = t[i];
-      break;
-    }
-  }
-  const double end = f.fell ? f.fall_time_s : t.back();
-  f.time_walked_s = std::clamp(end - t_start_s, 0.0, cap_s);
-  return f;
+  return first_fall(t, fallen.size(), t_start_s, cap_s, [&](size_t i) { return fallen[i] != 0; });
 }
 
 size_t count_events(const std::vector<uint8_t>& flag) {

@@ -21,6 +21,19 @@
 namespace nw::cli {
 
 namespace {
+// The start and assist flags shared by walk and walk-tune: a walking start when asked, and the assist
+// switched on by the flag (never off: a scenario may have switched it on).
+void apply_start_flags(engine::EpisodeSetup& setup, const std::string& start, double lateral_mps, double hip_roll,
+                       bool lateral_assist) {
+  if (start == "walking") {
+    engine::WalkingStart ws;
+    ws.lateral_mps = lateral_mps;
+    ws.hip_roll = hip_roll;
+    engine::apply_walking_start(setup, ws);
+  }
+  if (lateral_assist) setup.lateral_assist.enabled = true;
+}
+
 struct WalkFlags {
   std::string controller = "stand";
   std::string scenario;
@@ -67,13 +80,7 @@ void run_walk(const WalkFlags& f) {
     const model::Command c{f.v_ref, f.h_ref};
     setup.command = [c](double) { return c; };
   }
-  if (f.start == "walking") {
-    engine::WalkingStart ws;
-    ws.lateral_mps = f.start_lateral;
-    ws.hip_roll = f.start_hip_roll;
-    engine::apply_walking_start(setup, ws);
-  }
-  if (f.lateral_assist) setup.lateral_assist.enabled = true;  // a scenario may also switch it on
+  apply_start_flags(setup, f.start, f.start_lateral, f.start_hip_roll, f.lateral_assist);
   std::unique_ptr<engine::Recorder> rec;
   if (!f.record.empty()) rec = std::make_unique<engine::Recorder>(f.record, f.record_rate);
   const auto t0 = std::chrono::steady_clock::now();
@@ -168,13 +175,7 @@ TuneEval tune_episode(const model::ControllerSpec& spec, const TuneFlags& f, std
   setup.robot.torque_noise = !f.no_noise;
   const model::Command c{f.v_ref, 0};
   setup.command = [c](double) { return c; };
-  if (f.start == "walking") {
-    engine::WalkingStart ws;
-    ws.lateral_mps = f.start_lateral;
-    ws.hip_roll = f.start_hip_roll;
-    engine::apply_walking_start(setup, ws);
-  }
-  setup.lateral_assist.enabled = f.lateral_assist;
+  apply_start_flags(setup, f.start, f.start_lateral, f.start_hip_roll, f.lateral_assist);
   model::LateralAssist probe(setup.lateral_assist);
   const double t0 = 2.0;
   double x_t0 = 0, theta_sum = 0, lat_sum = 0;
