@@ -207,17 +207,41 @@ double RobotModel::leg_length() const {
            joints[RAnkSag].origin.z());
 }
 
+Mat3 rotate_about(const Mat3& R, const Vec3& axis, double q) {
+  int k = -1;
+  double sign = 1.0;
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(axis[i]) == 1.0 && axis[(i + 1) % 3] == 0.0 && axis[(i + 2) % 3] == 0.0) {
+      k = i;
+      sign = axis[i];
+    }
+  if (k < 0) return R * Eigen::AngleAxisd(q, axis).toRotationMatrix();
+  const double c = std::cos(q), s = sign * std::sin(q);
+  // Columns a, b span the plane of rotation (cyclic order after k): a' = c a + s b, b' = -s a + c b.
+  const int a = (k + 1) % 3, b = (k + 2) % 3;
+  Mat3 out;
+  out.col(k) = R.col(k);
+  out.col(a) = c * R.col(a) + s * R.col(b);
+  out.col(b) = c * R.col(b) - s * R.col(a);
+  return out;
+}
+
+void forward_kinematics(const RobotModel& m, const std::array<double, kNumJoints>& q, const Mat3& root_R,
+                        const Vec3& root_p, std::span<LinkPose> out) {
+  out[kWaistBody] = {root_R, root_p};
+  for (int j = 0; j < kNumJoints; ++j) {  // parents always precede children in this order
+    const JointSpec& js = m.joints[static_cast<std::size_t>(j)];
+    const LinkPose& P = out[static_cast<std::size_t>(js.parent_body)];
+    LinkPose& C = out[static_cast<std::size_t>(body_of_joint(j))];
+    C.R = rotate_about(P.R, js.axis, q[static_cast<std::size_t>(j)]);
+    C.p = P.p + P.R * js.origin;
+  }
+}
+
 std::vector<LinkPose> forward_kinematics(const RobotModel& m, const std::array<double, kNumJoints>& q,
                                          const Mat3& root_R, const Vec3& root_p) {
   std::vector<LinkPose> poses(m.links.size());
-  poses[kWaistBody] = {root_R, root_p};
-  for (int j = 0; j < kNumJoints; ++j) {  // parents always precede children in this order
-    const JointSpec& js = m.joints[j];
-    const LinkPose& P = poses[js.parent_body];
-    LinkPose& C = poses[body_of_joint(j)];
-    C.R = P.R * Eigen::AngleAxisd(q[j], js.axis).toRotationMatrix();
-    C.p = P.p + P.R * js.origin;
-  }
+  forward_kinematics(m, q, root_R, root_p, poses);
   return poses;
 }
 

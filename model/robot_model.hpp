@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -140,6 +141,13 @@ struct LinkPose {
 std::vector<LinkPose> forward_kinematics(const RobotModel& m, const std::array<double, kNumJoints>& q,
                                          const Mat3& root_R = Mat3::Identity(),
                                          const Vec3& root_p = Vec3::Zero());
+/// The same into caller storage (out.size() >= m.links.size()); no allocation (used every tick by
+/// the nms controller's sensing).
+void forward_kinematics(const RobotModel& m, const std::array<double, kNumJoints>& q, const Mat3& root_R,
+                        const Vec3& root_p, std::span<LinkPose> out);
+/// R * (rotation by q about the unit axis): a principal axis (+-x, +-y, +-z, as every COMAN joint)
+/// takes one sincos and 12 multiplications; other axes go through Eigen::AngleAxis.
+Mat3 rotate_about(const Mat3& R, const Vec3& axis, double q);
 
 // Whole-body COM and lowest sole point for a pose.
 Vec3 com_of(const RobotModel& m, const std::vector<LinkPose>& poses);

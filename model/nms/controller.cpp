@@ -103,10 +103,16 @@ NmsController::NmsController(const RobotModel& model, const NmsParams& p)
       unused_energy_rate_ += metabolic_rate(mp, mp.S_min, mp.S_min, mp.l_opt, 0.0, 0.0, 0.0);
     }
   }
+  std::vector<MuscleParams> sim_params;
   for (std::size_t i = 0; i < muscles_.size(); ++i) {
     ms_[i] = initial_state(muscles_[i].params);
     geom_[i] = PreparedGeometry(muscles_[i].geometry);
+    if (simulated_[i]) {
+      sim_index_[sim_count_++] = static_cast<int>(i);
+      sim_params.push_back(muscles_[i].params);
+    }
   }
+  batch_ = MuscleBatch(sim_params);
   mean_ = {RunningMean(p.gait.mean_window), RunningMean(p.gait.mean_window)};
   cpg_state_ = cpg_.make_state();
   stand_gains_ = StandParams::default_gains();
@@ -122,6 +128,7 @@ void NmsController::reset(const SensorData& s) {
   gamma_ = GammaState{};
   tr_ = TrState{};
   for (std::size_t i = 0; i < muscles_.size(); ++i) ms_[i] = initial_state(muscles_[i].params);
+  for (int k = 0; k < sim_count_; ++k) batch_.set_state(k, ms_[static_cast<std::size_t>(sim_index_[k])]);
   soft_f_.fill(0.0);
   prev_ = Prev{};
   // CPG state: all zero until WALK (spec 6.1: inputs stay 0 before the main state leaves UPRIGHT).
@@ -156,27 +163,22 @@ void NmsController::reset(const SensorData& s) {
 
 void NmsController::sense(const SensorData& s, double dt) {
   // Forward kinematics on the encoders and the IMU orientation (root at the origin).
-  std::array<Mat3, kNumBodies> R;
-  std::array<Vec3, kNumBodies> P;
+  std::array<LinkPose, kNumBodies> pose;
   Eigen::Quaterniond qw = s.imu_orientation;
   if (!std::isfinite(qw.w()) || qw.norm() < 1e-9) qw = Eigen::Quaterniond::Identity();
-  R[kWaistBody] = qw.normalized().toRotationMatrix();
-  P[kWaistBody].setZero();
-  for (int j = 0; j < kNumJoints; ++j) {
-    const JointSpec& js = model_.joints[static_cast<std::size_t>(j)];
-    const int pb = js.parent_body, cb = body_of_joint(j);
-    const double q = finite_or(s.q[static_cast<std::size_t>(j)], 0.0);
-    R[cb] = R[pb] * Eigen::AngleAxisd(q, js.axis).toRotationMatrix();
-    P[cb] = P[pb] + R[pb] * js.origin;
-  }
+  std::array<double, kNumJoints> q;
+  for (std::size_t j = 0; j < q.size(); ++j) q[j] = finite_or(s.q[j], 0.0);
+  forward_kinematics(model_, q, qw.normalized().toRotationMatrix(), Vec3::Zero(), pose);
+  auto R = [&](int b) -> const Mat3& { return pose[static_cast<std::size_t>(b)].R; };
+  auto P = [&](int b) -> const Vec3& { return pose[static_cast<std::size_t>(b)].p; };
   Vec3 com = Vec3::Zero();
-  for (int b = 0; b < kNumBodies; ++b) com += body_mass_[b] * P[b] + R[b] * body_com_[b];
+  for (int b = 0; b < kNumBodies; ++b) com += body_mass_[b] * P(b) + R(b) * body_com_[b];
   com /= total_mass_;
-  const double yaw = yaw_of(R[kWaistBody]);
+  const double yaw = yaw_of(R(kWaistBody));
   const double cy = std::cos(yaw), sy = std::sin(yaw);
 
   SensoryInputs& x = tel_.sensed;
-  const Mat3& Rt = R[kTorsoBody];
+  const Mat3& Rt = R(kTorsoBody);
   x.trunk_pitch = pitch_of(Rt);
   x.trunk_roll = roll_of(Rt);
   const double a = (p_.com_rate_filter_tau > 0 && dt > 0) ? dt / (p_.com_rate_filter_tau + dt) : 1.0;
@@ -190,12 +192,12 @@ void NmsController::sense(const SensorData& s, double dt) {
     const auto k = static_cast<std::size_t>(i);
     const int fb = i == 0 ? kRFootBody : kLFootBody;
     const int o = i == 0 ? RHipSag : LHipSag;
-    const Vec3 sole = P[fb] + R[fb] * Vec3(0, 0, -model_.foot.sole_depth);
+    const Vec3 sole = P(fb) + R(fb) * Vec3(0, 0, -model_.foot.sole_depth);
     const Vec3 d = com - sole;
     const double lat = -sy * d.x() + cy * d.y();  // yaw-aligned lateral (left > 0)
     x.com_lat_rate[k] = rate(lat, prev_.com_lat[k], x.com_lat_rate[k]);
     x.com_lat[k] = lat;
-    const double fr = roll_of(R[fb]);
+    const double fr = roll_of(R(fb));
     x.foot_roll_rate[k] = rate(fr, prev_.foot_roll[k], x.foot_roll_rate[k]);
     x.foot_roll[k] = fr;
     x.hip[k] = s.q[o + 0];
@@ -209,7 +211,7 @@ void NmsController::sense(const SensorData& s, double dt) {
     x.ankle_roll[k] = s.q[o + 4];
     x.ankle_roll_rate[k] = s.qd[o + 4];
     // Foot load: |F_z| in the world frame, clipped, and its running mean.
-    const Vec3 f = R[fb] * s.ft[k].force;
+    const Vec3 f = R(fb) * s.ft[k].force;
     const double load = std::min(p_.gait.load_clip, std::abs(finite_or(f.z(), 0.0)));
     tel_.load[k] = load;
     tel_.load_mean[k] = mean_[k].push(load);
@@ -244,7 +246,7 @@ void NmsController::sense(const SensorData& s, double dt) {
     x.l_HFL[k] = L(kHFL);
   }
   // Absolute foot pitch, for the touch-down test of the gait machine.
-  foot_pitch_ = {pitch_of(R[kRFootBody]), pitch_of(R[kLFootBody])};
+  foot_pitch_ = {pitch_of(R(kRFootBody)), pitch_of(R(kLFootBody))};
 }
 
 void NmsController::start_walking(double t) {
@@ -389,15 +391,22 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
   tau_m.fill(0.0);
   const std::span<const double> qs(s.q.data(), s.q.size());
   double energy_rate = unused_energy_rate_;
-  for (std::size_t i = 0; i < muscles_.size(); ++i) {
-    if (!simulated_[i]) continue;
+  std::array<double, kNumMuscleInstances> l_in{}, s_in{};
+  std::array<std::array<double, 2>, kNumMuscleInstances> arms{};
+  for (int k = 0; k < sim_count_; ++k) {
+    const auto i = static_cast<std::size_t>(sim_index_[k]);
     const MuscleInstance& mi = muscles_[i];
     double S = stim[i];
     if (na > 0) S *= 1.0 + (1.0 - noise_s) * noise_a_[i] + noise_s * noise_b_[i];
-    std::array<double, 2> arms;
-    const double l = geom_[i].length(mi.params.l_opt, mi.params.l_slack, qs, arms);
-    const double F = step(mi.params, ms_[i], l, S, dt, p_.muscles.muscle);
-    geom_[i].add_torques(arms, F, std::span<double>(tau_m.data(), tau_m.size()));
+    s_in[static_cast<std::size_t>(k)] = S;
+    l_in[static_cast<std::size_t>(k)] = geom_[i].length(mi.params.l_opt, mi.params.l_slack, qs, arms[static_cast<std::size_t>(k)]);
+  }
+  batch_.step(std::span<const double>(l_in.data(), static_cast<std::size_t>(sim_count_)),
+              std::span<const double>(s_in.data(), static_cast<std::size_t>(sim_count_)), dt, p_.muscles.muscle);
+  for (int k = 0; k < sim_count_; ++k) {
+    const auto i = static_cast<std::size_t>(sim_index_[k]);
+    ms_[i] = batch_.state(k);
+    geom_[i].add_torques(arms[static_cast<std::size_t>(k)], ms_[i].F, std::span<double>(tau_m.data(), tau_m.size()));
     energy_rate += ms_[i].energy_rate;
   }
   tel_.energy += energy_rate * dt;

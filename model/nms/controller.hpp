@@ -14,6 +14,7 @@
 #include "model/nms/delays.hpp"
 #include "model/nms/gait_state.hpp"
 #include "model/nms/muscle.hpp"
+#include "model/nms/muscle_batch.hpp"
 #include "model/nms/muscle_geometry.hpp"
 #include "model/nms/muscle_table.hpp"
 #include "model/nms/reflexes.hpp"
@@ -145,6 +146,9 @@ class NmsController final : public Controller {
   GammaState gamma_;
   TrState tr_;
   std::array<MuscleState, kNumMuscleInstances> ms_{};
+  MuscleBatch batch_;                                      // the simulated muscles, in sim_index_ order
+  std::array<int, kNumMuscleInstances> sim_index_{};
+  int sim_count_ = 0;
   std::array<double, kNumJoints> soft_f_{};
   struct Prev {
     double trunk_pitch = 0, trunk_roll = 0;

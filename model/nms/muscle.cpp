@@ -1,5 +1,7 @@
 #include "model/nms/muscle.hpp"
 
+#include "model/nms/muscle_series.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -55,44 +57,23 @@ double inverse_force_velocity(const MuscleParams& p, double f_v) {
 }
 
 namespace {
-// sin(pi/2 x) and 1 - cos(pi/2 x) for x in [0, 1] (stimulations and activations): Taylor series to
-// t^19 and t^20 (t = pi/2 x <= pi/2; truncation < 3e-16, agrees with libm to ~1e-15, test
-// MuscleHill.MetabolicRateMatchesTheLibmFormula); outside [0, 1] libm.
-constexpr double kSinC[10] = {1, -0.16666666666666666, 0.0083333333333333332, -0.00019841269841269841, 2.7557319223985893e-06, -2.505210838544172e-08, 1.6059043836821613e-10, -7.6471637318198164e-13, 2.8114572543455206e-15, -8.2206352466243295e-18};
-constexpr double kVersC[10] = {0.5, -0.041666666666666664, 0.0013888888888888889, -2.4801587301587302e-05, 2.7557319223985888e-07, -2.08767569878681e-09, 1.1470745597729725e-11, -4.7794773323873853e-14, 1.5619206968586225e-16, -4.1103176233121648e-19};
 void half_pi_sin_versin(double x, double& sn, double& vs) {
-  constexpr double h = std::numbers::pi / 2.0;
   if (!(x >= 0.0 && x <= 1.0)) {
+    constexpr double h = std::numbers::pi / 2.0;
     sn = std::sin(h * x);
     vs = 1.0 - std::cos(h * x);
     return;
   }
-  const double t = h * x, t2 = t * t;
-  double a = kSinC[9], b = kVersC[9];
-  for (int k = 8; k >= 0; --k) {
-    a = a * t2 + kSinC[k];
-    b = b * t2 + kVersC[k];
-  }
-  sn = t * a;        // sum (-1)^k t^(2k+1)/(2k+1)!
-  vs = t2 * b;       // 1 - cos t = sum_{k>=0} (-1)^k t^(2k+2)/(2k+2)!
+  detail::half_pi_sin_versin_series(x, sn, vs);
 }
 }  // namespace
 
 double metabolic_rate(const MuscleParams& p, double S, double A, double l_ce, double v_ce,
                       double F, double F_ce) {
-  const double m = p.mass, lam = p.lambda;
   double sS, vS, sA, vA;
   half_pi_sin_versin(S, sS, vS);
   half_pi_sin_versin(A, sA, vA);
-  const double act = m * (40.0 * lam * sS + 133.0 * (1.0 - lam) * vS);
-  const double ln = l_ce / p.l_opt;
-  const double g = ln <= 0.5 ? 0.5 : ln <= 1.0 ? ln : ln <= 1.5 ? -2.0 * ln + 3.0 : 0.0;
-  const double maint =
-      m * g * (74.0 * lam * sA + 111.0 * (1.0 - lam) * vA);
-  const double shortening = v_ce < 0.0 ? 0.25 * F * (-v_ce) : 0.0;
-  const double basal = 0.0225 * m;
-  const double work = v_ce < 0.0 ? std::max(0.0, F_ce) * (-v_ce) : 0.0;
-  return act + maint + shortening + basal + work;
+  return metabolic_rate_terms(p.mass, p.lambda, sS, vS, sA, vA, l_ce / p.l_opt, v_ce, F, F_ce);
 }
 
 double step(const MuscleParams& p, MuscleState& s, double l_mtu, double stim, double dt,
@@ -106,14 +87,7 @@ double step(const MuscleParams& p, MuscleState& s, double l_mtu, double stim, do
     const double f = dt / p.tau_act;
     s.A = (f * S + s.A) / (1.0 + f);
   } else {
-    // 1 - exp(-dt/tau) depends only on dt and tau (the same for every muscle and tick): cached.
-    thread_local double c_dt = -1.0, c_tau = -1.0, c_gain = 0.0;
-    if (dt != c_dt || p.tau_act != c_tau) {
-      c_dt = dt;
-      c_tau = p.tau_act;
-      c_gain = 1.0 - std::exp(-dt / p.tau_act);
-    }
-    s.A += (S - s.A) * c_gain;
+    s.A += (S - s.A) * (1.0 - std::exp(-dt / p.tau_act));
   }
   s.A = std::clamp(s.A, 0.0, 1.0);
   s.stim = S;

@@ -14,6 +14,7 @@
 //   v_ce = l_opt * inverse force-velocity(f_v)         (finite for f_v <= 1.5: the pole is at 1.513)
 //   l_ce += h v_ce   (explicit Euler, `substeps` sub-steps per call; l_mtu and A held)
 // Output force F = F_se at the final l_ce. Joint torques: muscle_geometry.hpp.
+#include <algorithm>
 #include <cstdint>
 
 namespace nw::model::nms {
@@ -85,5 +86,20 @@ double inverse_force_velocity(const MuscleParams& p, double f_v);
 /// Metabolic power [W] (Bhargava 2004 / Wang 2012, controller.md 3.2).
 double metabolic_rate(const MuscleParams& p, double S, double A, double l_ce, double v_ce,
                       double F, double F_ce);
+/// The same power from sin(pi/2 S), 1 - cos(pi/2 S), sin(pi/2 A), 1 - cos(pi/2 A), the mass m, the
+/// slow-twitch fraction lam and l_ce / l_opt (inline: MuscleBatch vectorises it).
+inline double metabolic_rate_terms(double m, double lam, double sS, double vS, double sA, double vA, double ln,
+                                   double v_ce, double F, double F_ce) {
+  const double act = m * (40.0 * lam * sS + 133.0 * (1.0 - lam) * vS);
+  // g(ln) = 0.5 (ln <= 0.5), ln (<= 1), 3 - 2 ln (<= 1.5), 0 beyond; written with max/min (and the
+  // v_ce < 0 cases below with max) so that loops over muscles vectorise; same values.
+  const double g = std::max(0.0, std::min(std::max(ln, 0.5), 3.0 - 2.0 * ln));
+  const double maint = m * g * (74.0 * lam * sA + 111.0 * (1.0 - lam) * vA);
+  const double shortening_speed = std::max(0.0, -v_ce);
+  const double shortening = 0.25 * F * shortening_speed;
+  const double basal = 0.0225 * m;
+  const double work = std::max(0.0, F_ce) * shortening_speed;
+  return act + maint + shortening + basal + work;
+}
 
 }  // namespace nw::model::nms

@@ -148,3 +148,29 @@ TEST(OdeWorld, LegLegCollisionDetection) {
   w.step();
   EXPECT_TRUE(w.leg_collision());
 }
+
+TEST(RobotModel, RotateAboutMatchesAngleAxisForPrincipalAndGeneralAxes) {
+  using nw::model::Mat3;
+  using nw::model::Vec3;
+  const Mat3 R = Eigen::AngleAxisd(0.7, Vec3(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  const std::vector<Vec3> axes = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(),
+                                  Vec3::UnitZ(), -Vec3::UnitZ(), Vec3(1, 2, -2) / 3.0};
+  for (const Vec3& a : axes)
+    for (double q : {-2.5, -0.3, 0.0, 0.4, 3.0}) {
+      const Mat3 want = R * Eigen::AngleAxisd(q, a).toRotationMatrix();
+      EXPECT_LT((nw::model::rotate_about(R, a, q) - want).cwiseAbs().maxCoeff(), 1e-15) << a.transpose() << " " << q;
+    }
+}
+
+TEST(RobotModel, AllocationFreeForwardKinematicsEqualsTheVectorForm) {
+  const auto& m = nw::model::coman();
+  std::array<double, nw::model::kNumJoints> q{};
+  for (std::size_t j = 0; j < q.size(); ++j) q[j] = 0.1 * std::sin(1.0 + static_cast<double>(j));
+  const auto v = nw::model::forward_kinematics(m, q);
+  std::vector<nw::model::LinkPose> out(m.links.size());
+  nw::model::forward_kinematics(m, q, nw::model::Mat3::Identity(), nw::model::Vec3::Zero(), out);
+  for (std::size_t b = 0; b < out.size(); ++b) {
+    EXPECT_EQ(out[b].R, v[b].R);
+    EXPECT_EQ(out[b].p, v[b].p);
+  }
+}
