@@ -105,7 +105,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     const SensorData* s = &robot.sense();
     controller->reset(*s);
     if (recorder) {
-      recorder->begin(robot_model);
+      recorder->begin(robot_model, controller.get());
       if (setup.command) command = setup.command(0.0);
       recorder->sample(robot, command);  // the initial state
     }
@@ -155,7 +155,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
         res.status = EpisodeStatus::Fell;
         res.message = "fell at t = " + std::to_string(res.time_s) + " s";
       }
-      if (recorder) recorder->sample(robot, command, res.fell);
+      if (recorder) recorder->sample(robot, command, res.fell, controller.get());
       if (res.fell && setup.stop_at_fall) break;
     }
     res.pushes = static_cast<int>(std::count_if(pushes.begin(), pushes.end(),

@@ -57,7 +57,7 @@ Recorder::~Recorder() {
   }
 }
 
-void Recorder::begin(const RobotModel& m) {
+void Recorder::begin(const RobotModel& m, const Controller* controller) {
   f_ = std::fopen(tmp_.c_str(), "w");
   if (!f_) throw std::runtime_error("cannot write trajectory file '" + tmp_ + "'");
   std::fputs("t_s,base_x_m,base_y_m,base_z_m,base_qw,base_qx,base_qy,base_qz,yaw_rad", f_);
@@ -67,12 +67,18 @@ void Recorder::begin(const RobotModel& m) {
              ",footl_x_m,footl_y_m,footl_z_m,footl_yaw_rad,v_ref_mps,h_ref,leg_collision,fell",
              f_);
   for (const auto& p : kPoints) std::fprintf(f_, ",p_%s_x_m,p_%s_y_m,p_%s_z_m", p.name, p.name, p.name);
+  probes_ = 0;
+  if (controller) {
+    const auto names = controller->probe_names();
+    for (const auto& n : names) std::fprintf(f_, ",c_%s", n.c_str());
+    probes_ = names.size();
+  }
   std::fputc('\n', f_);
   next_t_ = 0;
   rows_ = 0;
 }
 
-void Recorder::sample(const Robot& r, const Command& c, bool fell) {
+void Recorder::sample(const Robot& r, const Command& c, bool fell, const Controller* controller) {
   if (!f_) return;
   const double t = r.time();
   if (t + 1e-9 < next_t_) return;
@@ -103,6 +109,12 @@ void Recorder::sample(const Robot& r, const Command& c, bool fell) {
     const LinkPose p = w.link_pose(sp.body);
     const Vec3 x = p.p + p.R * Vec3(sp.x, sp.y, sp.z);
     std::fprintf(f_, ",%.5f,%.5f,%.5f", x.x(), x.y(), x.z());
+  }
+  if (probes_ > 0) {
+    probe_values_.clear();
+    if (controller) controller->probe(probe_values_);
+    for (std::size_t i = 0; i < probes_; ++i)
+      std::fprintf(f_, ",%.6g", i < probe_values_.size() ? probe_values_[i] : std::nan(""));
   }
   std::fputc('\n', f_);
   ++rows_;

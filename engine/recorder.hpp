@@ -19,9 +19,11 @@ class Recorder {
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
-  void begin(const model::RobotModel& m);                  // writes the header (to a temporary file)
+  // Writes the header (to a temporary file); with a controller, its probes become columns c_<name>.
+  void begin(const model::RobotModel& m, const model::Controller* controller = nullptr);
   // Writes a row when a sample is due; `fell` flags the samples from the fall onwards.
-  void sample(const model::Robot& r, const model::Command& c, bool fell = false);
+  void sample(const model::Robot& r, const model::Command& c, bool fell = false,
+              const model::Controller* controller = nullptr);
   void end();                                              // flushes and renames into place
   long rows() const { return rows_; }
 
@@ -34,6 +36,8 @@ class Recorder {
   double next_t_ = 0;
   std::FILE* f_ = nullptr;
   long rows_ = 0;
+  std::size_t probes_ = 0;
+  std::vector<double> probe_values_;
 };
 
 }  // namespace nw::engine

@@ -4,6 +4,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "model/robot_model.hpp"
 #include "model/sensors.hpp"
@@ -31,6 +32,10 @@ class Controller {
   virtual ~Controller() = default;
   virtual void reset(const SensorData& s) {}
   virtual void update(const SensorData& s, const Command& c, ActuatorCommand& out) = 0;
+  /// Named internal signals for the recorder (`walk --record` writes them as columns `c_<name>`):
+  /// names once, values after every update, same order and count. None by default.
+  virtual std::vector<std::string> probe_names() const { return {}; }
+  virtual void probe(std::vector<double>& values) const { values.clear(); }
 };
 
 // Immutable description of a controller; makes fresh instances for episodes.

@@ -45,13 +45,38 @@ struct WalkFlags {
   bool json = false, no_noise = false, keep_going = false, lateral_assist = false;
   std::string start = "stance";
   double start_lateral = 0, start_hip_roll = 0;
+  std::vector<std::string> set;  // NAME=VALUE overrides of the controller's parameters
   PhysicsFlags physics;
 };
+
+// The controller of --controller with the --set NAME=VALUE overrides applied (range-checked by name).
+std::unique_ptr<model::ControllerSpec> walk_controller(const WalkFlags& f) {
+  if (f.set.empty()) return engine::load_controller(f.controller);
+  engine::ControllerConfig cfg = engine::load_controller_config(f.controller);
+  std::map<std::string, double> values;
+  for (const auto& kv : f.set) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) throw engine::ConfigError("--set '" + kv + "': expected NAME=VALUE");
+    const std::string name = kv.substr(0, eq), text = kv.substr(eq + 1);
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != text.size() || text.empty() || !std::isfinite(v))
+      throw engine::ConfigError("--set " + name + ": '" + text + "' is not a finite number");
+    values[name] = v;
+  }
+  engine::apply_params(cfg, values, "--set");
+  return engine::make_controller(cfg);
+}
 
 void run_walk(const WalkFlags& f) {
   std::unique_ptr<model::ControllerSpec> spec;
   try {
-    spec = engine::load_controller(f.controller);
+    spec = walk_controller(f);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     throw CLI::RuntimeError(2);
@@ -328,6 +353,7 @@ void add_walk_command(CLI::App& app) {
   auto* w = app.add_subcommand("walk", "Run one episode and print its metrics");
   w->add_option("--controller", f->controller, "controller: stand, limp, or a TOML controller file")
       ->capture_default_str();
+  w->add_option("--set", f->set, "override a controller parameter, NAME=VALUE (repeatable; range-checked)");
   auto* sc = w->add_option("--scenario", f->scenario, "scenario TOML (commands over time, pushes, terrain, options)")
                 ->check(CLI::ExistingFile);
   w->add_option("--v-ref", f->v_ref, "constant speed command [m/s]")

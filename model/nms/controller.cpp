@@ -455,6 +455,37 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
   }
 }
 
+std::vector<std::string> NmsController::probe_names() const {
+  std::vector<std::string> n = {"walking", "blend", "supporting", "swing_R", "swing_L", "strikes", "load_R", "load_L",
+                                "trunk_pitch", "trunk_roll", "trunk_roll_rate", "com_lat_R", "com_lat_L",
+                                "com_lat_rate_R", "com_lat_rate_L", "hip_roll_R", "hip_roll_L", "hip_roll_ref_R",
+                                "hip_roll_ref_L", "hip_roll_demand_R", "hip_roll_demand_L", "delta_psi_R",
+                                "delta_psi_L", "ankle_roll_demand_R", "ankle_roll_demand_L", "tau_muscle_RHipLat",
+                                "tau_muscle_LHipLat", "tau_soft_RHipLat", "tau_soft_LHipLat", "tau_muscle_RAnkLat",
+                                "tau_muscle_LAnkLat", "tau_muscle_RHipSag", "tau_muscle_LHipSag", "tau_muscle_RKneeSag",
+                                "tau_muscle_LKneeSag", "tau_muscle_RAnkSag", "tau_muscle_LAnkSag", "energy_J"};
+  for (const auto& m : muscles_) n.push_back("S_" + m.name);
+  for (const auto& m : muscles_) n.push_back("F_" + m.name);
+  return n;
+}
+
+void NmsController::probe(std::vector<double>& v) const {
+  const auto& x = tel_.sensed;
+  const auto& L = tel_.lateral;
+  const auto& tm = tel_.tau_muscle;
+  const auto& ts = tel_.tau_soft;
+  auto j = [](int joint) { return static_cast<std::size_t>(joint); };
+  v = {tel_.walking ? 1.0 : 0.0, tel_.blend, static_cast<double>(tel_.gait.supporting),
+       tel_.gait.leg[0].swing ? 1.0 : 0.0, tel_.gait.leg[1].swing ? 1.0 : 0.0, static_cast<double>(tel_.gait.strikes),
+       x.load[0], x.load[1], x.trunk_pitch, x.trunk_roll, x.trunk_roll_rate, x.com_lat[0], x.com_lat[1],
+       x.com_lat_rate[0], x.com_lat_rate[1], x.hip_roll[0], x.hip_roll[1], L.hip_roll_ref[0], L.hip_roll_ref[1],
+       L.hip_roll[0], L.hip_roll[1], L.delta_psi[0], L.delta_psi[1], L.ankle_roll[0], L.ankle_roll[1],
+       tm[j(RHipLat)], tm[j(LHipLat)], ts[j(RHipLat)], ts[j(LHipLat)], tm[j(RAnkLat)], tm[j(LAnkLat)],
+       tm[j(RHipSag)], tm[j(LHipSag)], tm[j(RKneeSag)], tm[j(LKneeSag)], tm[j(RAnkSag)], tm[j(LAnkSag)], tel_.energy};
+  for (std::size_t i = 0; i < muscles_.size(); ++i) v.push_back(tel_.stim[i]);
+  for (std::size_t i = 0; i < muscles_.size(); ++i) v.push_back(ms_[i].F);
+}
+
 std::unique_ptr<Controller> NmsSpec::make(const RobotModel& model) const {
   return std::make_unique<NmsController>(model, p_);
 }

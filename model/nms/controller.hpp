@@ -112,6 +112,11 @@ class NmsController final : public Controller {
   void update(const SensorData& s, const Command& c, ActuatorCommand& out) override;
   const NmsTelemetry& telemetry() const { return tel_; }
   const std::array<MuscleState, kNumMuscleInstances>& muscle_states() const { return ms_; }
+  /// Probes (recorder columns c_<name>): gait, sensed lateral signals, lateral demands and
+  /// references, hip/ankle roll muscle and soft-limit torques, all 48 stimulations (S_<muscle>) and
+  /// forces (F_<muscle>, N), metabolic energy.
+  std::vector<std::string> probe_names() const override;
+  void probe(std::vector<double>& values) const override;
   const NmsParams& params() const { return p_; }
 
  private:

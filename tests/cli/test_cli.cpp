@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -156,4 +157,58 @@ TEST(Cli, BenchJsonKeys) {
   for (const char* k : {"physics_step_us", "full_step_us", "rtf_per_core", "dt_s", "solver", "peak_rss_mb"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_GT(j["physics_step_us"].get<double>(), 0);
+}
+
+TEST(Cli, SetOverridesParametersByNameWithRangeChecks) {
+  // The same override twice gives the same trajectory; a different value another one.
+  const std::string base = "walk --controller stand --duration 0.5 --json --seed 3";
+  CmdResult a = run(base + " --set gain_scale=1.2");
+  CmdResult b = run(base + " --set gain_scale=1.2");
+  CmdResult c = run(base);
+  ASSERT_EQ(a.code, 0) << a.out;
+  ASSERT_EQ(c.code, 0) << c.out;
+  EXPECT_EQ(json_of(a)["trajectory_hash"], json_of(b)["trajectory_hash"]);
+  EXPECT_NE(json_of(a)["trajectory_hash"], json_of(c)["trajectory_hash"]);
+  CmdResult r = run(base + " --set gain_scale=50");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("gain_scale"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[0, 10]"), std::string::npos) << r.out;
+  r = run(base + " --set bogus=1");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("bogus"), std::string::npos) << r.out;
+  r = run(base + " --set gain_scale=abc");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("not a finite number"), std::string::npos) << r.out;
+  r = run(base + " --set gain_scale");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("NAME=VALUE"), std::string::npos) << r.out;
+}
+
+TEST(Cli, RecordWritesTheNmsControllersProbes) {
+  const auto d = tmpdir();
+  const std::string csv = (d / "nms.csv").string();
+  CmdResult r = run("walk --controller nms --v-ref 0.65 --duration 0.3 --record " + csv + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(csv);
+  std::string header, row;
+  std::getline(in, header);
+  for (const char* col : {",c_supporting", ",c_load_R", ",c_hip_roll_demand_L", ",c_S_HAB_R", ",c_F_VAS_L", ",c_energy_J"})
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  // Every row has as many cells as the header; the energy has accumulated by the last row.
+  const auto cells = [](const std::string& s) { return std::count(s.begin(), s.end(), ',') + 1; };
+  std::string last;
+  int rows = 0;
+  while (std::getline(in, row)) {
+    EXPECT_EQ(cells(row), cells(header));
+    last = row;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 31);
+  const auto cell = [](const std::string& s, long i) {
+    std::size_t b = 0;
+    for (long k = 0; k < i; ++k) b = s.find(',', b) + 1;
+    return s.substr(b, s.find(',', b) - b);
+  };
+  const long ie = std::count(header.begin(), header.begin() + static_cast<long>(header.find(",c_energy_J")) + 1, ',');
+  EXPECT_GT(std::stod(cell(last, ie)), 0.0);  // metabolic energy accumulated over 0.3 s
 }
