@@ -12,7 +12,7 @@
 
 #include "engine/gnuplot.hpp"
 #include "engine/recorder.hpp"
-#include "optim/analyzer.hpp"
+#include "optim/csv.hpp"
 
 namespace nw::engine {
 namespace fs = std::filesystem;

@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include "optim/csv.hpp"
+
 namespace nw::optim {
 
 // ---- statistics ---------------------------------------------------------------------------------
@@ -87,33 +89,6 @@ struct ParamAnalysis {
 // mismatch, non-finite values, no data, or fewer than min_replicates rows at some x (naming it).
 ParamAnalysis analyse(const std::string& param, const std::vector<double>& x,
                       const std::vector<double>& y, const AnalyzerOptions& options = {});
-
-// ---- CSV ----------------------------------------------------------------------------------------
-
-// An RFC 4180 table: one header row, then rows of the same width. Quoted fields may hold commas,
-// doubled quotes and line breaks; CRLF and LF line ends are both accepted; a final empty line is
-// ignored.
-struct CsvTable {
-  std::string source = "<stream>";  // file name, for messages
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::vector<std::size_t> row_line;  // file line where each data row starts
-
-  // index of a column; throws std::invalid_argument listing the available columns
-  std::size_t column(const std::string& name) const;
-  // a column parsed as finite doubles; throws std::invalid_argument naming the row (1-based data
-  // row and file line) and the cell on a non-numeric or non-finite cell
-  std::vector<double> numeric_column(const std::string& name) const;
-};
-
-// Throws std::invalid_argument on a malformed table (unterminated quote, ragged row, empty or
-// duplicate header name), naming the source and line.
-CsvTable read_csv(std::istream& in, const std::string& source = "<stream>");
-// Throws std::runtime_error if the file cannot be opened.
-CsvTable read_csv_file(const std::string& path);
-
-// RFC 4180 quoting: quotes a field that holds a comma, quote, CR or LF.
-std::string csv_field(const std::string& text);
 
 // Runs analyse() for each parameter column against the x column of a table. Errors name the
 // source, the column and the problem.

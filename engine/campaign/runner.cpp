@@ -19,7 +19,7 @@
 #include "engine/campaign/checkpoint.hpp"
 #include "engine/campaign/objective.hpp"
 #include "engine/farm.hpp"
-#include "optim/analyzer.hpp"
+#include "optim/csv.hpp"
 #include "optim/nlopt_opt.hpp"
 #include "optim/pso.hpp"
 

@@ -1,6 +1,5 @@
 #include "engine/metrics/trace.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -10,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "engine/metrics/heading.hpp"
+#include "optim/csv.hpp"
 
 namespace nw::engine::metrics {
 
@@ -43,56 +43,19 @@ void check_trace(const GaitTrace& tr) {
       throw std::invalid_argument(fmt::format("GaitTrace: time not increasing at sample {}", i));
 }
 
-namespace {
-
-// Splits one CSV record (RFC 4180 quoting; no embedded newlines in this format).
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char ch = line[i];
-    if (quoted) {
-      if (ch == '"') {
-        if (i + 1 < line.size() && line[i + 1] == '"') {
-          cur += '"';
-          ++i;
-        } else {
-          quoted = false;
-        }
-      } else {
-        cur += ch;
-      }
-    } else if (ch == '"') {
-      quoted = true;
-    } else if (ch == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (ch != '\r') {
-      cur += ch;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
-std::string trim(const std::string& s) {
-  size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t')) --b;
-  return s.substr(a, b - a);
-}
-
-}  // namespace
-
 GaitTrace read_trace_csv(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(fmt::format("{}: cannot open trajectory file", path));
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(fmt::format("{}: empty file (no header)", path));
-  const std::vector<std::string> header = split_csv(line);
+  optim::CsvReader reader(in, path);
+  std::vector<std::string> header;
+  try {
+    if (!reader.next(header)) throw std::runtime_error(fmt::format("{}: empty file (no header)", path));
+    optim::check_csv_header(header, path);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
   std::map<std::string, size_t> col;
-  for (size_t i = 0; i < header.size(); ++i) col[trim(header[i])] = i;
+  for (size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
 
   auto find = [&](const char* name) -> std::optional<size_t> {
     auto it = col.find(name);
@@ -125,29 +88,22 @@ GaitTrace read_trace_csv(const std::string& path) {
 
   GaitTrace tr;
   std::vector<std::string> f;
-  size_t line_no = 1;
   auto num = [&](size_t c, const char* what) -> double {
     if (c >= f.size())
       throw std::runtime_error(fmt::format("{}:{}: row has {} fields, column '{}' is field {}", path,
-                                           line_no, f.size(), what, c + 1));
-    const std::string s = trim(f[c]);
-    if (s.empty()) return std::numeric_limits<double>::quiet_NaN();
-    if (s == "nan" || s == "NaN" || s == "-nan") return std::numeric_limits<double>::quiet_NaN();
-    if (s == "inf" || s == "-inf") return s[0] == '-' ? -HUGE_VAL : HUGE_VAL;
-    double v = 0.0;
-    const char* b = s.data();
-    const char* e = s.data() + s.size();
-    if (*b == '+') ++b;
-    auto [p, ec] = std::from_chars(b, e, v);
-    if (ec != std::errc() || p != e)
-      throw std::runtime_error(
-          fmt::format("{}:{}: column '{}': cannot parse '{}' as a number", path, line_no, what, s));
-    return v;
+                                           reader.record_line(), f.size(), what, c + 1));
+    const auto v = optim::parse_csv_number(f[c], /*allow_missing=*/true);
+    if (!v)
+      throw std::runtime_error(fmt::format("{}:{}: column '{}': cannot parse '{}' as a number", path,
+                                           reader.record_line(), what, f[c]));
+    return *v;
   };
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (trim(line).empty() || line == "\r") continue;
-    f = split_csv(line);
+  for (;;) {
+    try {
+      if (!reader.next(f)) break;
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(e.what());
+    }
     tr.t.push_back(num(c_t, "t_s"));
     if (have_q) {
       const double qw = num(*c_q[0], "base_qw"), qx = num(*c_q[1], "base_qx"),

@@ -18,7 +18,7 @@
 #include "engine/campaign/objective.hpp"
 #include "engine/campaign/runner.hpp"
 #include "engine/controller_file.hpp"
-#include "optim/analyzer.hpp"
+#include "optim/csv.hpp"
 
 using namespace nw;
 using namespace nw::engine;
