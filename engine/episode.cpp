@@ -97,6 +97,10 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     const double waist_z0 = w.link_pose(kWaistBody).p.z();
     double yaw_prev = heading0, yaw_unwrapped = heading0;
     bool colliding = false;
+    double sum_f = 0, sum_roll = 0, sum_yaw = 0;  // assist wrench magnitudes
+    double sum_pitch = 0, sum_roll_abs = 0;       // torso angles after the first second
+    long torso_n = 0;
+    const double weight = std::max(1e-9, robot_model.total_mass() * std::abs(setup.robot.world.gravity));
 
     const std::vector<Push> pushes = generate_pushes(setup.pushes, setup.duration_s, mix_seed(seed, 3));
     size_t next_push = 0;
@@ -124,7 +128,10 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
           const auto f = pushes[p].force_N();
           w.add_force_at_link_point(kTorsoBody, Vec3(f[0], f[1], f[2]), Vec3(0, 0, setup.pushes.height_m));
         }
-      assist.apply(w);
+      const LateralAssist::Wrench aw = assist.apply(w);
+      sum_f += std::abs(aw.f_lat);
+      sum_roll += std::abs(aw.tau_roll);
+      sum_yaw += std::abs(aw.tau_yaw);
       robot.step(cmd);
       s = &robot.sense();
       ++res.steps;
@@ -143,6 +150,12 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
       const double yaw = yaw_of(waist.R);
       yaw_unwrapped += wrap_pi(yaw - yaw_prev);
       yaw_prev = yaw;
+      if (res.time_s >= 1.0) {
+        const Mat3 Rt = w.body_rotation(kTorsoBody);
+        sum_pitch += std::atan2(-Rt(2, 0), std::hypot(Rt(0, 0), Rt(1, 0)));
+        sum_roll_abs += std::abs(std::atan2(Rt(2, 1), Rt(2, 2)));
+        ++torso_n;
+      }
       if (w.leg_collision() && !colliding) ++res.leg_collisions;
       colliding = w.leg_collision();
       if (setup.on_step) setup.on_step(robot);
@@ -157,6 +170,18 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
       }
       if (recorder) recorder->sample(robot, command, res.fell, controller.get());
       if (res.fell && setup.stop_at_fall) break;
+    }
+    if (res.steps > 0) {
+      const double n = static_cast<double>(res.steps);
+      res.mean_assist_force_N = sum_f / n;
+      res.mean_assist_roll_Nm = sum_roll / n;
+      res.mean_assist_yaw_Nm = sum_yaw / n;
+      res.assist_effort = res.mean_assist_force_N / weight +
+                          (res.mean_assist_roll_Nm + res.mean_assist_yaw_Nm) / (weight * 0.5);
+    }
+    if (torso_n > 0) {
+      res.mean_torso_pitch_rad = sum_pitch / static_cast<double>(torso_n);
+      res.mean_abs_torso_roll_rad = sum_roll_abs / static_cast<double>(torso_n);
     }
     res.pushes = static_cast<int>(std::count_if(pushes.begin(), pushes.end(),
                                                 [&](const Push& p) { return p.t_start_s < res.time_s; }));

@@ -74,6 +74,13 @@ struct EpisodeResult {
   double heading_change_rad = 0;  // unwrapped waist yaw change
   int leg_collisions = 0;         // leg-leg collision events (rising edges)
   int pushes = 0;                 // pushes started during the episode
+  // Lateral assist effort: mean |lateral force| / (m g) + mean (|roll torque| + |yaw torque|) /
+  // (m g x 0.5 m), over the steps (0 without assist): how much the springs hold the robot.
+  double assist_effort = 0;
+  double mean_assist_force_N = 0, mean_assist_roll_Nm = 0, mean_assist_yaw_Nm = 0;
+  // Torso link (above the waist joints): mean pitch (ZYX, > 0 forward) and mean |roll| after the
+  // first second (the start transient), over the time walked.
+  double mean_torso_pitch_rad = 0, mean_abs_torso_roll_rad = 0;
   long steps = 0;
   double controller_s = 0;            // wall time spent in the controller's update()
   std::uint64_t trajectory_hash = 0;  // FNV-1a over the state after every step

@@ -120,6 +120,9 @@ void validate(const Scenario& sc, const std::string& source) {
   check_range(source, "options.start_lateral_mps", sc.options.start_lateral_mps, -1.0, 1.0, " m/s");
   check_range(source, "options.start_hip_roll_rad", sc.options.start_hip_roll_rad, -0.3, 0.3, " rad");
   check_range(source, "options.lateral_assist_scale", sc.options.lateral_assist_scale, 0.0, 1.0, "");
+  check_range(source, "options.lateral_assist_scale_y", sc.options.lateral_assist_scale_y, 0.0, 1.0, "");
+  check_range(source, "options.lateral_assist_scale_roll", sc.options.lateral_assist_scale_roll, 0.0, 1.0, "");
+  check_range(source, "options.lateral_assist_scale_yaw", sc.options.lateral_assist_scale_yaw, 0.0, 1.0, "");
   if (sc.options.start_state != "stance" && sc.options.start_state != "walking")
     fail(source, "options.start_state",
          "unknown start state '" + sc.options.start_state + "' (allowed: stance, walking)");
@@ -332,8 +335,12 @@ Scenario from_table(const toml::table& root, const std::string& source) {
 
   if (const toml::table* o = r.table(root, "", "options")) {
     r.allow_only(*o, "options", {"torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist",
-                                 "start_lateral_mps", "start_hip_roll_rad", "lateral_assist_scale"});
+                                 "start_lateral_mps", "start_hip_roll_rad", "lateral_assist_scale",
+                                 "lateral_assist_scale_y", "lateral_assist_scale_roll", "lateral_assist_scale_yaw"});
     r.number(*o, "options", "lateral_assist_scale", sc.options.lateral_assist_scale);
+    r.number(*o, "options", "lateral_assist_scale_y", sc.options.lateral_assist_scale_y);
+    r.number(*o, "options", "lateral_assist_scale_roll", sc.options.lateral_assist_scale_roll);
+    r.number(*o, "options", "lateral_assist_scale_yaw", sc.options.lateral_assist_scale_yaw);
     r.number(*o, "options", "start_lateral_mps", sc.options.start_lateral_mps);
     r.number(*o, "options", "start_hip_roll_rad", sc.options.start_hip_roll_rad);
     r.boolean(*o, "options", "lateral_assist", sc.options.lateral_assist);
@@ -473,7 +480,10 @@ nlohmann::json to_json(const Scenario& sc) {
         {"duration_s", sc.options.duration_s}, {"stop_at_fall", sc.options.stop_at_fall},
         {"lateral_assist", sc.options.lateral_assist}, {"start_lateral_mps", sc.options.start_lateral_mps},
         {"start_hip_roll_rad", sc.options.start_hip_roll_rad},
-        {"lateral_assist_scale", sc.options.lateral_assist_scale}}},
+        {"lateral_assist_scale", sc.options.lateral_assist_scale},
+        {"lateral_assist_scale_y", sc.options.lateral_assist_scale_y},
+        {"lateral_assist_scale_roll", sc.options.lateral_assist_scale_roll},
+        {"lateral_assist_scale_yaw", sc.options.lateral_assist_scale_yaw}}},
   };
 }
 

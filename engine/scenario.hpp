@@ -107,6 +107,8 @@ struct ScenarioOptions {
   bool stop_at_fall = true;
   bool lateral_assist = false;          // training stage: springs hold the waist's lateral position, roll, yaw
   double lateral_assist_scale = 1.0;    // multiplies the assist's stiffness and damping (curriculum 1 -> 0)
+  // per degree of freedom, multiplying lateral_assist_scale: lateral translation, roll, yaw
+  double lateral_assist_scale_y = 1.0, lateral_assist_scale_roll = 1.0, lateral_assist_scale_yaw = 1.0;
   // Walking start only (engine::WalkingStart): lateral base velocity towards the stance side [m/s] and
   // hip roll shifting the pelvis over the stance foot [rad].
   double start_lateral_mps = 0.0;

@@ -77,6 +77,13 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   for (double* g : {&s.lateral_assist.k_y, &s.lateral_assist.d_y, &s.lateral_assist.k_roll, &s.lateral_assist.d_roll,
                     &s.lateral_assist.k_yaw, &s.lateral_assist.d_yaw})
     *g *= k;
+  auto& a = s.lateral_assist;
+  a.k_y *= sc.options.lateral_assist_scale_y;
+  a.d_y *= sc.options.lateral_assist_scale_y;
+  a.k_roll *= sc.options.lateral_assist_scale_roll;
+  a.d_roll *= sc.options.lateral_assist_scale_roll;
+  a.k_yaw *= sc.options.lateral_assist_scale_yaw;
+  a.d_yaw *= sc.options.lateral_assist_scale_yaw;
   const Schedule v = sc.v_ref, h = sc.h_ref;
   s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
   return s;

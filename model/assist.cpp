@@ -31,8 +31,8 @@ LateralAssist::Errors LateralAssist::errors(const World& w) const {
   return e;
 }
 
-void LateralAssist::apply(World& w) const {
-  if (!p_.enabled) return;
+LateralAssist::Wrench LateralAssist::apply(World& w) const {
+  if (!p_.enabled) return {};
   const Errors e = errors(w);
   const Vec3 fwd(std::cos(yaw0_), std::sin(yaw0_), 0), left(-std::sin(yaw0_), std::cos(yaw0_), 0);
   const Vec3 v = w.body_linear_velocity(kWaistBody);
@@ -60,6 +60,7 @@ void LateralAssist::apply(World& w) const {
   const Vec3 ux = lp.R.transpose() * (h * fwd);
   w.add_force_at_link_point(kWaistBody, f2, com_link + ux);
   w.add_force_at_link_point(kWaistBody, -f2, com_link - ux);
+  return {fy, tr, tz};
 }
 
 }  // namespace nw::model

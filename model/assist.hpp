@@ -29,8 +29,12 @@ class LateralAssist {
   explicit LateralAssist(const LateralAssistParams& p) : p_(p) {}
   // Captures the references from the current waist pose.
   void capture(const World& w);
-  // Adds this step's wrench to the waist (call before every World::step).
-  void apply(World& w) const;
+  // The wrench of one step: lateral force [N], roll and yaw torques [N m] (0 when disabled).
+  struct Wrench {
+    double f_lat = 0, tau_roll = 0, tau_yaw = 0;
+  };
+  // Adds this step's wrench to the waist (call before every World::step) and returns it.
+  Wrench apply(World& w) const;
   // Current errors (lateral [m], roll [rad], yaw [rad]) relative to the references.
   struct Errors {
     double lateral = 0, roll = 0, yaw = 0;

@@ -370,6 +370,14 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       if (auto v = r.number(*t, "objective.", "noise", 0, 1e6)) o.noise = *v;
       if (auto v = r.number(*t, "objective.", "fail_threshold", -1e300, 1e300)) o.fail_threshold = *v;
       if (auto v = r.number(*t, "objective.", "delay_s", 0, 10)) o.delay_s = *v;
+    } else if (o.type == ObjectiveType::walk) {
+      r.allow(*t, "objective.", {"type", "trials", "assist_weight", "torso_weight", "torso_pitch_ref",
+                                 "torso_roll_weight", "collision_weight"});
+      if (auto v = r.number(*t, "objective.", "assist_weight", 0, 1e5)) o.assist_weight = *v;
+      if (auto v = r.number(*t, "objective.", "torso_weight", 0, 1e5)) o.torso_weight = *v;
+      if (auto v = r.number(*t, "objective.", "torso_pitch_ref", -0.5, 0.5)) o.torso_pitch_ref = *v;
+      if (auto v = r.number(*t, "objective.", "torso_roll_weight", 0, 1e5)) o.torso_roll_weight = *v;
+      if (auto v = r.number(*t, "objective.", "collision_weight", 0, 1e5)) o.collision_weight = *v;
     } else {
       r.allow(*t, "objective.", {"type", "trials"});
     }
@@ -390,7 +398,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     } else {
       r.allow(*t, "scenario.",
               {"duration_s", "v_ref", "h_ref", "torque_noise", "stop_at_fall", "start_state", "lateral_assist",
-               "start_lateral_mps", "start_hip_roll_rad", "lateral_assist_scale"});
+               "start_lateral_mps", "start_hip_roll_rad", "lateral_assist_scale", "lateral_assist_scale_y",
+               "lateral_assist_scale_roll", "lateral_assist_scale_yaw"});
       const auto d = r.number(*t, "scenario.", "duration_s", 1e-3, kMaxDurationS);
       if (!d) r.fail("scenario.duration_s", "missing (or give scenario.file)");
       const double v = r.number(*t, "scenario.", "v_ref", kVRefMin, kVRefMax).value_or(0.0);
@@ -404,6 +413,12 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       c.scenario.options.start_hip_roll_rad = r.number(*t, "scenario.", "start_hip_roll_rad", -0.3, 0.3).value_or(0.0);
       c.scenario.options.lateral_assist_scale =
           r.number(*t, "scenario.", "lateral_assist_scale", 0.0, 1.0).value_or(1.0);
+      c.scenario.options.lateral_assist_scale_y =
+          r.number(*t, "scenario.", "lateral_assist_scale_y", 0.0, 1.0).value_or(1.0);
+      c.scenario.options.lateral_assist_scale_roll =
+          r.number(*t, "scenario.", "lateral_assist_scale_roll", 0.0, 1.0).value_or(1.0);
+      c.scenario.options.lateral_assist_scale_yaw =
+          r.number(*t, "scenario.", "lateral_assist_scale_yaw", 0.0, 1.0).value_or(1.0);
       if (const auto st = r.string(*t, "scenario.", "start_state")) {
         c.scenario.options.start_state = *st;
         try {

@@ -75,6 +75,12 @@ struct OptimizerConfig {
 struct ObjectiveConfig {
   ObjectiveType type = ObjectiveType::walk;
   std::size_t trials = 1;  // episodes per candidate, costs averaged
+  // walk only: penalties added to the walk cost (docs/campaigns.md), all 0 by default
+  double assist_weight = 0;     // x EpisodeResult::assist_effort (mean assist wrench, normalised)
+  double torso_weight = 0;      // x |mean torso pitch - torso_pitch_ref| [1/rad]
+  double torso_pitch_ref = 0;   // [rad]
+  double torso_roll_weight = 0; // x mean |torso roll| [1/rad]
+  double collision_weight = 0;  // x leg-leg collisions per simulated second
   // analytic_sphere only (a test objective, no robot)
   double centre = 0.3;  // optimum of every normalised coordinate
   double noise = 0.0;   // amplitude of a deterministic per-trial perturbation drawn from the seed

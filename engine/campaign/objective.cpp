@@ -30,6 +30,15 @@ double walk_cost(const EpisodeResult& r, double v_ref, double duration_s) {
   return 1300.0 - (f_time + f_dist + f * s);
 }
 
+double walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const ObjectiveConfig& o) {
+  double c = walk_cost(r, v_ref, duration_s);
+  c += o.assist_weight * r.assist_effort;
+  c += o.torso_weight * std::abs(r.mean_torso_pitch_rad - o.torso_pitch_ref);
+  c += o.torso_roll_weight * r.mean_abs_torso_roll_rad;
+  if (r.time_s > 0) c += o.collision_weight * r.leg_collisions / r.time_s;
+  return c;
+}
+
 double stand_cost(const EpisodeResult& r, double max_drift_m, double duration_s) {
   return 1000.0 * (1.0 - time_fraction(r, duration_s)) + 100.0 * max_drift_m;
 }
@@ -117,7 +126,7 @@ std::vector<CandidateOutcome> JobEvaluator::evaluate(Farm& farm, const std::vect
         if (slot->diverged) {
           slot->cost = kInf;
         } else if (obj.type == ObjectiveType::walk) {
-          slot->cost = walk_cost(slot->r, v_ref_, setup_.duration_s);
+          slot->cost = walk_cost(slot->r, v_ref_, setup_.duration_s, cfg_.objective);
         } else {
           slot->cost = stand_cost(slot->r, std::sqrt(drift2), setup_.duration_s);
         }

@@ -29,6 +29,8 @@
 namespace nw::engine::campaign {
 
 double walk_cost(const EpisodeResult& r, double v_ref, double duration_s);
+// With the [objective] penalties (assist effort, torso pitch and roll, collision rate) added.
+double walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const ObjectiveConfig& o);
 double stand_cost(const EpisodeResult& r, double max_drift_m, double duration_s);
 double sphere_cost(const optim::Point& x01, const ObjectiveConfig& o, std::uint64_t seed, bool* failed);
 

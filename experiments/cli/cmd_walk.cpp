@@ -120,6 +120,11 @@ void run_walk(const WalkFlags& f) {
   j["mean_speed_mps"] = r.mean_speed_mps;
   j["heading_change_rad"] = r.heading_change_rad;
   j["leg_collisions"] = r.leg_collisions;
+  j["mean_torso_pitch_rad"] = r.mean_torso_pitch_rad;
+  j["mean_abs_torso_roll_rad"] = r.mean_abs_torso_roll_rad;
+  if (setup.lateral_assist.enabled)
+    j["assist"] = {{"effort", r.assist_effort}, {"mean_force_N", r.mean_assist_force_N},
+                   {"mean_roll_Nm", r.mean_assist_roll_Nm}, {"mean_yaw_Nm", r.mean_assist_yaw_Nm}};
   j["steps"] = r.steps;
   j["seed"] = f.seed;
   j["scenario"] = scenario_name;

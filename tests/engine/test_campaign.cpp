@@ -228,6 +228,17 @@ TEST(CampaignConfig, ErrorsNameFileKeyAndRange) {
   expect_config_error(replace(kRealStand, "torque_noise = true", "torque_noise = 1"),
                       {"scenario.torque_noise", "true or false"});
   expect_config_error("[campaign\n", {"TOML syntax error"});
+  // walk penalties and per-DOF assist scales
+  const std::string walk =
+      replace(replace(kRealStand, "type = \"stand\"", "type = \"walk\""), "duration_s = 0.3", "duration_s = 0.3\nv_ref = 0.5");
+  expect_config_error(replace(walk, "type = \"walk\"", "type = \"walk\"\nassist_weight = -1"),
+                      {"objective.assist_weight", "[0, 100000]"});
+  expect_config_error(replace(walk, "type = \"walk\"", "type = \"walk\"\ntorso_pitch_ref = 0.9"),
+                      {"objective.torso_pitch_ref", "[-0.5, 0.5]"});
+  expect_config_error(replace(walk, "duration_s = 0.3", "duration_s = 0.3\nlateral_assist_scale_yaw = 2"),
+                      {"scenario.lateral_assist_scale_yaw", "[0, 1]"});
+  expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\nassist_weight = 1"),
+                      {"objective.assist_weight", "unknown key"});
 }
 
 TEST(CampaignConfig, ScenarioAndControllerFilesRelativeToTheConfig) {
@@ -275,6 +286,19 @@ TEST(CampaignObjective, WalkAndStandFormulas) {
   EXPECT_DOUBLE_EQ(walk_cost(r, 0.65, 10.0), 1300.0 - 250.0 - 0.5 * 300.0 * std::exp(-10.0 * 0.65 * 0.65));
   r.mean_speed_mps = 0.2;  // d = 1 m over 0.25 * 10 = 2.5 m of saturation
   EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0), 1300.0 - 250.0 - 200.0 - 150.0);
+  // The penalties of [objective]: added as weight x mean measure (collisions as a rate).
+  ObjectiveConfig pen;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), walk_cost(r, 0.2, 10.0));
+  r.assist_effort = 0.2;
+  r.mean_torso_pitch_rad = 0.3;
+  r.mean_abs_torso_roll_rad = 0.05;
+  r.leg_collisions = 4;  // over 5 s
+  pen.assist_weight = 100;
+  pen.torso_weight = 50;
+  pen.torso_pitch_ref = 0.1;
+  pen.torso_roll_weight = 20;
+  pen.collision_weight = 10;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), walk_cost(r, 0.2, 10.0) + 20.0 + 10.0 + 1.0 + 8.0);
   r.time_s = 2.0;
   EXPECT_DOUBLE_EQ(stand_cost(r, 0.01, 2.0), 1.0);
   r.time_s = 1.0;

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "engine/controller_file.hpp"
 #include "engine/episode.hpp"
 #include "model/assist.hpp"
 #include "model/robot.hpp"
@@ -115,4 +116,29 @@ TEST(WalkingStart, SetsTheBaseVelocityAndAMidStridePosture) {
   EpisodeSetup rest;
   EXPECT_EQ(rest.start_base_velocity.norm(), 0.0);
   for (double v : rest.start_qd) EXPECT_EQ(v, 0.0);
+}
+
+TEST(LateralAssist, EffortIsMeasuredAndGrowsWhenTheRobotLeansOnIt) {
+  // No assist: no effort. Assist on the quiet PD stance: small. Assist on a collapsing limp robot,
+  // which rolls and drifts while it falls: the springs work much harder.
+  model::StandSpec stand;
+  EpisodeSetup quiet;
+  quiet.duration_s = 1.0;
+  quiet.robot.torque_noise = false;
+  quiet.stop_at_fall = false;
+  const EpisodeResult r0 = run_episode(model::coman(), stand, quiet, 3);
+  EXPECT_EQ(r0.assist_effort, 0.0);
+  EXPECT_EQ(r0.mean_assist_force_N, 0.0);
+  quiet.lateral_assist.enabled = true;
+  const EpisodeResult r1 = run_episode(model::coman(), stand, quiet, 3);
+  EXPECT_GT(r1.assist_effort, 0.0);
+  const auto limp = engine::load_controller("limp");
+  const EpisodeResult r2 = run_episode(model::coman(), *limp, quiet, 3);
+  EXPECT_GT(r2.assist_effort, 5 * r1.assist_effort);
+  EXPECT_NEAR(r2.assist_effort, r2.mean_assist_force_N / (model::coman().total_mass() * 9.81) +
+                                    (r2.mean_assist_roll_Nm + r2.mean_assist_yaw_Nm) / (model::coman().total_mass() * 9.81 * 0.5),
+              1e-12);
+  // Torso of the upright PD stance: nearly vertical.
+  EXPECT_LT(std::abs(r0.mean_torso_pitch_rad), 0.1);
+  EXPECT_LT(r0.mean_abs_torso_roll_rad, 0.02);
 }
