@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The README's main job (`make run`): a standing episode with its pictures, then (when the campaign
-# engine is present) the small smoke campaign and its tables. Outputs go to results/runs/main/.
+# The README's main job (`make run`): a standing episode with its pictures, the small smoke campaign
+# (PD stance) and a small walking campaign on the reference controller, with their tables. Outputs
+# go to results/runs/main/.
 set -euo pipefail
 NW=${1:-build/neurowalk}
 OUT=results/runs/main
@@ -17,5 +18,13 @@ if "$NW" campaign --help >/dev/null 2>&1 && [ -f experiments/smoke.toml ]; then
   "$NW" campaign export "$OUT/smoke"
   echo "-- $OUT/smoke/final.csv"
   cat "$OUT/smoke/final.csv"
+fi
+if [ -f experiments/main_walk.toml ]; then
+  echo "== walking campaign on the reference controller (experiments/main_walk.toml, lateral assist on)"
+  rm -rf "$OUT/walk"
+  "$NW" campaign run experiments/main_walk.toml --out "$OUT/walk"
+  "$NW" campaign export "$OUT/walk"
+  echo "-- $OUT/walk/final.csv"
+  cat "$OUT/walk/final.csv"
 fi
 echo "== done: $OUT"
