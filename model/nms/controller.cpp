@@ -70,12 +70,20 @@ std::array<SoftLimit, kNumJoints> NmsParams::default_soft_limits() {
   return s;
 }
 
+namespace {
+std::vector<MuscleInstance> scaled_muscles(const std::array<double, kNumMuscleTypes>& scale) {
+  std::vector<MuscleInstance> m = coman_muscles();
+  for (auto& mi : m) mi.params.F_max *= scale[static_cast<std::size_t>(mi.type)];
+  return m;
+}
+}  // namespace
+
 NmsController::NmsController(const RobotModel& model, const NmsParams& p)
     : model_(model),
       p_(p),
       cpg_(p.cpg == CpgKind::kSixNeuron ? Cpg::six_neuron(p.cpg6, p.sync, p.cpg_substeps)
                                         : Cpg::twelve_neuron(p.cpg12, p.sync, p.cpg_substeps)),
-      muscles_(coman_muscles()),
+      muscles_(scaled_muscles(p.muscles.fmax_scale)),
       paths_(p.delays) {
   for (std::size_t b = 0; b < model.links.size() && b < kNumBodies; ++b) {
     const LinkSpec& l = model.links[b];

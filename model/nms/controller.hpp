@@ -53,6 +53,14 @@ struct MuscleRunOptions {
   double noise_amplitude = 0.0;    ///< stimulation noise S (1 + n), n piecewise linear in [-a, a]
   double noise_period = 0.1;       ///< [s] between noise nodes
   std::uint64_t noise_seed = 1;
+  /// Per muscle type, a factor on F_max (both sides; default 1 = the spec's table). Exposed because
+  /// the table's hip yaw muscles give only 4-6 N m (docs/walking.md, "Session 2").
+  std::array<double, kNumMuscleTypes> fmax_scale = filled_ones();
+  static std::array<double, kNumMuscleTypes> filled_ones() {
+    std::array<double, kNumMuscleTypes> a{};
+    a.fill(1.0);
+    return a;
+  }
 };
 
 /// Every value of the controller (the ParamSet registry maps names to these fields).
@@ -112,6 +120,8 @@ class NmsController final : public Controller {
   void update(const SensorData& s, const Command& c, ActuatorCommand& out) override;
   const NmsTelemetry& telemetry() const { return tel_; }
   const std::array<MuscleState, kNumMuscleInstances>& muscle_states() const { return ms_; }
+  /// The 48 muscle instances as simulated (F_max after muscle.fmax_scale).
+  const std::vector<MuscleInstance>& muscles() const { return muscles_; }
   /// Probes (recorder columns c_<name>): gait, sensed lateral signals, lateral demands and
   /// references, hip/ankle roll muscle and soft-limit torques, all 48 stimulations (S_<muscle>) and
   /// forces (F_<muscle>, N), metabolic energy.

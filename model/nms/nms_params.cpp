@@ -213,6 +213,13 @@ void visit(NmsParams& p, F&& f) {
     p.muscles.muscle.activation = act == 1 ? ActivationScheme::kImplicitEuler : ActivationScheme::kExact;
   }
   flag("muscle.simulate_unused", p.muscles.simulate_unused, "simulate muscles of position-servoed joints (torques unused)");
+  {
+    const auto names = muscle_type_names();
+    for (std::size_t t = 0; t < names.size(); ++t) {
+      const std::string doc = "factor on F_max of the " + names[t] + " muscles, both sides (1 = the spec's table)";
+      num("muscle.fmax_scale." + names[t], p.muscles.fmax_scale[t], 0.25, 8.0, doc.c_str());
+    }
+  }
   num("muscle.noise_amplitude", p.muscles.noise_amplitude, 0.0, 0.5, "relative stimulation noise (authors: 0.05 when optimizing)");
   num("muscle.noise_period", p.muscles.noise_period, 0.001, 1.0, "noise node period [s]");
   {

@@ -149,6 +149,27 @@ TEST(NmsController, RegistryNamesAreUniqueAndRoundTrip) {
   EXPECT_THROW(nms::NmsParams::from(p), ParamError);
 }
 
+TEST(NmsController, FmaxScaleMultipliesOneMuscleTypeOnBothSides) {
+  const ParamSet reg = nms::NmsParams::registry();
+  int scales = 0;
+  for (const auto& d : reg.defs())
+    if (d.name.rfind("muscle.fmax_scale.", 0) == 0) {
+      ++scales;
+      EXPECT_EQ(d.value, 1.0) << d.name;
+      EXPECT_EQ(d.lower, 0.25) << d.name;
+      EXPECT_EQ(d.upper, 8.0) << d.name;
+    }
+  EXPECT_EQ(scales, 27);
+  ParamSet p = reg;
+  p.set("muscle.fmax_scale.HER", 4.0);
+  const nms::NmsController base(coman(), nms::NmsParams::from(reg));
+  const nms::NmsController strong(coman(), nms::NmsParams::from(p));
+  for (std::size_t i = 0; i < base.muscles().size(); ++i) {
+    const double ratio = strong.muscles()[i].params.F_max / base.muscles()[i].params.F_max;
+    EXPECT_DOUBLE_EQ(ratio, base.muscles()[i].type == nms::kHER ? 4.0 : 1.0) << base.muscles()[i].name;
+  }
+}
+
 TEST(NmsController, TwoSecondEpisodeWithoutNanOrAllocation) {
   {  // the counter sees allocations
     g_allocs = 0;
