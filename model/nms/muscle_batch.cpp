@@ -20,7 +20,7 @@ extern "C" __m128d _ZGVbN2v_exp(__m128d);
 namespace nw::model::nms {
 
 MuscleBatch::MuscleBatch(std::span<const MuscleParams> params)
-    : n_(static_cast<int>(params.size())), n_pad_(n_ + (n_ & 1)), params_(params.begin(), params.end()) {
+    : n_(static_cast<int>(params.size())), n_pad_(n_ + (n_ & 1)) {
   if (n_ > kCapacity) throw std::invalid_argument("MuscleBatch: more than 64 muscles");
   if (n_ == 0) n_pad_ = 0;
   for (Vec* v : {&F_max_, &l_opt_, &l_slack_, &inv_l_slack_, &k_se_, &k_pe_, &k_be_, &l_min_, &inv_wl_, &c_,

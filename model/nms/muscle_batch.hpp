@@ -4,13 +4,13 @@
 // Same model, same sub-steps and same order of operations per muscle as nms::step (muscle.hpp);
 // only the layout differs: the sub-step loop runs over all muscles at once, so the muscles'
 // independent dependency chains (two divisions and an exp per sub-step) overlap instead of
-// serialising, and Eigen vectorises the arithmetic and the exp. Divisions by constants are
+// serialising, Eigen vectorises the arithmetic, and the exp is glibc's 2-lane libmvec exp where
+// available (Eigen's otherwise). Lanes go in pairs (an odd batch is padded). Divisions by constants are
 // multiplications by precomputed reciprocals and the two branches of the inverse force-velocity
 // relation share one division, so results agree with nms::step to rounding (about 1e-15 relative
 // per step; test MuscleBatch.AgreesWithTheScalarStep), not bit for bit.
 #include <Eigen/Core>
 #include <span>
-#include <vector>
 
 #include "model/nms/muscle.hpp"
 
@@ -39,7 +39,6 @@ class MuscleBatch {
   static void exp_in_place(Vec& x);  // x = exp(x) (libmvec where available); x.size() even
 
   int n_ = 0, n_pad_ = 0;
-  std::vector<MuscleParams> params_;
   // Constants.
   Vec F_max_, l_opt_, l_slack_, inv_l_slack_, k_se_, k_pe_, k_be_, l_min_, inv_wl_, c_, fl_min_, fv_max_,
       v_max_l_, K_, N_, l_max_, floor_, S_min_, tau_, mass_, lambda_;
