@@ -196,13 +196,22 @@ void NmsController::sense(const SensorData& s, double dt) {
   };
   x.trunk_pitch_rate = rate(x.trunk_pitch, prev_.trunk_pitch, x.trunk_pitch_rate);
   x.trunk_roll_rate = rate(x.trunk_roll, prev_.trunk_roll, x.trunk_roll_rate);
+  const double pelvis_roll = roll_of(R(kWaistBody));
+  x.pelvis_roll_rate = rate(pelvis_roll, prev_.pelvis_roll, x.pelvis_roll_rate);
+  x.pelvis_roll = pelvis_roll;
   for (int i = 0; i < 2; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const int fb = i == 0 ? kRFootBody : kLFootBody;
     const int o = i == 0 ? RHipSag : LHipSag;
     const Vec3 sole = P(fb) + R(fb) * Vec3(0, 0, -model_.foot.sole_depth);
     const Vec3 d = com - sole;
-    const double lat = -sy * d.x() + cy * d.y();  // yaw-aligned lateral (left > 0)
+    double ly = sy, lc = cy;  // heading of the lateral axis: pelvis yaw, or this foot's yaw
+    if (p_.lateral.foot_frame) {
+      const double fy = yaw_of(R(fb));
+      ly = std::sin(fy);
+      lc = std::cos(fy);
+    }
+    const double lat = -ly * d.x() + lc * d.y();  // yaw-aligned lateral (left > 0)
     x.com_lat_rate[k] = rate(lat, prev_.com_lat[k], x.com_lat_rate[k]);
     x.com_lat[k] = lat;
     const double fr = roll_of(R(fb));
@@ -228,6 +237,7 @@ void NmsController::sense(const SensorData& s, double dt) {
   }
   prev_.trunk_pitch = x.trunk_pitch;
   prev_.trunk_roll = x.trunk_roll;
+  prev_.pelvis_roll = x.pelvis_roll;
   prev_.com_lat = x.com_lat;
   prev_.foot_roll = x.foot_roll;
   prev_.valid = true;

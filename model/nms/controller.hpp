@@ -166,7 +166,7 @@ class NmsController final : public Controller {
   int sim_count_ = 0;
   std::array<double, kNumJoints> soft_f_{};
   struct Prev {
-    double trunk_pitch = 0, trunk_roll = 0;
+    double trunk_pitch = 0, trunk_roll = 0, pelvis_roll = 0;
     std::array<double, 2> com_lat{}, foot_roll{};
     bool valid = false;
   } prev_;

@@ -62,6 +62,8 @@ void for_each_signal(S& s, F&& f) {
   f(s.trunk_pitch_rate, kShort);
   f(s.trunk_roll, kLateral);
   f(s.trunk_roll_rate, kLateral);
+  f(s.pelvis_roll, kLateral);
+  f(s.pelvis_roll_rate, kLateral);
 }
 
 int ticks_of(const DelayTicks& d, int cls) {

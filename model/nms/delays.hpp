@@ -52,6 +52,7 @@ struct SensoryInputs {
   std::array<double, 2> l_TA{}, l_VAS{}, l_HAM{}, l_HFL{};            ///< l_ce / l_opt
   // Lateral/transverse signals (delay `lateral`, 0 by default).
   double trunk_roll = 0, trunk_roll_rate = 0;
+  double pelvis_roll = 0, pelvis_roll_rate = 0;     ///< absolute roll of the waist (pelvis) link
   std::array<double, 2> com_lat{}, com_lat_rate{};  ///< lateral COM relative to each foot [m], [m/s]
   std::array<double, 2> hip_roll{}, hip_roll_rate{}, hip_yaw{}, hip_yaw_rate{};
   std::array<double, 2> ankle_roll{}, ankle_roll_rate{}, foot_roll{}, foot_roll_rate{};

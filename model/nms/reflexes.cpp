@@ -1,5 +1,6 @@
 #include "model/nms/reflexes.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace nw::model::nms {
@@ -86,9 +87,15 @@ LateralDemand lateral_demands(const LateralParams& p, const LateralRefs& r, cons
     } else {
       // Contralateral support: lateral foot placement from the COM relative to the supporting foot.
       const auto o = static_cast<std::size_t>(st);
-      const double ref = -p.kp_lambda * (-delta * r.lambda[k] - d.com_lat[o]) + p.kd_lambda * d.com_lat_rate[o];
+      double ref = -p.kp_lambda * (-delta * r.lambda[k] - d.com_lat[o]) + p.kd_lambda * d.com_lat_rate[o];
+      // Adduction is a positive roll on the right leg, a negative one on the left.
+      ref = i == 0 ? std::min(ref, p.swing_max_adduction) : std::max(ref, -p.swing_max_adduction);
       dem.hip_roll_ref[k] = ref;
-      dem.hip_roll[k] = p.kp_h * (ref - d.hip_roll[k]) - p.kd_h * d.hip_roll_rate[k];
+      // Joint rule (paper) or absolute leg roll (variant): both roll joints turn about the pelvis's
+      // x axis, so the leg's absolute roll is the joint angle plus the pelvis roll.
+      const double q = p.swing_absolute ? d.hip_roll[k] + d.pelvis_roll : d.hip_roll[k];
+      const double qd = p.swing_absolute ? d.hip_roll_rate[k] + d.pelvis_roll_rate : d.hip_roll_rate[k];
+      dem.hip_roll[k] = p.kp_h * (ref - q) - p.kd_h * qd;
       dem.ankle_roll[k] = p.kp_wa * (0.0 - d.foot_roll[k]) - p.kd_wa * d.foot_roll_rate[k];
     }
     dem.hip_yaw[k] = p.kp_yaw * (r.yaw[k] - d.hip_yaw[k]) - p.kd_yaw * d.hip_yaw_rate[k];

@@ -68,6 +68,17 @@ struct LateralParams {
   double kp_sa = 10.0, kd_sa = 1.0;       ///< stance ankle roll to 0
   double kp_wa = 5.0, kd_wa = 1.0;        ///< swing foot roll to 0 (absolute)
   double kp_yaw = 500.0, kd_yaw = 20.0;   ///< hip transverse PD (Appendix 7.1: 500, 20)
+  /// Variant (docs/walking.md, session 3): the swing-hip foot-placement rule tracks the leg's
+  /// absolute roll (hip roll joint + pelvis roll) instead of the joint angle alone, so that a
+  /// pelvis drop does not carry the swing foot inwards. false = the paper's joint-angle rule.
+  bool swing_absolute = false;
+  /// Variant: the lateral COM position relative to a foot is measured along that foot's own yaw
+  /// instead of the pelvis yaw (which swings with the hip rotation). false = pelvis yaw.
+  bool foot_frame = false;
+  /// Variant: cap on the swing hip's adduction reference [rad] (right leg: ref <= cap, left leg:
+  /// ref >= -cap), a guard against leg-leg collisions (the paper's Discussion proposes a swing-phase
+  /// guard). The default 10 rad never binds.
+  double swing_max_adduction = 10.0;
 };
 
 /// Per-tick references coming from the turning pathway (turning.hpp).

@@ -221,3 +221,50 @@ TEST(NmsReflexes, AnklesAndArms) {
   EXPECT_GT(torque_dir(nms::kSET, Side::kRight), 0.0);
   EXPECT_GT(torque_dir(nms::kEET, Side::kLeft), 0.0);
 }
+
+// Variant lat.swing_absolute: the swing hip tracks joint + pelvis roll. With the pelvis dropped
+// towards the swing side, the joint rule is satisfied while the absolute rule asks for a torque
+// that lifts the leg back out.
+TEST(NmsReflexes, SwingAbsoluteTracksJointPlusPelvisRoll) {
+  nms::LateralParams p;
+  p.kd_h = 0.5;
+  nms::LateralRefs r;
+  r.lambda = {0.04, 0.04};
+  nms::SensoryInputs d;
+  d.com_lat = {0.04, 0.0};  // right stance, COM on its target: reference 0
+  d.hip_roll = {0.0, 0.0};
+  d.pelvis_roll = -0.1;     // pelvis rolled about +x by -0.1: its left (swing) side drops
+  d.pelvis_roll_rate = 0.2;
+  d.hip_roll_rate = {0.0, 0.1};
+  auto joint = nms::lateral_demands(p, r, d, 0);
+  EXPECT_NEAR(joint.hip_roll[1], p.kp_h * (0.0 - 0.0) - p.kd_h * 0.1, 1e-12);
+  p.swing_absolute = true;
+  auto abs = nms::lateral_demands(p, r, d, 0);
+  EXPECT_NEAR(abs.hip_roll[1], p.kp_h * (0.0 - (0.0 - 0.1)) - p.kd_h * (0.1 + 0.2), 1e-12);
+  EXPECT_NEAR(abs.hip_roll_ref[1], joint.hip_roll_ref[1], 1e-15);  // same reference
+  // The stance leg's rule does not change.
+  EXPECT_EQ(abs.hip_roll[0], joint.hip_roll[0]);
+}
+
+// Variant lat.swing_max_adduction: the swing reference never asks for more adduction than the
+// cap, on either side; abduction is untouched.
+TEST(NmsReflexes, SwingAdductionCapIsMirrored) {
+  nms::LateralParams p;
+  p.swing_max_adduction = 0.05;
+  nms::LateralRefs r;
+  r.lambda = {0.04, 0.04};
+  nms::SensoryInputs d;
+  // Left stance, COM far left of its target (+0.04 m from the left foot is 0.08 m off): the right
+  // swing leg would adduct (positive roll) by kp_lambda * 0.08 = 0.56 rad.
+  d.com_lat = {0.0, 0.04};
+  auto dem = nms::lateral_demands(p, r, d, 1);
+  EXPECT_NEAR(dem.hip_roll_ref[0], 0.05, 1e-15);
+  // Right stance, COM far right: the left leg would adduct (negative roll).
+  d.com_lat = {-0.04, 0.0};
+  dem = nms::lateral_demands(p, r, d, 0);
+  EXPECT_NEAR(dem.hip_roll_ref[1], -0.05, 1e-15);
+  // Abduction (COM left of its target in right stance) is not capped.
+  d.com_lat = {0.1, 0.0};
+  dem = nms::lateral_demands(p, r, d, 0);
+  EXPECT_NEAR(dem.hip_roll_ref[1], p.kp_lambda * (0.1 - 0.04), 1e-12);
+}

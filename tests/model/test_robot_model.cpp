@@ -174,3 +174,26 @@ TEST(RobotModel, AllocationFreeForwardKinematicsEqualsTheVectorForm) {
     EXPECT_EQ(out[b].p, v[b].p);
   }
 }
+
+// The `lat.swing_absolute` variant of the foot-placement rule (docs/walking.md, session 3) takes
+// the leg's absolute roll as hip-roll joint angle + pelvis roll. Check that sum against the
+// kinematics: the hip-to-ankle direction of a straight leg, seen from behind, for a pelvis rolled
+// by a and a hip roll b, on both sides.
+TEST(RobotModel, AbsoluteLegRollIsHipRollPlusPelvisRoll) {
+  const auto& m = nw::model::coman();
+  for (double a : {-0.15, 0.0, 0.12})
+    for (double b : {-0.2, 0.05, 0.25})
+      for (int side = 0; side < 2; ++side) {
+        std::array<double, nw::model::kNumJoints> q{};
+        const int hip = side == 0 ? nw::model::RHipLat : nw::model::LHipLat;
+        const int ank = side == 0 ? nw::model::RAnkSag : nw::model::LAnkSag;
+        q[static_cast<std::size_t>(hip)] = b;
+        const nw::model::Mat3 R = Eigen::AngleAxisd(a, nw::model::Vec3::UnitX()).toRotationMatrix();
+        std::vector<nw::model::LinkPose> pose(m.links.size());
+        nw::model::forward_kinematics(m, q, R, nw::model::Vec3::Zero(), pose);
+        const nw::model::Vec3 d = pose[static_cast<std::size_t>(nw::model::body_of_joint(ank))].p -
+                                  pose[static_cast<std::size_t>(nw::model::body_of_joint(hip))].p;
+        const double roll = std::atan2(d.y(), -d.z());  // + = foot towards +y (left)
+        EXPECT_NEAR(roll, a + b, 0.02) << "pelvis " << a << " hip " << b << " side " << side;
+      }
+}
