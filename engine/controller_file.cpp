@@ -85,7 +85,7 @@ ControllerConfig parse_controller_config(const std::string& text, const std::str
     throw ConfigError(file + ":" + std::to_string(e.source().begin.line) + ": TOML parse error: " +
                       std::string(e.description()));
   }
-  reject_unknown(root, file, "", {"controller", "params"});
+  reject_unknown(root, file, "", {"controller", "params", "start"});
   const auto* c = root["controller"].as_table();
   if (!c) fail(file, "controller", "missing [controller] table");
   reject_unknown(*c, file, "controller.", {"type", "description"});
@@ -107,6 +107,26 @@ ControllerConfig parse_controller_config(const std::string& text, const std::str
     flatten(*p, "", file, values);
   }
   apply_params(cfg, values, file);
+  if (root.contains("start")) {
+    const auto* st = root["start"].as_table();
+    if (!st) fail(file, "start", "expected a table");
+    reject_unknown(*st, file, "start.", {"state", "lateral_mps", "hip_roll_rad"});
+    if (st->contains("state")) {
+      const auto v = (*st)["state"].value<std::string>();
+      if (!v || (*v != "stance" && *v != "walking")) fail(file, "start.state", "must be \"stance\" or \"walking\"");
+      cfg.start.state = *v;
+    }
+    auto number = [&](const char* key, double lo, double hi, double& out) {
+      if (!st->contains(key)) return;
+      const auto v = (*st)[key].value<double>();
+      const std::string k = std::string("start.") + key;
+      if (!v || !std::isfinite(*v)) fail(file, k, "not a finite number");
+      if (*v < lo || *v > hi) fail(file, k, fmt::format("{} outside the allowed range [{}, {}]", *v, lo, hi));
+      out = *v;
+    };
+    number("lateral_mps", -1.0, 1.0, cfg.start.lateral_mps);
+    number("hip_roll_rad", -0.3, 0.3, cfg.start.hip_roll_rad);
+  }
   return cfg;
 }
 
@@ -159,6 +179,9 @@ std::string to_toml(const ControllerConfig& cfg) {
   s += "\n[params]\n";
   for (const auto& d : cfg.params.defs())
     s += fmt::format("\"{}\" = {}  # [{}, {}] {}\n", d.name, d.value, d.lower, d.upper, d.doc);
+  if (!(cfg.start == ControllerStart{}))
+    s += fmt::format("\n[start]\nstate = \"{}\"\nlateral_mps = {}\nhip_roll_rad = {}\n", cfg.start.state,
+                     cfg.start.lateral_mps, cfg.start.hip_roll_rad);
   return s;
 }
 

@@ -6,6 +6,10 @@
 //   description = "optional"
 //   [params]                  # any subset of the type's registered parameters; nested tables are
 //   gain_scale = 1.2          # flattened with dots, so [params.pose] RHipSag = -0.3 is "pose.RHipSag"
+//   [start]                   # optional: the start state the controller was optimized from, used by
+//   state = "walking"         # `walk` when neither --start nor a scenario names one: "stance"
+//   lateral_mps = 0.3         # (default) or "walking" (mid-stride), lateral base velocity [-1, 1] m/s
+//   hip_roll_rad = 0.0        # and hip roll shift [-0.3, 0.3] rad of the walking start
 //
 // Loading rejects unknown keys, unknown parameter names, non-numbers, NaN and out-of-range values,
 // naming the file, the key and the allowed range.
@@ -27,10 +31,20 @@ struct ConfigError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The start state a controller file declares ([start]; docs/walking.md). The authors' controllers
+// start in an optimized walking state, so the state belongs with the controller's parameters.
+struct ControllerStart {
+  std::string state = "stance";  // "stance" or "walking"
+  double lateral_mps = 0.0;      // walking start: lateral base velocity [m/s] (+ = left)
+  double hip_roll_rad = 0.0;     // walking start: hip roll shift towards the stance foot [rad]
+  bool operator==(const ControllerStart&) const = default;
+};
+
 struct ControllerConfig {
   std::string type;
   std::string description;
   model::ParamSet params;  // the type's registered parameters with their current values
+  ControllerStart start;   // [start]; the default (stance) is not written
 };
 
 // A controller type known to the engine: its registered parameters and a factory.

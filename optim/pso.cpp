@@ -69,6 +69,8 @@ bool PsoOptions::is_valid(std::string* error) const {
     return fail(fmt::format("max_velocity = {}; must be finite and >= 0 (0 = no clamp)",
                             max_velocity));
   }
+  if (!(init_radius >= 0.0 && init_radius <= 1.0))
+    return fail(fmt::format("init_radius = {}; must be in [0, 1] (0 = the whole cube)", init_radius));
   if (max_iterations < 1) return fail(fmt::format("max_iterations = {}; must be >= 1", max_iterations));
   if (std::isnan(target_cost)) return fail("target_cost = nan; must be a number or -inf");
   return true;
@@ -89,6 +91,16 @@ Pso::Pso(std::size_t dimension, PsoOptions options, std::uint64_t seed)
     for (std::size_t d = 0; d < dim_; ++d) v_[i][d] = draw() - x_[i][d];
   }
   if (options_.initial_points.size() > n) throw std::invalid_argument("Pso: more initial points than particles");
+  if (options_.init_radius > 0 && !options_.initial_points.empty() && options_.initial_points[0].size() == dim_) {
+    const auto& c = options_.initial_points[0];
+    const double r = options_.init_radius;
+    for (std::size_t i = options_.initial_points.size(); i < n; ++i)
+      for (std::size_t d = 0; d < dim_; ++d) {
+        const double u = x_[i][d];
+        x_[i][d] = std::clamp(c[d] + r * (2.0 * u - 1.0), 0.0, 1.0);
+        v_[i][d] *= r;
+      }
+  }
   for (std::size_t i = 0; i < options_.initial_points.size(); ++i) {
     const auto& q = options_.initial_points[i];
     if (q.size() != dim_) throw std::invalid_argument("Pso: initial point " + std::to_string(i) + " has the wrong dimension");

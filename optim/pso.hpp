@@ -54,6 +54,11 @@ struct PsoOptions {
   // [0, 1]); the others are drawn. The random draws are the same with or without them, so a swarm
   // seeded with a known point differs from the unseeded one only in those particles.
   std::vector<std::vector<double>> initial_points;
+  // With initial points: > 0 draws the other particles in the box of this half-width (normalised
+  // units, clipped to [0, 1]) around the first initial point, and scales their initial velocities
+  // by it (a local search around a staged optimization's previous best); 0 = the whole cube. Uses the
+  // same draws either way.
+  double init_radius = 0.0;
 
   // Stopping criteria (checked by done(); they are not part of the saved state, so a resumed run
   // may be given a larger budget).

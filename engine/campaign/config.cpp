@@ -454,7 +454,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     OptimizerConfig& o = c.optimizer;
     if (type == "pso") {
       o.type = OptimizerType::pso;
-      r.allow(*t, "optimizer.", {"type", "variant", "swarm", "iterations", "max_velocity", "start_from_base"});
+      r.allow(*t, "optimizer.",
+              {"type", "variant", "swarm", "iterations", "max_velocity", "start_from_base", "init_radius"});
       o.start_from_base = r.boolean(*t, "optimizer.", "start_from_base").value_or(false);
       const std::string variant = r.choice(*t, "optimizer.", "variant", {"inertia", "spso2011"}, "inertia");
       o.pso = variant == "inertia" ? optim::PsoOptions::inertia_vdn() : optim::PsoOptions::spso2011();
@@ -462,6 +463,9 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       if (auto v = r.integer(*t, "optimizer.", "iterations", 1, 10000000))
         o.pso.max_iterations = static_cast<std::size_t>(*v);
       if (auto v = r.number(*t, "optimizer.", "max_velocity", 0, 1)) o.pso.max_velocity = *v;
+      if (auto v = r.number(*t, "optimizer.", "init_radius", 0, 1)) o.pso.init_radius = *v;
+      if (o.pso.init_radius > 0 && !o.start_from_base)
+        r.fail("optimizer.init_radius", "needs start_from_base = true (the swarm is drawn around the base)");
       std::string err;
       if (!o.pso.is_valid(&err)) r.fail("optimizer", err);
     } else {

@@ -43,16 +43,19 @@ struct WalkFlags {
   std::string record;
   double record_rate = 100;
   bool json = false, no_noise = false, keep_going = false, lateral_assist = false;
-  std::string start = "stance";
+  std::string start = "auto";
   double start_lateral = 0, start_hip_roll = 0;
+  CLI::Option* start_lateral_opt = nullptr;
+  CLI::Option* start_hip_roll_opt = nullptr;
   std::vector<std::string> set;  // NAME=VALUE overrides of the controller's parameters
   PhysicsFlags physics;
 };
 
-// The controller of --controller with the --set NAME=VALUE overrides applied (range-checked by name).
-std::unique_ptr<model::ControllerSpec> walk_controller(const WalkFlags& f) {
-  if (f.set.empty()) return engine::load_controller(f.controller);
+// The controller configuration of --controller with the --set NAME=VALUE overrides applied
+// (range-checked by name).
+engine::ControllerConfig walk_controller_config(const WalkFlags& f) {
   engine::ControllerConfig cfg = engine::load_controller_config(f.controller);
+  if (f.set.empty()) return cfg;
   std::map<std::string, double> values;
   for (const auto& kv : f.set) {
     const auto eq = kv.find('=');
@@ -70,20 +73,31 @@ std::unique_ptr<model::ControllerSpec> walk_controller(const WalkFlags& f) {
     values[name] = v;
   }
   engine::apply_params(cfg, values, "--set");
-  return engine::make_controller(cfg);
+  return cfg;
 }
 
 void run_walk(const WalkFlags& f) {
   std::unique_ptr<model::ControllerSpec> spec;
+  engine::ControllerStart declared;
   try {
-    spec = walk_controller(f);
+    const engine::ControllerConfig cfg = walk_controller_config(f);
+    declared = cfg.start;
+    spec = engine::make_controller(cfg);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     throw CLI::RuntimeError(2);
   }
   engine::EpisodeSetup setup;
   std::string scenario_name = "constant";
-  std::string start_name = f.start;
+  // --start auto: the scenario's start state, or without a scenario the controller file's [start].
+  std::string start = f.start;
+  double start_lateral = f.start_lateral, start_hip_roll = f.start_hip_roll;
+  if (start == "auto" && f.scenario.empty()) {
+    start = declared.state;
+    if (!f.start_lateral_opt->count()) start_lateral = declared.lateral_mps;
+    if (!f.start_hip_roll_opt->count()) start_hip_roll = declared.hip_roll_rad;
+  }
+  std::string start_name = start;
   if (!f.scenario.empty()) {
     try {
       const engine::Scenario sc = engine::load_scenario(f.scenario);
@@ -105,7 +119,7 @@ void run_walk(const WalkFlags& f) {
     const model::Command c{f.v_ref, f.h_ref};
     setup.command = [c](double) { return c; };
   }
-  apply_start_flags(setup, f.start, f.start_lateral, f.start_hip_roll, f.lateral_assist);
+  apply_start_flags(setup, start, start_lateral, start_hip_roll, f.lateral_assist);
   std::unique_ptr<engine::Recorder> rec;
   if (!f.record.empty()) rec = std::make_unique<engine::Recorder>(f.record, f.record_rate);
   const auto t0 = std::chrono::steady_clock::now();
@@ -135,7 +149,8 @@ void run_walk(const WalkFlags& f) {
     j["scenario_file"] = f.scenario;
   }
   j["duration_s"] = setup.duration_s;
-  j["start"] = f.start == "walking" ? f.start : start_name;
+  j["start"] = start == "walking" ? start : start_name;
+  if (start == "walking") j["start_lateral_mps"] = start_lateral;
   j["lateral_assist"] = f.lateral_assist;
   j["pushes"] = r.pushes;
   j["dt_s"] = setup.robot.world.dt;
@@ -383,14 +398,17 @@ void add_walk_command(CLI::App& app) {
   w->add_flag("--lateral-assist", f->lateral_assist,
               "training stage: hold the waist's lateral position, roll and yaw with a stiff spring-damper");
   w->add_option("--start", f->start,
-                "start state: stance (at rest, the controller's own start) or walking (mid-stride, "
-                "0.65 m/s; use with start.stand_duration = 0)")
-      ->check(CLI::IsMember({"stance", "walking"}))
+                "start state: auto (the scenario's, else the controller file's [start], else stance), stance "
+                "(at rest, the controller's own start) or walking (mid-stride, 0.65 m/s; use with "
+                "start.stand_duration = 0)")
+      ->check(CLI::IsMember({"auto", "stance", "walking"}))
       ->capture_default_str();
-  w->add_option("--start-lateral-speed", f->start_lateral, "walking start: lateral base velocity [m/s] (+ = left)")
-      ->capture_default_str();
-  w->add_option("--start-hip-roll", f->start_hip_roll, "walking start: hip roll shift towards the left stance foot [rad]")
-      ->capture_default_str();
+  f->start_lateral_opt =
+      w->add_option("--start-lateral-speed", f->start_lateral, "walking start: lateral base velocity [m/s] (+ = left)")
+          ->capture_default_str();
+  f->start_hip_roll_opt =
+      w->add_option("--start-hip-roll", f->start_hip_roll, "walking start: hip roll shift towards the left stance foot [rad]")
+          ->capture_default_str();
   f->physics.add(*w);
   w->callback([f] { run_walk(*f); });
 

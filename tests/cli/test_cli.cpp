@@ -212,3 +212,30 @@ TEST(Cli, RecordWritesTheNmsControllersProbes) {
   const long ie = std::count(header.begin(), header.begin() + static_cast<long>(header.find(",c_energy_J")) + 1, ',');
   EXPECT_GT(std::stod(cell(last, ie)), 0.0);  // metabolic energy accumulated over 0.3 s
 }
+
+TEST(Cli, WalkUsesTheControllerFilesDeclaredStart) {
+  // A controller file with [start] state = "walking": `walk` without --start starts mid-stride with
+  // the declared lateral speed; --start stance and an explicit --start-lateral-speed override it.
+  const auto d = tmpdir();
+  const std::string file = (d / "c.toml").string();
+  {
+    std::ofstream out(file);
+    out << "[controller]\ntype = \"nms\"\n[params]\n\"start.stand_duration\" = 0\n"
+        << "[start]\nstate = \"walking\"\nlateral_mps = 0.3\n";
+  }
+  const std::string base = "walk --controller " + file + " --v-ref 0.65 --duration 0.2 --json --seed 2";
+  CmdResult a = run(base);
+  ASSERT_EQ(a.code, 0) << a.out;
+  EXPECT_EQ(json_of(a)["start"], "walking");
+  EXPECT_EQ(json_of(a)["start_lateral_mps"], 0.3);
+  CmdResult same = run(base + " --start walking --start-lateral-speed 0.3");
+  ASSERT_EQ(same.code, 0) << same.out;
+  EXPECT_EQ(json_of(a)["trajectory_hash"], json_of(same)["trajectory_hash"]);
+  CmdResult lat = run(base + " --start-lateral-speed 0.1");
+  EXPECT_EQ(json_of(lat)["start_lateral_mps"], 0.1);
+  EXPECT_NE(json_of(lat)["trajectory_hash"], json_of(a)["trajectory_hash"]);
+  CmdResult st = run(base + " --start stance");
+  ASSERT_EQ(st.code, 0) << st.out;
+  EXPECT_EQ(json_of(st)["start"], "stance");
+  EXPECT_NE(json_of(st)["trajectory_hash"], json_of(a)["trajectory_hash"]);
+}

@@ -59,3 +59,25 @@ TEST(NmsControllerFile, EpisodeRunsThroughTheEngineWithoutDiverging) {
   EXPECT_NE(r.status, ng::EpisodeStatus::Diverged) << r.message;
   EXPECT_GT(r.time_s, 1.5);  // stands for 1 s, then starts walking
 }
+
+// [start]: the start state a controller declares; validated, round-tripped, and absent (stance)
+// unless given.
+TEST(NmsControllerFile, StartTableIsValidatedAndRoundTrips) {
+  const std::string head = "[controller]\ntype = \"nms\"\n";
+  const auto none = ng::parse_controller_config(head, "a.toml");
+  EXPECT_EQ(none.start.state, "stance");
+  EXPECT_EQ(ng::to_toml(none).find("[start]"), std::string::npos);
+  const auto cfg = ng::parse_controller_config(head + "[start]\nstate = \"walking\"\nlateral_mps = 0.3\n", "b.toml");
+  EXPECT_EQ(cfg.start.state, "walking");
+  EXPECT_EQ(cfg.start.lateral_mps, 0.3);
+  EXPECT_EQ(cfg.start.hip_roll_rad, 0.0);
+  const auto again = ng::parse_controller_config(ng::to_toml(cfg), "roundtrip");
+  EXPECT_TRUE(again.start == cfg.start);
+  const std::string bad_state = error_of(head + "[start]\nstate = \"running\"\n");
+  EXPECT_NE(bad_state.find("start.state"), std::string::npos) << bad_state;
+  const std::string bad_range = error_of(head + "[start]\nlateral_mps = 2.0\n");
+  EXPECT_NE(bad_range.find("start.lateral_mps"), std::string::npos) << bad_range;
+  EXPECT_NE(bad_range.find("[-1, 1]"), std::string::npos) << bad_range;
+  const std::string unknown = error_of(head + "[start]\nspeed = 0.5\n");
+  EXPECT_NE(unknown.find("start.speed"), std::string::npos) << unknown;
+}

@@ -324,3 +324,25 @@ TEST(PsoInitialPoints, FirstParticleStartsAtTheGivenPoint) {
   o.initial_points = {{0.25, 0.5}};
   EXPECT_THROW(nw::optim::Pso(3, o, 77), std::invalid_argument);
 }
+
+// init_radius: the drawn particles lie in the box of that half-width around the first initial
+// point (clipped to the cube), they are the plain swarm's draws mapped into it, and 0 changes nothing.
+TEST(PsoInitialPoints, InitRadiusDrawsTheSwarmAroundTheFirstPoint) {
+  nw::optim::PsoOptions o;
+  o.swarm_size = 20;
+  const std::vector<double> c{0.05, 0.5, 0.9};
+  o.initial_points = {c};
+  nw::optim::Pso wide(3, o, 5);
+  o.init_radius = 0.1;
+  nw::optim::Pso local(3, o, 5);
+  const auto a = wide.ask(), b = local.ask();
+  EXPECT_EQ(b[0], c);
+  for (std::size_t i = 1; i < b.size(); ++i)
+    for (std::size_t d = 0; d < 3; ++d) {
+      EXPECT_GE(b[i][d], std::max(0.0, c[d] - 0.1));
+      EXPECT_LE(b[i][d], std::min(1.0, c[d] + 0.1));
+      EXPECT_NEAR(b[i][d], std::clamp(c[d] + 0.1 * (2 * a[i][d] - 1), 0.0, 1.0), 1e-15);
+    }
+  o.init_radius = 1.5;
+  EXPECT_THROW(nw::optim::Pso(3, o, 5), std::invalid_argument);
+}
