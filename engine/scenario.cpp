@@ -346,6 +346,7 @@ Scenario from_table(const toml::table& root, const std::string& source) {
     r.boolean(*o, "options", "lateral_assist", sc.options.lateral_assist);
     r.boolean(*o, "options", "torque_noise", sc.options.torque_noise);
     r.string(*o, "options", "start_state", sc.options.start_state);
+    sc.options.start_state_given = o->contains("start_state");
     r.number(*o, "options", "duration_s", sc.options.duration_s);
     r.boolean(*o, "options", "stop_at_fall", sc.options.stop_at_fall);
   }

@@ -103,6 +103,7 @@ struct Terrain {
 struct ScenarioOptions {
   bool torque_noise = true;             // the paper's 0.4 Nm torque-sensing noise
   std::string start_state = "stance";   // "stance": at rest in the PD stance pose (see engine/episode.hpp)
+  bool start_state_given = false;       // the file named start_state (else `walk` may use the controller's)
   double duration_s = 10.0;
   bool stop_at_fall = true;
   bool lateral_assist = false;          // training stage: springs hold the waist's lateral position, roll, yaw

@@ -89,14 +89,15 @@ void run_walk(const WalkFlags& f) {
   }
   engine::EpisodeSetup setup;
   std::string scenario_name = "constant";
-  // --start auto: the scenario's start state, or without a scenario the controller file's [start].
+  // --start auto: the scenario's start state if its file names one, else the controller file's [start].
   std::string start = f.start;
   double start_lateral = f.start_lateral, start_hip_roll = f.start_hip_roll;
-  if (start == "auto" && f.scenario.empty()) {
+  auto use_declared = [&] {
     start = declared.state;
     if (!f.start_lateral_opt->count()) start_lateral = declared.lateral_mps;
     if (!f.start_hip_roll_opt->count()) start_hip_roll = declared.hip_roll_rad;
-  }
+  };
+  if (start == "auto" && f.scenario.empty()) use_declared();
   std::string start_name = start;
   if (!f.scenario.empty()) {
     try {
@@ -104,6 +105,10 @@ void run_walk(const WalkFlags& f) {
       setup = engine::episode_setup(sc, f.physics.options(), f.scenario);
       scenario_name = sc.name;
       start_name = sc.options.start_state;
+      if (start == "auto" && !sc.options.start_state_given) {
+        use_declared();
+        if (start == "walking") start_name = start;
+      }
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       throw CLI::RuntimeError(2);

@@ -238,4 +238,15 @@ TEST(Cli, WalkUsesTheControllerFilesDeclaredStart) {
   ASSERT_EQ(st.code, 0) << st.out;
   EXPECT_EQ(json_of(st)["start"], "stance");
   EXPECT_NE(json_of(st)["trajectory_hash"], json_of(a)["trajectory_hash"]);
+  // A scenario that names no start state takes the controller's; one that names it wins.
+  const std::string sc1 = (d / "s1.toml").string(), sc2 = (d / "s2.toml").string();
+  std::ofstream(sc1) << "name = \"s1\"\nv_ref = 0.65\n";
+  std::ofstream(sc2) << "name = \"s2\"\nv_ref = 0.65\n[options]\nstart_state = \"stance\"\n";
+  const std::string sbase = "walk --controller " + file + " --duration 0.2 --json --seed 2 --scenario ";
+  CmdResult s1 = run(sbase + sc1), s2 = run(sbase + sc2);
+  ASSERT_EQ(s1.code, 0) << s1.out;
+  ASSERT_EQ(s2.code, 0) << s2.out;
+  EXPECT_EQ(json_of(s1)["start"], "walking");
+  EXPECT_EQ(json_of(s1)["trajectory_hash"], json_of(a)["trajectory_hash"]);
+  EXPECT_EQ(json_of(s2)["start"], "stance");
 }
