@@ -81,6 +81,7 @@ struct ObjectiveConfig {
   double torso_pitch_ref = 0;   // [rad]
   double torso_roll_weight = 0; // x mean |torso roll| [1/rad]
   double collision_weight = 0;  // x leg-leg collisions per simulated second
+  double heading_weight = 0;    // x |heading change| per simulated second [s/rad]
   // analytic_sphere only (a test objective, no robot)
   double centre = 0.3;  // optimum of every normalised coordinate
   double noise = 0.0;   // amplitude of a deterministic per-trial perturbation drawn from the seed

@@ -79,6 +79,10 @@ struct LateralParams {
   /// ref >= -cap), a guard against leg-leg collisions (the paper's Discussion proposes a swing-phase
   /// guard). The default 10 rad never binds.
   double swing_max_adduction = 10.0;
+  /// Variant: the swing hip's yaw reference follows the stance hip's yaw angle by this factor
+  /// (1 = the swing foot lands parallel to the stance foot, from the encoders alone), so a pelvis
+  /// rotation over the stance foot no longer turns the next step. 0 = the paper's rule.
+  double swing_yaw_follow = 0.0;
 };
 
 /// Per-tick references coming from the turning pathway (turning.hpp).

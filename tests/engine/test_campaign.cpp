@@ -299,6 +299,9 @@ TEST(CampaignObjective, WalkAndStandFormulas) {
   pen.torso_roll_weight = 20;
   pen.collision_weight = 10;
   EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), walk_cost(r, 0.2, 10.0) + 20.0 + 10.0 + 1.0 + 8.0);
+  r.heading_change_rad = -0.5;  // over 5 s: 0.1 rad/s, either sign
+  pen.heading_weight = 30;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), walk_cost(r, 0.2, 10.0) + 20.0 + 10.0 + 1.0 + 8.0 + 3.0);
   r.time_s = 2.0;
   EXPECT_DOUBLE_EQ(stand_cost(r, 0.01, 2.0), 1.0);
   r.time_s = 1.0;

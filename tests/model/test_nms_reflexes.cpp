@@ -268,3 +268,21 @@ TEST(NmsReflexes, SwingAdductionCapIsMirrored) {
   dem = nms::lateral_demands(p, r, d, 0);
   EXPECT_NEAR(dem.hip_roll_ref[1], p.kp_lambda * (0.1 - 0.04), 1e-12);
 }
+
+// Variant lat.swing_yaw_follow: the swing hip's yaw reference is the stance hip's angle times the
+// factor (added to the turning reference); the stance leg's rule is unchanged.
+TEST(NmsReflexes, SwingYawFollowsTheStanceHip) {
+  nms::LateralParams p;
+  nms::LateralRefs r;
+  r.yaw = {0.02, -0.01};
+  nms::SensoryInputs d;
+  d.hip_yaw = {0.06, 0.01};  // right stance hip turned by 0.06
+  const auto plain = nms::lateral_demands(p, r, d, 0);
+  p.swing_yaw_follow = 1.0;
+  const auto follow = nms::lateral_demands(p, r, d, 0);
+  EXPECT_EQ(follow.hip_yaw[0], plain.hip_yaw[0]);
+  EXPECT_NEAR(follow.hip_yaw[1], p.kp_yaw * (-0.01 + 0.06 - 0.01), 1e-12);
+  // Left stance: the right (swing) leg follows the left hip.
+  const auto left = nms::lateral_demands(p, r, d, 1);
+  EXPECT_NEAR(left.hip_yaw[0], p.kp_yaw * (0.02 + 0.01 - 0.06), 1e-12);
+}

@@ -197,3 +197,20 @@ TEST(RobotModel, AbsoluteLegRollIsHipRollPlusPelvisRoll) {
         EXPECT_NEAR(roll, a + b, 0.02) << "pelvis " << a << " hip " << b << " side " << side;
       }
 }
+
+// `lat.swing_yaw_follow` assumes a foot's yaw is the pelvis yaw plus its hip yaw angle, for both
+// legs (the same +z axis on both sides); check it on the kinematics with the legs straight.
+TEST(RobotModel, FootYawIsPelvisYawPlusHipYaw) {
+  const auto& m = nw::model::coman();
+  for (double a : {-0.3, 0.2})
+    for (double b : {-0.25, 0.1})
+      for (int side = 0; side < 2; ++side) {
+        std::array<double, nw::model::kNumJoints> q{};
+        q[static_cast<std::size_t>(side == 0 ? nw::model::RHipYaw : nw::model::LHipYaw)] = b;
+        const nw::model::Mat3 R = Eigen::AngleAxisd(a, nw::model::Vec3::UnitZ()).toRotationMatrix();
+        std::vector<nw::model::LinkPose> pose(m.links.size());
+        nw::model::forward_kinematics(m, q, R, nw::model::Vec3::Zero(), pose);
+        const auto& Rf = pose[static_cast<std::size_t>(side == 0 ? nw::model::kRFootBody : nw::model::kLFootBody)].R;
+        EXPECT_NEAR(std::atan2(Rf(1, 0), Rf(0, 0)), a + b, 1e-9) << "side " << side;
+      }
+}
