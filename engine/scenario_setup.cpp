@@ -89,4 +89,12 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   return s;
 }
 
+void apply_declared_start(EpisodeSetup& setup, const ControllerStart& start) {
+  if (start.state != "walking") return;
+  WalkingStart w;
+  w.lateral_mps = start.lateral_mps;
+  w.hip_roll = start.hip_roll_rad;
+  apply_walking_start(setup, w);
+}
+
 }  // namespace nw::engine

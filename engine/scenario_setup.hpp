@@ -2,6 +2,7 @@
 // pushes, terrain geometry, options.
 #pragma once
 
+#include "engine/controller_file.hpp"
 #include "engine/episode.hpp"
 #include "engine/scenario.hpp"
 
@@ -14,5 +15,9 @@ model::TerrainSpec terrain_spec(const Terrain& terrain, const std::string& sourc
 
 EpisodeSetup episode_setup(const Scenario& scenario, const model::WorldOptions& world = {},
                            const std::string& source = "<scenario>");
+
+// A controller file's declared start ([start]): the walking start with its lateral speed and hip
+// roll, or nothing for "stance".
+void apply_declared_start(EpisodeSetup& setup, const ControllerStart& start);
 
 }  // namespace nw::engine

@@ -25,12 +25,7 @@ namespace {
 // switched on by the flag (never off: a scenario may have switched it on).
 void apply_start_flags(engine::EpisodeSetup& setup, const std::string& start, double lateral_mps, double hip_roll,
                        bool lateral_assist) {
-  if (start == "walking") {
-    engine::WalkingStart ws;
-    ws.lateral_mps = lateral_mps;
-    ws.hip_roll = hip_roll;
-    engine::apply_walking_start(setup, ws);
-  }
+  if (start == "walking") engine::apply_declared_start(setup, engine::ControllerStart{start, lateral_mps, hip_roll});
   if (lateral_assist) setup.lateral_assist.enabled = true;
 }
 
