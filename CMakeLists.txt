@@ -104,7 +104,7 @@ endif()
 
 # Heavy scenario checks (`make check-long`, label "long"; not in `make test`).
 add_test(NAME long.AssistedStraightWalk20s
-         COMMAND neurowalk walk --controller ${CMAKE_SOURCE_DIR}/results/reference/straight.toml --start walking
+         COMMAND neurowalk walk --controller ${CMAKE_SOURCE_DIR}/results/reference/straight_assisted.toml --start walking
                  --lateral-assist --v-ref 0.65 --duration 20 --seed 2 --json)
 set_tests_properties(long.AssistedStraightWalk20s PROPERTIES LABELS long PASS_REGULAR_EXPRESSION "\"fell\": false")
 add_test(NAME long.FarmBench COMMAND neurowalk bench --farm --json)

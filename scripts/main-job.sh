@@ -20,7 +20,7 @@ if "$NW" campaign --help >/dev/null 2>&1 && [ -f experiments/smoke.toml ]; then
   cat "$OUT/smoke/final.csv"
 fi
 if [ -f experiments/main_walk.toml ]; then
-  echo "== walking campaign on the reference controller (experiments/main_walk.toml, lateral assist on)"
+  echo "== walking campaign on the reference controller (experiments/main_walk.toml, released)"
   rm -rf "$OUT/walk"
   "$NW" campaign run experiments/main_walk.toml --out "$OUT/walk"
   "$NW" campaign export "$OUT/walk"
