@@ -32,7 +32,8 @@ bool is_leg_rollyaw(int j) {
 }
 
 // Joints driven by muscle torques (the others are position-servoed).
-bool torque_joint(int j, bool lateral_torque) {
+bool torque_joint(int j, bool lateral_torque, bool ankle_roll_servo) {
+  if (ankle_roll_servo && (j == RAnkLat || j == LAnkLat)) return false;
   if (j <= LAnkSag) return lateral_torque || !is_leg_rollyaw(j);
   return j == RShSag || j == LShSag || j == RElbj || j == LElbj;
 }
@@ -104,7 +105,7 @@ NmsController::NmsController(const RobotModel& model, const NmsParams& p)
   for (std::size_t i = 0; i < muscles_.size(); ++i) {
     const auto& g = muscles_[i].geometry;
     bool acts = false;
-    for (const auto& a : g.spanned()) acts = acts || torque_joint(a.joint, p.lateral_torque_mode);
+    for (const auto& a : g.spanned()) acts = acts || torque_joint(a.joint, p.lateral_torque_mode, p.ankle_roll_servo);
     simulated_[i] = acts || p.muscles.simulate_unused;
     if (!simulated_[i]) {
       const MuscleParams& mp = muscles_[i].params;
@@ -445,7 +446,7 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
     tel_.tau_soft[k] = soft_f_[k];
     out.q_ref[k] = 0;
     out.tau_ref[k] = 0;
-    if (torque_joint(j, p_.lateral_torque_mode)) {
+    if (torque_joint(j, p_.lateral_torque_mode, p_.ankle_roll_servo)) {
       out.mode[k] = JointMode::Torque;
       double tq = tau_m[k] + soft_f_[k];
       if (j <= LAnkSag && blend < 1.0) {

@@ -75,6 +75,9 @@ struct NmsParams {
   SagittalParams sagittal;
   LateralParams lateral;
   bool lateral_torque_mode = true;  ///< 3D rules drive hip roll/yaw and ankle roll in torque mode
+  /// Variant: the two ankle roll joints position-servoed at 0 (as in the authors' code, spec 11.3)
+  /// while the hip roll/yaw stay muscle-driven; EVE/INV then do not act. false = muscle-driven.
+  bool ankle_roll_servo = false;
   ArmParams arm;
   double shoulder_roll_ref = 0.09, shoulder_yaw_ref = 0.14;  ///< position refs (R: -, L: +) [rad]
   std::array<double, 3> waist_ref{};                          ///< roll, pitch, yaw [rad]

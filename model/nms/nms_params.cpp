@@ -151,6 +151,7 @@ void visit(NmsParams& p, F&& f) {
   // --- lateral and transverse rules ----------------------------------------------------------------
   auto& l = p.lateral;
   flag("lat.torque_mode", p.lateral_torque_mode, "variant: 1 = 3D muscle rules in torque mode, 0 = leg roll/yaw servoed at 0");
+  flag("lat.ankle_roll_servo", p.ankle_roll_servo, "variant: 1 = ankle roll joints position-servoed at 0 (authors' code), 0 = EVE/INV muscles");
   num("lat.kp_psi", l.kp_psi, 0.0, 50.0, "torso lean PD, proportional [1/rad]");
   num("lat.kd_psi", l.kd_psi, 0.0, 10.0, "torso lean PD, derivative [s/rad]");
   num("lat.psi_ref", l.psi_ref, -0.2, 0.3, "torso lean reference Psi_ref [rad]");

@@ -230,3 +230,26 @@ TEST(NmsController, SoftLimitsPushBackOutsideTheComfortRange) {
   EXPECT_EQ(nms::soft_limit_torque(s, -0.2, 1.0, 0.01745), 0.0);  // already returning
   EXPECT_LT(nms::soft_limit_torque(s, 0.3, 1.0, 0.01745), 0.0);
 }
+
+// Variant lat.ankle_roll_servo: the ankle roll joints are position-servoed at 0, the hip roll and
+// yaw stay muscle-driven.
+TEST(NmsController, AnkleRollServoPutsOnlyTheAnkleRollsInPositionMode) {
+  nms::NmsParams p;
+  p.start.stand_duration = 0.0;
+  p.ankle_roll_servo = true;
+  ode_thread_init();
+  Robot robot(coman(), RobotOptions{}, 3);
+  robot.place(stance_pose());
+  nms::NmsController c(coman(), p);
+  c.reset(robot.sense());
+  ActuatorCommand out{};
+  for (int k = 0; k < 20; ++k) {
+    c.update(robot.sense(), Command{0.65, 0.0}, out);
+    robot.step(out);
+  }
+  for (int j : {RAnkLat, LAnkLat}) {
+    EXPECT_EQ(out.mode[j], JointMode::Position) << j;
+    EXPECT_EQ(out.q_ref[j], 0.0) << j;
+  }
+  for (int j : {RHipLat, LHipLat, RHipYaw, LHipYaw, RAnkSag}) EXPECT_EQ(out.mode[j], JointMode::Torque) << j;
+}
