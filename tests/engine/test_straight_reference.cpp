@@ -32,5 +32,5 @@ TEST(StraightReference, WalksReleasedFromItsDeclaredStart) {
     EXPECT_LT(r.mean_speed_mps, 1.0) << "seed " << seed;
     total += r.time_s;
   }
-  EXPECT_GE(total / 3.0, 6.0);  // measured 12.1 s (15.6, 5.8, 14.9) with stage 9l's best
+  EXPECT_GE(total / 3.0, 6.0);  // measured 13.1 s (16.2, 7.1, 15.9) with stage 9l's best
 }
