@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -21,11 +22,11 @@
 namespace nw::cli {
 
 namespace {
-// The start and assist flags shared by walk and walk-tune: a walking start when asked, and the assist
-// switched on by the flag (never off: a scenario may have switched it on).
-void apply_start_flags(engine::EpisodeSetup& setup, const std::string& start, double lateral_mps, double hip_roll,
+// The start and assist flags shared by walk and walk-tune: a walking start when one is resolved, and
+// the assist switched on by the flag (never off: a scenario may have switched it on).
+void apply_start_flags(engine::EpisodeSetup& setup, const std::optional<engine::ControllerStart>& walking,
                        bool lateral_assist) {
-  if (start == "walking") engine::apply_declared_start(setup, engine::ControllerStart{start, lateral_mps, hip_roll});
+  if (walking) engine::apply_declared_start(setup, *walking);
   if (lateral_assist) setup.lateral_assist.enabled = true;
 }
 
@@ -71,6 +72,28 @@ engine::ControllerConfig walk_controller_config(const WalkFlags& f) {
   return cfg;
 }
 
+// What walk starts from. --start auto: the scenario's start state if its file names one (applied by
+// episode_setup, so nothing to apply here), else the controller file's [start] (the lateral-speed and
+// hip-roll flags override its values when given). `name` is what the JSON reports; `walking` is the
+// walking start to apply on top of the setup, if any.
+struct ResolvedStart {
+  std::string name;
+  std::optional<engine::ControllerStart> walking;
+};
+
+ResolvedStart resolve_start(const WalkFlags& f, const engine::ControllerStart& declared, const engine::Scenario* sc) {
+  std::string wanted = f.start;
+  engine::ControllerStart w{"walking", f.start_lateral, f.start_hip_roll};
+  if (wanted == "auto") {
+    if (sc && sc->options.start_state_given) return {sc->options.start_state, std::nullopt};
+    wanted = declared.state;
+    if (!f.start_lateral_opt->count()) w.lateral_mps = declared.lateral_mps;
+    if (!f.start_hip_roll_opt->count()) w.hip_roll_rad = declared.hip_roll_rad;
+  }
+  if (wanted == "walking") return {"walking", w};
+  return {sc ? sc->options.start_state : wanted, std::nullopt};
+}
+
 void run_walk(const WalkFlags& f) {
   std::unique_ptr<model::ControllerSpec> spec;
   engine::ControllerStart declared;
@@ -84,26 +107,13 @@ void run_walk(const WalkFlags& f) {
   }
   engine::EpisodeSetup setup;
   std::string scenario_name = "constant";
-  // --start auto: the scenario's start state if its file names one, else the controller file's [start].
-  std::string start = f.start;
-  double start_lateral = f.start_lateral, start_hip_roll = f.start_hip_roll;
-  auto use_declared = [&] {
-    start = declared.state;
-    if (!f.start_lateral_opt->count()) start_lateral = declared.lateral_mps;
-    if (!f.start_hip_roll_opt->count()) start_hip_roll = declared.hip_roll_rad;
-  };
-  if (start == "auto" && f.scenario.empty()) use_declared();
-  std::string start_name = start;
+  ResolvedStart start;
   if (!f.scenario.empty()) {
     try {
       const engine::Scenario sc = engine::load_scenario(f.scenario);
       setup = engine::episode_setup(sc, f.physics.options(), f.scenario);
       scenario_name = sc.name;
-      start_name = sc.options.start_state;
-      if (start == "auto" && !sc.options.start_state_given) {
-        use_declared();
-        if (start == "walking") start_name = start;
-      }
+      start = resolve_start(f, declared, &sc);
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       throw CLI::RuntimeError(2);
@@ -112,6 +122,7 @@ void run_walk(const WalkFlags& f) {
     if (f.no_noise) setup.robot.torque_noise = false;
     if (f.keep_going) setup.stop_at_fall = false;
   } else {
+    start = resolve_start(f, declared, nullptr);
     setup.duration_s = f.duration;
     setup.robot.world = f.physics.options();
     setup.robot.torque_noise = !f.no_noise;
@@ -119,7 +130,7 @@ void run_walk(const WalkFlags& f) {
     const model::Command c{f.v_ref, f.h_ref};
     setup.command = [c](double) { return c; };
   }
-  apply_start_flags(setup, start, start_lateral, start_hip_roll, f.lateral_assist);
+  apply_start_flags(setup, start.walking, f.lateral_assist);
   std::unique_ptr<engine::Recorder> rec;
   if (!f.record.empty()) rec = std::make_unique<engine::Recorder>(f.record, f.record_rate);
   const auto t0 = std::chrono::steady_clock::now();
@@ -149,8 +160,8 @@ void run_walk(const WalkFlags& f) {
     j["scenario_file"] = f.scenario;
   }
   j["duration_s"] = setup.duration_s;
-  j["start"] = start == "walking" ? start : start_name;
-  if (start == "walking") j["start_lateral_mps"] = start_lateral;
+  j["start"] = start.name;
+  if (start.walking) j["start_lateral_mps"] = start.walking->lateral_mps;
   j["lateral_assist"] = f.lateral_assist;
   j["pushes"] = r.pushes;
   j["dt_s"] = setup.robot.world.dt;
@@ -220,7 +231,9 @@ TuneEval tune_episode(const model::ControllerSpec& spec, const TuneFlags& f, std
   setup.robot.torque_noise = !f.no_noise;
   const model::Command c{f.v_ref, 0};
   setup.command = [c](double) { return c; };
-  apply_start_flags(setup, f.start, f.start_lateral, f.start_hip_roll, f.lateral_assist);
+  std::optional<engine::ControllerStart> walking;
+  if (f.start == "walking") walking = engine::ControllerStart{"walking", f.start_lateral, f.start_hip_roll};
+  apply_start_flags(setup, walking, f.lateral_assist);
   model::LateralAssist probe(setup.lateral_assist);
   const double t0 = 2.0;
   double x_t0 = 0, theta_sum = 0, lat_sum = 0;
