@@ -372,17 +372,27 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       if (auto v = r.number(*t, "objective.", "delay_s", 0, 10)) o.delay_s = *v;
     } else if (o.type == ObjectiveType::walk) {
       r.allow(*t, "objective.", {"type", "trials", "assist_weight", "torso_weight", "torso_pitch_ref",
-                                 "torso_roll_weight", "collision_weight", "heading_weight"});
+                                 "torso_roll_weight", "collision_weight", "heading_weight", "v_refs"});
       if (auto v = r.number(*t, "objective.", "assist_weight", 0, 1e5)) o.assist_weight = *v;
       if (auto v = r.number(*t, "objective.", "torso_weight", 0, 1e5)) o.torso_weight = *v;
       if (auto v = r.number(*t, "objective.", "torso_pitch_ref", -0.5, 0.5)) o.torso_pitch_ref = *v;
       if (auto v = r.number(*t, "objective.", "torso_roll_weight", 0, 1e5)) o.torso_roll_weight = *v;
       if (auto v = r.number(*t, "objective.", "collision_weight", 0, 1e5)) o.collision_weight = *v;
       if (auto v = r.number(*t, "objective.", "heading_weight", 0, 1e5)) o.heading_weight = *v;
+      if (const toml::node* n = t->get("v_refs")) {
+        if (!n->is_array()) r.fail("objective.v_refs", "expected a list of speeds [m/s]");
+        o.v_refs = axis_values(r, *n, "objective.v_refs", kVRefMin, kVRefMax);
+      }
     } else {
       r.allow(*t, "objective.", {"type", "trials"});
     }
     if (auto v = r.integer(*t, "objective.", "trials", 1, 1000)) o.trials = static_cast<std::size_t>(*v);
+    if (!o.v_refs.empty() && o.trials % o.v_refs.size() != 0)
+      r.fail("objective.trials", fmt::format("{} is not a multiple of the {} speeds in objective.v_refs (every speed "
+                                             "gets the same number of trials)",
+                                             o.trials, o.v_refs.size()));
+    if (!o.v_refs.empty() && c.axis_index("v_ref") >= 0)
+      r.fail("objective.v_refs", "conflicts with the grid.v_ref axis (a job's speed is one or the other)");
   }
 
   // [scenario]

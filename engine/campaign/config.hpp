@@ -82,6 +82,10 @@ struct ObjectiveConfig {
   double torso_roll_weight = 0; // x mean |torso roll| [1/rad]
   double collision_weight = 0;  // x leg-leg collisions per simulated second
   double heading_weight = 0;    // x |heading change| per simulated second [s/rad]
+  // walk only: target speeds the trials cycle through (trial t at v_refs[t % n]; trials a multiple
+  // of n), the authors' fitness averaged over a grid of speeds for optimizing the speed laws.
+  // Empty: every trial at the job's v_ref (scenario or grid axis).
+  std::vector<double> v_refs;
   // analytic_sphere only (a test objective, no robot)
   double centre = 0.3;  // optimum of every normalised coordinate
   double noise = 0.0;   // amplitude of a deterministic per-trial perturbation drawn from the seed

@@ -67,9 +67,16 @@ std::uint64_t optimizer_seed(std::uint64_t js) { return mix_seed(js, ~0ull); }
 
 JobEvaluator::JobEvaluator(const CampaignConfig& cfg, const JobSpec& job)
     : cfg_(cfg), job_(job), job_seed_(job_seed(cfg.seed, job.id)), controller_(cfg.job_controller(job)) {
-  const Scenario sc = cfg.job_scenario(job);
-  setup_ = make_setup(sc, cfg.physics);
-  v_ref_ = cfg.job_v_ref(job);
+  Scenario sc = cfg.job_scenario(job);
+  if (cfg.objective.v_refs.empty()) {
+    setups_.push_back(make_setup(sc, cfg.physics));
+    v_refs_.push_back(cfg.job_v_ref(job));
+  }
+  for (double v : cfg.objective.v_refs) {
+    sc.v_ref = Schedule::constant(v);
+    setups_.push_back(make_setup(sc, cfg.physics));
+    v_refs_.push_back(v);
+  }
 }
 
 ControllerConfig JobEvaluator::controller_for(const optim::Point& x01) const {
@@ -102,7 +109,8 @@ std::vector<CandidateOutcome> JobEvaluator::evaluate(Farm& farm, const std::vect
       Trial* slot = &out[k * trials + t];
       const optim::Point* x = &xs[k];
       const model::ControllerSpec* spec = specs[k].get();
-      tasks.push_back([this, slot, x, spec, seed, &obj] {
+      const std::size_t speed = t % setups_.size();
+      tasks.push_back([this, slot, x, spec, seed, speed, &obj] {
         if (obj.type == ObjectiveType::analytic_sphere) {
           if (obj.delay_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(obj.delay_s));
           bool failed = false;
@@ -110,7 +118,7 @@ std::vector<CandidateOutcome> JobEvaluator::evaluate(Farm& farm, const std::vect
           slot->diverged = failed;
           return;
         }
-        EpisodeSetup s = setup_;
+        EpisodeSetup s = setups_[speed];
         bool have_origin = false;
         double x0 = 0, y0 = 0, drift2 = 0;
         if (obj.type == ObjectiveType::stand) {
@@ -127,9 +135,9 @@ std::vector<CandidateOutcome> JobEvaluator::evaluate(Farm& farm, const std::vect
         if (slot->diverged) {
           slot->cost = kInf;
         } else if (obj.type == ObjectiveType::walk) {
-          slot->cost = walk_cost(slot->r, v_ref_, setup_.duration_s, cfg_.objective);
+          slot->cost = walk_cost(slot->r, v_refs_[speed], s.duration_s, cfg_.objective);
         } else {
-          slot->cost = stand_cost(slot->r, std::sqrt(drift2), setup_.duration_s);
+          slot->cost = stand_cost(slot->r, std::sqrt(drift2), s.duration_s);
         }
       });
     }

@@ -48,6 +48,8 @@ struct CandidateOutcome {
   double time_s = 0, distance_m = 0, mean_speed_mps = 0;
 };
 
+// Trial t of a candidate runs at v_refs[t % v_refs.size()] when [objective] v_refs is given (the
+// cost then averages over the speeds), else at the job's v_ref.
 // Seeds: job = mix(campaign seed, job id); episode = mix(mix(mix(job, iteration), particle), trial);
 // optimizer = mix(job, 2^64 - 1). mix = engine::mix_seed.
 std::uint64_t job_seed(std::uint64_t campaign_seed, std::size_t job);
@@ -72,8 +74,10 @@ class JobEvaluator {
   JobSpec job_;
   std::uint64_t job_seed_;
   ControllerConfig controller_;  // base + grid parameters
-  EpisodeSetup setup_;
-  double v_ref_ = 0;
+  // one setup and target speed per entry of [objective] v_refs (else one: the job's v_ref);
+  // trial t runs setups_[t % n] and is scored against v_refs_[t % n]
+  std::vector<EpisodeSetup> setups_;
+  std::vector<double> v_refs_;
 };
 
 }  // namespace nw::engine::campaign

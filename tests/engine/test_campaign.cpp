@@ -316,6 +316,36 @@ TEST(CampaignObjective, WalkAndStandFormulas) {
   EXPECT_TRUE(failed);
 }
 
+// [objective] v_refs: trial t runs at v_refs[t % n] and is scored against that speed. The stand
+// controller barely moves (speed ~0) whatever v_ref, so its walk cost is about 800 - 300 exp(-10 v_ref^2) per trial:
+// the mean over two speeds sits between the costs at each speed.
+TEST(CampaignObjective, VRefsCycleThroughTheTrials) {
+  const std::string walk = replace(replace(kRealStand, "type = \"stand\"", "type = \"walk\"\ntrials = 2"),
+                                   "duration_s = 0.3", "duration_s = 0.3\nv_ref = 0.6");
+  auto cost = [](const std::string& text) {
+    const CampaignConfig c = parse_campaign_config(text, "c.toml", root_dir().string());
+    const JobEvaluator ev(c, c.jobs[0]);
+    Farm farm(2);
+    const auto out = ev.evaluate(farm, {optim::Point{0.5}}, 0, 0);
+    EXPECT_EQ(out[0].episodes, 2u);
+    return out[0].cost;
+  };
+  const auto with = [&](const std::string& speeds) { return replace(walk, "trials = 2", "trials = 2\nv_refs = " + speeds); };
+  // one speed equal to the scenario's: bit-identical to no v_refs
+  EXPECT_EQ(cost(with("[0.6]")), cost(walk));
+  const double c02 = cost(with("[0.2]")), c06 = cost(walk), mixed = cost(with("[0.2, 0.6]"));
+  EXPECT_NEAR(c02, 800.0 - 300.0 * std::exp(-0.4), 15.0);  // the waist drifts by a few cm/s
+  EXPECT_NEAR(c06, 800.0 - 300.0 * std::exp(-3.6), 15.0);
+  EXPECT_NEAR(mixed, 0.5 * (c02 + c06), 5.0);
+  EXPECT_GT(mixed, c02 + 50.0);
+  EXPECT_LT(mixed, c06 - 50.0);
+  // validation: trials a multiple of the speeds, no clash with a grid.v_ref axis, speeds in range
+  expect_config_error(with("[0.2, 0.4, 0.6]"), {"objective.trials", "multiple of the 3 speeds"});
+  expect_config_error(replace(with("[0.2, 0.6]"), "repeats = 2", "v_ref = [0.5]"), {"objective.v_refs", "grid.v_ref"});
+  expect_config_error(with("[0.2, 2.0]"), {"objective.v_refs[1]", "[0, 1.5]"});
+  expect_config_error(with("0.5"), {"objective.v_refs", "list"});
+}
+
 // ---- checkpoints ---------------------------------------------------------------------------------
 
 TEST(CampaignCheckpoint, DetectsTruncationAndCorruptionAndFallsBack) {
