@@ -1,6 +1,6 @@
 // The committed straight-walking reference (results/reference/straight.toml) walking released
 // from its declared start (docs/walking.md). A regression floor, not the acceptance: the
-// floor is well below what the file was measured to do (docs/walking.md, "Session 3"), so a
+// floor is well below what the file was measured to do (docs/walking.md, "Session 4"), so a
 // change that breaks the walking (a sign, a sensor, the muscles, the start) fails it.
 #include <gtest/gtest.h>
 
@@ -32,5 +32,5 @@ TEST(StraightReference, WalksReleasedFromItsDeclaredStart) {
     EXPECT_LT(r.mean_speed_mps, 1.0) << "seed " << seed;
     total += r.time_s;
   }
-  EXPECT_GE(total / 3.0, 6.0);  // measured 13.1 s (16.2, 7.1, 15.9) with stage 9l's best
+  EXPECT_GE(total / 3.0, 6.0);  // measured 9.7 s (20.0, 5.0, 4.1) with stage 9m's best
 }
