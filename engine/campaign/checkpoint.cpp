@@ -114,4 +114,17 @@ std::optional<LoadedJson> load_checked_json(const std::string& path, std::vector
   return std::nullopt;
 }
 
+void write_text_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw CampaignError(path + ": cannot write");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw CampaignError(path + ": cannot write: " + ec.message());
+}
+
 }  // namespace nw::engine::campaign

@@ -24,6 +24,9 @@ inline constexpr int kCheckpointFormatVersion = 1;
 // Throws CampaignError on an I/O error.
 void write_checked_file(const std::string& path, const std::string& body, bool keep_prev = true);
 
+// A plain atomic text write (temporary file, flush, rename), for exported tables. Throws CampaignError.
+void write_text_atomic(const std::string& path, const std::string& text);
+
 // Reads and verifies a checked file; returns the body. Throws CampaignError (missing, truncated,
 // checksum mismatch, unknown version), naming the file.
 std::string read_checked_file(const std::string& path);

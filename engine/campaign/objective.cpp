@@ -65,6 +65,8 @@ std::uint64_t episode_seed(std::uint64_t js, std::size_t iteration, std::size_t 
 
 std::uint64_t optimizer_seed(std::uint64_t js) { return mix_seed(js, ~0ull); }
 
+std::uint64_t validation_seed(std::uint64_t js, std::size_t trial) { return mix_seed(mix_seed(js, kValidationStream), trial); }
+
 JobEvaluator::JobEvaluator(const CampaignConfig& cfg, const JobSpec& job)
     : cfg_(cfg), job_(job), job_seed_(job_seed(cfg.seed, job.id)), controller_(cfg.job_controller(job)) {
   Scenario sc = cfg.job_scenario(job);
@@ -91,7 +93,20 @@ ControllerConfig JobEvaluator::controller_for(const optim::Point& x01) const {
 
 std::vector<CandidateOutcome> JobEvaluator::evaluate(Farm& farm, const std::vector<optim::Point>& xs,
                                                       std::size_t iteration, std::size_t first_particle) const {
-  const std::size_t trials = cfg_.objective.trials;
+  return run_trials(farm, xs, cfg_.objective.trials, 0, [&](std::size_t k, std::size_t t) {
+    return episode_seed(job_seed_, iteration, first_particle + k, t);
+  });
+}
+
+std::vector<CandidateOutcome> JobEvaluator::validate(Farm& farm, const std::vector<optim::Point>& xs,
+                                                      std::size_t first_trial, std::size_t trials) const {
+  return run_trials(farm, xs, trials, first_trial % setups_.size(),
+                    [&](std::size_t, std::size_t t) { return validation_seed(job_seed_, first_trial + t); });
+}
+
+std::vector<CandidateOutcome> JobEvaluator::run_trials(
+    Farm& farm, const std::vector<optim::Point>& xs, std::size_t trials, std::size_t speed_offset,
+    const std::function<std::uint64_t(std::size_t, std::size_t)>& seed_of) const {
   const ObjectiveConfig& obj = cfg_.objective;
   struct Trial {
     double cost = 0;
@@ -105,11 +120,11 @@ std::vector<CandidateOutcome> JobEvaluator::evaluate(Farm& farm, const std::vect
   for (std::size_t k = 0; k < xs.size(); ++k) {
     if (obj.needs_robot()) specs[k] = make_controller(controller_for(xs[k]));
     for (std::size_t t = 0; t < trials; ++t) {
-      const std::uint64_t seed = episode_seed(job_seed_, iteration, first_particle + k, t);
+      const std::uint64_t seed = seed_of(k, t);
       Trial* slot = &out[k * trials + t];
       const optim::Point* x = &xs[k];
       const model::ControllerSpec* spec = specs[k].get();
-      const std::size_t speed = t % setups_.size();
+      const std::size_t speed = (t + speed_offset) % setups_.size();
       tasks.push_back([this, slot, x, spec, seed, speed, &obj] {
         if (obj.type == ObjectiveType::analytic_sphere) {
           if (obj.delay_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(obj.delay_s));
@@ -157,9 +172,17 @@ std::vector<CandidateOutcome> JobEvaluator::evaluate(Farm& farm, const std::vect
       c.time_s += tr.r.time_s;
       c.distance_m += tr.r.distance_m;
       c.mean_speed_mps += tr.r.mean_speed_mps;
+      if (!tr.diverged && tr.r.status == EpisodeStatus::Ok && !tr.r.fell) ++c.completed;
     }
     c.failed = c.diverged > 0;
     c.cost = c.failed ? kInf : sum / static_cast<double>(trials);
+    if (c.failed) {
+      c.cost_sd = kInf;
+    } else if (trials > 1) {
+      double ss = 0;
+      for (std::size_t t = 0; t < trials; ++t) ss += (out[k * trials + t].cost - c.cost) * (out[k * trials + t].cost - c.cost);
+      c.cost_sd = std::sqrt(ss / static_cast<double>(trials - 1));
+    }
     c.time_s /= static_cast<double>(trials);
     c.distance_m /= static_cast<double>(trials);
     c.mean_speed_mps /= static_cast<double>(trials);

@@ -18,6 +18,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -46,6 +47,8 @@ struct CandidateOutcome {
   double sim_s = 0;          // simulated time of all its episodes
   // means over trials (0 for analytic objectives)
   double time_s = 0, distance_m = 0, mean_speed_mps = 0;
+  double cost_sd = 0;         // sample standard deviation of the trial costs (0 for one trial; inf if failed)
+  std::size_t completed = 0;  // trials that ran the whole duration (no fall, no divergence)
 };
 
 // Trial t of a candidate runs at v_refs[t % v_refs.size()] when [objective] v_refs is given (the
@@ -55,6 +58,10 @@ struct CandidateOutcome {
 std::uint64_t job_seed(std::uint64_t campaign_seed, std::size_t job);
 std::uint64_t episode_seed(std::uint64_t job_seed, std::size_t iteration, std::size_t particle, std::size_t trial);
 std::uint64_t optimizer_seed(std::uint64_t job_seed);
+// Validation trial t of a job (campaign validate): the same seed for every candidate (common random
+// numbers), from a stream that no training episode uses: mix(mix(job, kValidationStream), t).
+inline constexpr std::uint64_t kValidationStream = 0x76616c6964617465ull;  // "validate"
+std::uint64_t validation_seed(std::uint64_t job_seed, std::size_t trial);
 
 // Evaluates candidates of one job on a farm. Immutable after construction; thread-safe.
 class JobEvaluator {
@@ -65,11 +72,21 @@ class JobEvaluator {
   std::vector<CandidateOutcome> evaluate(Farm& farm, const std::vector<optim::Point>& xs, std::size_t iteration,
                                          std::size_t first_particle) const;
 
+  // Candidate k runs validation trials first_trial .. first_trial + trials - 1 (validation_seed; the same
+  // seeds for every candidate); trial t at v_refs[t % n] as in training.
+  std::vector<CandidateOutcome> validate(Farm& farm, const std::vector<optim::Point>& xs, std::size_t first_trial,
+                                         std::size_t trials) const;
+
   std::uint64_t seed() const { return job_seed_; }
   // the job's controller config with a candidate's free parameters applied
   ControllerConfig controller_for(const optim::Point& x01) const;
 
  private:
+  // trial t of candidate k (t = 0 .. trials - 1) gets seed_of(k, t) and runs at speed (t + speed_offset) % n
+  std::vector<CandidateOutcome> run_trials(Farm& farm, const std::vector<optim::Point>& xs, std::size_t trials,
+                                           std::size_t speed_offset,
+                                           const std::function<std::uint64_t(std::size_t, std::size_t)>& seed_of) const;
+
   const CampaignConfig& cfg_;
   JobSpec job_;
   std::uint64_t job_seed_;

@@ -64,20 +64,6 @@ double get_double(const nlohmann::json& j, const char* key) {
   }
 }
 
-// A plain atomic text write (temporary file, flush, rename) for the exported tables.
-void write_text_atomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw CampaignError(path + ": cannot write");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw CampaignError(path + ": cannot write: " + ec.message());
-}
-
 struct Stopped {};    // the stop hook fired: unwind without writing
 struct JobFailed {};  // a whole iteration failed: the job is over (its checkpoint is written)
 
@@ -149,6 +135,32 @@ CampaignConfig load_checked_config(const std::string& dir, Meta& meta, const Res
     write_checked_file((fs::path(dir) / "campaign.json").string(), meta.to_json().dump(2));
   }
   return cfg;
+}
+
+// The PSO of a job: the config's options (with the base controller as its first particle if
+// start_from_base), restored from the job's checkpointed state if it has one.
+optim::Pso job_pso(const CampaignConfig& cfg, const JobState& st) {
+  const JobSpec& job = cfg.jobs[st.job];
+  optim::PsoOptions po = cfg.optimizer.pso;
+  if (cfg.optimizer.start_from_base) {
+    // The job's controller (base file + grid values) in normalised free coordinates.
+    const ControllerConfig base = cfg.job_controller(job);
+    std::vector<double> phys;
+    for (const auto& prm : cfg.space.parameters()) {
+      const double v = prm.fixed ? *prm.fixed : base.params.get(prm.name);
+      phys.push_back(prm.fixed ? v : std::clamp(v, prm.lower, prm.upper));
+    }
+    po.initial_points = {cfg.space.to_normalised(phys)};
+  }
+  optim::Pso pso(cfg.space.dimension(), po, optimizer_seed(job_seed(cfg.seed, job.id)));
+  if (!st.optimizer.is_null()) {
+    try {
+      pso.load(st.optimizer);
+    } catch (const std::invalid_argument& e) {
+      throw CampaignError(std::string("the checkpoint's optimizer state does not fit the config: ") + e.what());
+    }
+  }
+  return pso;
 }
 
 struct LoadedJob {
@@ -366,25 +378,7 @@ class Run {
     JobState& st = lj.state;
     const JobSpec& job = cfg_.jobs[st.job];
     const JobEvaluator ev(cfg_, job);
-    optim::PsoOptions po = cfg_.optimizer.pso;
-    if (cfg_.optimizer.start_from_base) {
-      // The job's controller (base file + grid values) in normalised free coordinates.
-      const ControllerConfig base = cfg_.job_controller(job);
-      std::vector<double> phys;
-      for (const auto& prm : cfg_.space.parameters()) {
-        const double v = prm.fixed ? *prm.fixed : base.params.get(prm.name);
-        phys.push_back(prm.fixed ? v : std::clamp(v, prm.lower, prm.upper));
-      }
-      po.initial_points = {cfg_.space.to_normalised(phys)};
-    }
-    optim::Pso pso(cfg_.space.dimension(), po, optimizer_seed(ev.seed()));
-    if (!st.optimizer.is_null()) {
-      try {
-        pso.load(st.optimizer);
-      } catch (const std::invalid_argument& e) {
-        throw CampaignError(std::string("the checkpoint's optimizer state does not fit the config: ") + e.what());
-      }
-    }
+    optim::Pso pso = job_pso(cfg_, st);
     while (!pso.done()) {
       st.status = "running";
       if (stop_) throw Stopped{};
@@ -624,12 +618,44 @@ RunSummary resume_campaign(const std::string& dir, const RunOptions& options, co
   return s;
 }
 
-void export_campaign(const std::string& dir, const ResumeOptions& ro, std::ostream* messages) {
+CampaignSnapshot load_campaign(const std::string& dir, const ResumeOptions& ro, std::ostream* messages) {
   std::ostream& msg = messages ? *messages : std::cerr;
   Meta meta = Meta::load(dir);
-  const CampaignConfig cfg = load_checked_config(dir, meta, ro, msg, false);
-  std::vector<JobState> states;
-  for (std::size_t i = 0; i < cfg.jobs.size(); ++i) states.push_back(load_job(dir, i, meta, ro.force, msg).state);
+  CampaignSnapshot snap{load_checked_config(dir, meta, ro, msg, false), {}};
+  for (std::size_t i = 0; i < snap.cfg.jobs.size(); ++i)
+    snap.states.push_back(load_job(dir, i, meta, ro.force, msg).state);
+  return snap;
+}
+
+std::vector<TrainedCandidate> job_candidates(const CampaignConfig& cfg, const JobState& st) {
+  std::vector<TrainedCandidate> out;
+  if (cfg.optimizer.type == OptimizerType::pso) {
+    if (st.optimizer.is_null()) return out;
+    const optim::Pso pso = job_pso(cfg, st);
+    const auto& p = pso.personal_bests();
+    const auto& c = pso.personal_best_costs();
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (std::isfinite(c[i])) out.push_back({p[i], c[i], fmt::format("pbest {}", i)});
+  } else {
+    for (std::size_t i = 0; i < st.nlopt_log.size(); ++i)
+      if (std::isfinite(st.nlopt_log[i].cost)) out.push_back({st.nlopt_log[i].x, st.nlopt_log[i].cost, fmt::format("eval {}", i)});
+  }
+  // best first (stable: the lower index first on ties), then drop repeated points
+  std::stable_sort(out.begin(), out.end(),
+                   [](const TrainedCandidate& a, const TrainedCandidate& b) { return a.train_cost < b.train_cost; });
+  std::vector<TrainedCandidate> distinct;
+  for (auto& cand : out) {
+    const bool seen = std::any_of(distinct.begin(), distinct.end(), [&](const TrainedCandidate& d) { return d.x == cand.x; });
+    if (!seen) distinct.push_back(std::move(cand));
+  }
+  return distinct;
+}
+
+void export_campaign(const std::string& dir, const ResumeOptions& ro, std::ostream* messages) {
+  std::ostream& msg = messages ? *messages : std::cerr;
+  const CampaignSnapshot snap = load_campaign(dir, ro, &msg);
+  const CampaignConfig& cfg = snap.cfg;
+  const std::vector<JobState>& states = snap.states;
   const auto free_names = cfg.space.free_names();
 
   std::string fin = "job";

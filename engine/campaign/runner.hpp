@@ -92,6 +92,23 @@ RunSummary resume_campaign(const std::string& dir, const RunOptions& options, co
 // Writes final.csv, history.csv, timing.csv and best/job_<id>.toml from the checkpoints.
 void export_campaign(const std::string& dir, const ResumeOptions& resume = {}, std::ostream* messages = nullptr);
 
+// The config of a campaign directory (hash-checked as export does) and every job's state from its
+// checkpoint (a job without one is "pending"). No writes.
+struct CampaignSnapshot {
+  CampaignConfig cfg;
+  std::vector<JobState> states;
+};
+CampaignSnapshot load_campaign(const std::string& dir, const ResumeOptions& resume = {}, std::ostream* messages = nullptr);
+
+// A job's candidates worth re-evaluating, best training cost first, distinct, finite costs only: the
+// PSO's personal bests (its global best among them), or NLopt's evaluations. Normalised points.
+struct TrainedCandidate {
+  optim::Point x;
+  double train_cost = 0;
+  std::string source;  // "pbest <particle>" or "eval <index>"
+};
+std::vector<TrainedCandidate> job_candidates(const CampaignConfig& cfg, const JobState& state);
+
 // Per-job status from the checkpoints (no writes).
 nlohmann::json campaign_status(const std::string& dir);
 

@@ -1,5 +1,6 @@
 #include "experiments/cli/cmd_campaign.hpp"
 
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -9,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "engine/campaign/runner.hpp"
+#include "engine/campaign/validate.hpp"
 
 namespace nw::cli {
 
@@ -25,6 +27,7 @@ struct CampaignFlags {
   bool json = false;
   bool no_progress = false;
   std::string config_override;
+  camp::ValidateOptions validate;
 };
 
 [[noreturn]] void fail(const std::string& what, int code) {
@@ -130,6 +133,69 @@ void add_campaign_command(CLI::App& app) {
                                j["max_iterations"].get<std::size_t>(), j["evaluations"].get<std::size_t>(),
                                j["failures"].get<std::size_t>(), best, note);
     }
+  });
+
+  auto* val = cmd->add_subcommand(
+      "validate",
+      "Re-evaluate each job's best candidates (PSO personal bests) on the same validation episodes and rank them");
+  val->add_option("dir", f->dir, "campaign directory")->required();
+  val->add_option("--top", f->validate.top, "candidates per job: the best training costs (>= 1)")->capture_default_str();
+  val->add_option("--trials", f->validate.trials, "validation episodes per candidate (>= 1)")->capture_default_str();
+  val->add_option("--first-trial", f->validate.first_trial,
+                  "first validation trial (trials first .. first + trials - 1; another range gives other seeds)")
+      ->capture_default_str();
+  val->add_option("--job", f->validate.jobs, "job(s) to validate (default: all)");
+  val->add_option("--threads", f->threads, "farm threads (0 = all hardware threads)")->capture_default_str();
+  val->add_option("--out", f->validate.out, "output directory (default DIR/validation)");
+  val->add_flag("--overwrite", f->validate.overwrite, "replace an earlier validation in the output directory");
+  val->add_flag("--force", f->force, "validate even if the config changed since the campaign started");
+  val->add_option("--config", f->config_override, "the campaign's config, if it moved");
+  val->add_flag("--json", f->json, "print the result as JSON on stdout");
+  val->callback([f] {
+    camp::ValidateOptions o = f->validate;
+    o.threads = f->threads;
+    o.resume = {f->force, f->config_override};
+    std::vector<camp::JobValidation> res;
+    try {
+      res = camp::validate_campaign(f->dir, o);
+    } catch (const camp::CampaignError& e) {
+      fail(e.what(), 2);
+    } catch (const std::exception& e) {
+      fail(e.what(), 1);
+    }
+    const std::string out = o.out.empty() ? f->dir + "/validation" : o.out;
+    if (f->json) {
+      nlohmann::json j = nlohmann::json::array();
+      for (const auto& jv : res)
+        for (std::size_t r = 0; r < jv.candidates.size(); ++r) {
+          const auto& c = jv.candidates[r];
+          j.push_back({{"job", jv.job}, {"validation_rank", r}, {"train_rank", c.train_rank},
+                       {"source", c.trained.source}, {"train_cost", c.trained.train_cost},
+                       {"validation_cost", std::isfinite(c.validation.cost) ? nlohmann::json(c.validation.cost)
+                                                                              : nlohmann::json(nullptr)},
+                       {"completed", c.validation.completed}, {"trials", c.validation.episodes},
+                       {"mean_time_s", c.validation.time_s}, {"mean_speed_mps", c.validation.mean_speed_mps}});
+        }
+      std::cout << j.dump(2) << "\n";
+    } else {
+      for (const auto& jv : res) {
+        std::cout << fmt::format("job {}: {} candidates, validation trials {}..{}\n", jv.job, jv.candidates.size(),
+                                 o.first_trial, o.first_trial + o.trials - 1);
+        std::cout << fmt::format("{:>5} {:>6} {:>10} {:>11} {:>16} {:>10} {:>9} {:>8}\n", "rank", "train", "source",
+                                 "train_cost", "validation_cost", "completed", "time_s", "speed");
+        for (std::size_t r = 0; r < jv.candidates.size(); ++r) {
+          const auto& c = jv.candidates[r];
+          const double se = c.validation.episodes > 0
+                                ? c.validation.cost_sd / std::sqrt(static_cast<double>(c.validation.episodes))
+                                : 0.0;
+          std::cout << fmt::format("{:>5} {:>6} {:>10} {:>11.1f} {:>9.1f} +-{:<5.1f} {:>5}/{:<4} {:>9.2f} {:>8.3f}\n", r,
+                                   c.train_rank, c.trained.source, c.trained.train_cost, c.validation.cost, se,
+                                   c.validation.completed, c.validation.episodes, c.validation.time_s,
+                                   c.validation.mean_speed_mps);
+        }
+      }
+    }
+    std::cerr << "campaign: wrote " << out << "/validation.json, job_<id>.csv, job_<id>_best.toml\n";
   });
 
   auto* exp = cmd->add_subcommand("export", "Write final.csv, history.csv, timing.csv and best/ from the checkpoints");

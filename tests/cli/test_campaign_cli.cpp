@@ -198,3 +198,31 @@ TEST(CampaignCli, RefusalsExitCodesStatusAndExport) {
   EXPECT_NE(read_file(out).find("bad.toml: key"), std::string::npos) << read_file(out);
   EXPECT_EQ(run({"campaign", "status", (d / "nothing").string()}, out), 2);
 }
+
+TEST(CampaignCli, ValidateWritesItsTablesAndRefusesToOverwrite) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_config(d, kConfig);
+  const fs::path out = d / "cmd.log";
+  const std::string dir = (d / "c").string();
+  ASSERT_EQ(run({"campaign", "run", cfg, "--out", dir}, out), 0) << read_file(out);
+  const fs::path js = d / "validate.json";
+  ASSERT_EQ(run({"campaign", "validate", dir, "--top", "3", "--trials", "2", "--json"}, js), 0) << read_file(js);
+  // stdout and stderr share the file: the JSON is the stdout part, before the closing message
+  const std::string text = read_file(js);
+  const auto j = nlohmann::json::parse(text.substr(text.find('['), text.rfind(']') - text.find('[') + 1));
+  ASSERT_TRUE(j.is_array());
+  ASSERT_FALSE(j.empty());
+  for (const char* k : {"job", "validation_rank", "train_rank", "source", "train_cost", "validation_cost", "completed",
+                        "trials"})
+    EXPECT_TRUE(j[0].contains(k)) << k;
+  for (const char* f : {"validation.json", "job_0.csv", "job_0_best.toml"})
+    EXPECT_TRUE(fs::exists(d / "c" / "validation" / f)) << f;
+  const std::string kept = read_file(d / "c" / "validation" / "job_0.csv");
+  EXPECT_EQ(run({"campaign", "validate", dir, "--trials", "3"}, out), 2);
+  EXPECT_NE(read_file(out).find("--overwrite"), std::string::npos) << read_file(out);
+  EXPECT_EQ(read_file(d / "c" / "validation" / "job_0.csv"), kept);
+  EXPECT_EQ(run({"campaign", "validate", dir, "--top", "0"}, out), 2);
+  EXPECT_NE(read_file(out).find("--top must be at least 1"), std::string::npos) << read_file(out);
+  EXPECT_EQ(run({"campaign", "validate", dir, "--help"}, out), 0);
+  EXPECT_NE(read_file(out).find("--first-trial"), std::string::npos);
+}

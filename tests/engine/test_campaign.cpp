@@ -17,6 +17,7 @@
 #include "engine/campaign/config.hpp"
 #include "engine/campaign/objective.hpp"
 #include "engine/campaign/runner.hpp"
+#include "engine/campaign/validate.hpp"
 #include "engine/controller_file.hpp"
 #include "optim/csv.hpp"
 
@@ -634,4 +635,157 @@ TEST(CampaignResume, ForcedLargerIterationsExtendFinishedPsoJobsExactly) {
   const std::string cfg8 = write_file(d / "c8.toml", longer);
   run_campaign(cfg8, (d / "y").string(), quiet(msg));
   expect_same_tables(d / "x", d / "y");
+}
+
+// ---- validate (noise-aware selection) --------------------------------------------------------------
+
+namespace {
+
+// What the analytic objective gives a point without its noise term.
+double noiseless_sphere(const optim::Point& x01, double centre) {
+  double s = 0;
+  for (double v : x01) s += (v - centre) * (v - centre);
+  return s;
+}
+
+ValidateOptions validate_options(std::ostream& msg, std::size_t top, std::size_t trials, std::size_t threads,
+                                 const fs::path& out) {
+  ValidateOptions o;
+  o.top = top;
+  o.trials = trials;
+  o.threads = threads;
+  o.out = out.string();
+  o.messages = &msg;
+  return o;
+}
+
+}  // namespace
+
+TEST(CampaignValidate, RanksPersonalBestsOnCommonSeedsWhateverTheThreads) {
+  // A noisy objective: the noise (up to 0.5) is larger than the spread of the personal bests, so the
+  // training costs rank them mostly by luck. Validation runs every candidate on the same seeds, so
+  // the noise is common to all of them and the ranking is the noiseless one, exactly.
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", replace(kAnalytic, "noise = 0.001", "noise = 0.5"));
+  std::ostringstream msg;
+  run_campaign(cfg, (d / "run").string(), quiet(msg));
+  const std::string final_before = read_file(d / "run" / "final.csv");
+  const std::string ckpt_before = read_file(d / "run" / "checkpoints" / "job_1.ckpt");
+
+  const auto one = validate_campaign((d / "run").string(), validate_options(msg, 5, 4, 1, d / "v1"));
+  const auto two = validate_campaign((d / "run").string(), validate_options(msg, 5, 4, 2, d / "v2"));
+  ASSERT_EQ(one.size(), 4u);
+  for (const char* f : {"validation.json", "job_0.csv", "job_3.csv", "job_2_best.toml"}) {
+    ASSERT_TRUE(fs::exists(d / "v1" / f)) << f;
+    if (std::string(f) != "validation.json")  // the JSON names its own directory
+      EXPECT_EQ(read_file(d / "v1" / f), read_file(d / "v2" / f)) << f << " differs between 1 and 2 threads";
+  }
+  // the campaign's own files are untouched
+  EXPECT_EQ(read_file(d / "run" / "final.csv"), final_before);
+  EXPECT_EQ(read_file(d / "run" / "checkpoints" / "job_1.ckpt"), ckpt_before);
+
+  const CampaignSnapshot snap = load_campaign((d / "run").string(), {}, &msg);
+  const double centre = snap.cfg.objective.centre;
+  for (const JobValidation& jv : one) {
+    ASSERT_EQ(jv.candidates.size(), 5u) << "job " << jv.job;  // 8 particles, 5 kept
+    std::set<std::size_t> ranks;
+    for (const auto& c : jv.candidates) ranks.insert(c.train_rank);
+    EXPECT_EQ(ranks, (std::set<std::size_t>{0, 1, 2, 3, 4}));
+    // the training costs are the checkpoint's personal-best costs, best first; rank 0 is the job's best
+    const auto trained = job_candidates(snap.cfg, snap.states[jv.job]);
+    for (const auto& c : jv.candidates) {
+      EXPECT_EQ(c.trained.train_cost, trained[c.train_rank].train_cost);
+      if (c.train_rank > 0) EXPECT_GE(c.trained.train_cost, trained[c.train_rank - 1].train_cost);
+    }
+    EXPECT_EQ(trained[0].train_cost, snap.states[jv.job].best_cost);
+    EXPECT_EQ(trained[0].x, snap.states[jv.job].best_x);
+    // common random numbers: validation cost = noiseless value + the same noise mean for everyone
+    const double noise = jv.candidates[0].validation.cost - noiseless_sphere(jv.candidates[0].trained.x, centre);
+    EXPECT_GT(noise, 0.0);
+    for (std::size_t r = 0; r < jv.candidates.size(); ++r) {
+      const auto& c = jv.candidates[r];
+      EXPECT_NEAR(c.validation.cost - noiseless_sphere(c.trained.x, centre), noise, 1e-12);
+      EXPECT_EQ(c.validation.episodes, 4u);
+      EXPECT_EQ(c.validation.completed, 4u);
+      if (r > 0) EXPECT_GE(c.validation.cost, jv.candidates[r - 1].validation.cost);
+    }
+    // the noise is the mean over the validation seeds, which no training episode uses
+    double mean_u = 0;
+    for (std::size_t t = 0; t < 4; ++t)
+      mean_u += 0.5 * optim::uniform01(mix_seed(validation_seed(job_seed(5, jv.job), t), 7)) / 4.0;
+    EXPECT_NEAR(noise, mean_u, 1e-12);
+  }
+
+  // the controller file holds the candidate that validates best; the CSV lists it first
+  const auto csv = optim::read_csv_file((d / "v1" / "job_2.csv").string());
+  ASSERT_EQ(csv.rows.size(), 5u);
+  EXPECT_EQ(csv.rows[0][csv.column("validation_rank")], "0");
+  const ControllerConfig best = load_controller_config((d / "v1" / "job_2_best.toml").string());
+  EXPECT_EQ(best.params.get("gain_scale"), std::stod(csv.rows[0][csv.column("gain_scale")]));
+  const auto js = nlohmann::json::parse(read_file(d / "v1" / "validation.json"));
+  EXPECT_EQ(js["trials"], 4);
+  EXPECT_EQ(js["jobs"][2]["best_source"], one[2].candidates[0].trained.source);
+
+  // another range of validation trials is another set of seeds
+  auto o = validate_options(msg, 5, 4, 2, d / "v3");
+  o.first_trial = 4;
+  o.jobs = {2};
+  const auto other = validate_campaign((d / "run").string(), o);
+  ASSERT_EQ(other.size(), 1u);
+  EXPECT_EQ(other[0].job, 2u);
+  EXPECT_NE(other[0].candidates[0].validation.cost, one[2].candidates[0].validation.cost);
+}
+
+TEST(CampaignValidate, NloptCandidatesAreItsEvaluations) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalyticNlopt);
+  std::ostringstream msg;
+  run_campaign(cfg, (d / "run").string(), quiet(msg));
+  const auto res = validate_campaign((d / "run").string(), validate_options(msg, 3, 2, 2, d / "v"));
+  ASSERT_EQ(res.size(), 3u);
+  const CampaignSnapshot snap = load_campaign((d / "run").string(), {}, &msg);
+  for (const auto& jv : res) {
+    ASSERT_EQ(jv.candidates.size(), 3u);
+    for (const auto& c : jv.candidates) EXPECT_EQ(c.trained.source.rfind("eval ", 0), 0u) << c.trained.source;
+    EXPECT_EQ(job_candidates(snap.cfg, snap.states[jv.job]).front().train_cost, snap.states[jv.job].best_cost);
+  }
+}
+
+TEST(CampaignValidate, BadOptionsAndAnEarlierValidationAreRefused) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  run_campaign(cfg, (d / "run").string(), quiet(msg));
+  auto expect_error = [&](ValidateOptions o, const std::string& fragment) {
+    try {
+      validate_campaign((d / "run").string(), o);
+      ADD_FAILURE() << "no error, expected: " << fragment;
+    } catch (const CampaignError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  expect_error(validate_options(msg, 0, 4, 1, d / "v"), "--top must be at least 1");
+  expect_error(validate_options(msg, 3, 0, 1, d / "v"), "--trials must be at least 1");
+  auto o = validate_options(msg, 3, 2, 1, d / "v");
+  o.jobs = {4};
+  expect_error(o, "--job 4 is out of range (the campaign has jobs 0 to 3)");
+  EXPECT_FALSE(fs::exists(d / "v"));  // nothing written on a refusal
+
+  // an earlier validation is kept unless --overwrite
+  validate_campaign((d / "run").string(), validate_options(msg, 3, 2, 1, d / "v"));
+  const std::string kept = read_file(d / "v" / "job_0.csv");
+  expect_error(validate_options(msg, 2, 3, 1, d / "v"), "already holds a validation");
+  EXPECT_EQ(read_file(d / "v" / "job_0.csv"), kept);
+  auto again = validate_options(msg, 2, 3, 1, d / "v");
+  again.overwrite = true;
+  validate_campaign((d / "run").string(), again);
+  EXPECT_NE(read_file(d / "v" / "job_0.csv"), kept);
+
+  // not a campaign
+  try {
+    validate_campaign((d / "nowhere").string(), validate_options(msg, 3, 2, 1, d / "v4"));
+    ADD_FAILURE() << "no error for a missing campaign";
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("nowhere"), std::string::npos) << e.what();
+  }
 }
