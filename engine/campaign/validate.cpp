@@ -111,14 +111,18 @@ std::vector<JobValidation> validate_campaign(const std::string& dir, const Valid
 
     const ValidatedCandidate& best = jv.candidates.front();
     const JobEvaluator ev(cfg, cfg.jobs[jv.job]);
-    ControllerConfig c = ev.controller_for(best.trained.x);
-    c.description = fmt::format(
-        "campaign {} job {}: validated best ({}, training rank {}, training cost {}): validation cost {} +- {} (se) "
-        "over validation trials {}..{}, {} of {} ran the whole duration",
-        cfg.name, jv.job, best.trained.source, best.train_rank, num(best.trained.train_cost), num(best.validation.cost),
-        num(standard_error(best.validation)), o.first_trial, o.first_trial + o.trials - 1, best.validation.completed,
-        best.validation.episodes);
-    save_controller_config((out / fmt::format("job_{}_best.toml", jv.job)).string(), c);
+    for (std::size_t r = 0; r < std::min(std::max<std::size_t>(1, o.controllers), jv.candidates.size()); ++r) {
+      const ValidatedCandidate& v = jv.candidates[r];
+      ControllerConfig c = ev.controller_for(v.trained.x);
+      c.description = fmt::format(
+          "campaign {} job {}: validation rank {} ({}, training rank {}, training cost {}): validation cost {} +- {} "
+          "(se) over validation trials {}..{}, {} of {} ran the whole duration",
+          cfg.name, jv.job, r, v.trained.source, v.train_rank, num(v.trained.train_cost), num(v.validation.cost),
+          num(standard_error(v.validation)), o.first_trial, o.first_trial + o.trials - 1, v.validation.completed,
+          v.validation.episodes);
+      if (r == 0) save_controller_config((out / fmt::format("job_{}_best.toml", jv.job)).string(), c);
+      if (o.controllers > 1) save_controller_config((out / fmt::format("job_{}_rank_{}.toml", jv.job, r)).string(), c);
+    }
 
     const auto train_best = std::find_if(jv.candidates.begin(), jv.candidates.end(),
                                          [](const ValidatedCandidate& v) { return v.train_rank == 0; });

@@ -10,7 +10,8 @@
 //
 // Writes, into OUT (default DIR/validation; refused if it already holds a validation.json unless
 // overwrite): job_<id>.csv (one row per candidate, best validation cost first), job_<id>_best.toml
-// (the controller that validates best; neurowalk walk --controller) and validation.json (settings and
+// (the controller that validates best; neurowalk walk --controller), with `controllers` > 1 also
+// job_<id>_rank_<r>.toml for the next ones (r = 0 is the best), and validation.json (settings and
 // per-job summary). Deterministic: the same campaign state and options give byte-identical files for
 // any thread count. Reads the checkpoints only; never writes into the campaign's own files.
 #pragma once
@@ -32,6 +33,7 @@ struct ValidateOptions {
   std::vector<std::size_t> jobs; // jobs to validate (empty = every job that has candidates)
   std::size_t threads = 0;       // farm threads (0 = all hardware threads)
   std::string out;               // output directory ("" = DIR/validation)
+  std::size_t controllers = 1;   // also write job_<id>_rank_<r>.toml for the first r < controllers (1 = only _best)
   bool overwrite = false;        // replace an earlier validation in OUT
   ResumeOptions resume;          // --force / --config, as for export
   std::ostream* messages = nullptr;  // progress lines (nullptr = std::cerr)

@@ -147,6 +147,9 @@ void add_campaign_command(CLI::App& app) {
   val->add_option("--job", f->validate.jobs, "job(s) to validate (default: all)");
   val->add_option("--threads", f->threads, "farm threads (0 = all hardware threads)")->capture_default_str();
   val->add_option("--out", f->validate.out, "output directory (default DIR/validation)");
+  val->add_option("--controllers", f->validate.controllers,
+                  "also write job_<id>_rank_<r>.toml for the first r < N candidates (1 = only job_<id>_best.toml)")
+      ->capture_default_str();
   val->add_flag("--overwrite", f->validate.overwrite, "replace an earlier validation in the output directory");
   val->add_flag("--force", f->force, "validate even if the config changed since the campaign started");
   val->add_option("--config", f->config_override, "the campaign's config, if it moved");

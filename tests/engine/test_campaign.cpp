@@ -726,6 +726,19 @@ TEST(CampaignValidate, RanksPersonalBestsOnCommonSeedsWhateverTheThreads) {
   EXPECT_EQ(js["trials"], 4);
   EXPECT_EQ(js["jobs"][2]["best_source"], one[2].candidates[0].trained.source);
 
+  // --controllers: the first ranks as controller files too; rank 0 is the best
+  auto with_files = validate_options(msg, 5, 4, 2, d / "v4");
+  with_files.controllers = 3;
+  validate_campaign((d / "run").string(), with_files);
+  EXPECT_TRUE(fs::exists(d / "v4" / "job_1_rank_2.toml"));
+  EXPECT_FALSE(fs::exists(d / "v4" / "job_1_rank_3.toml"));
+  EXPECT_FALSE(fs::exists(d / "v1" / "job_1_rank_0.toml"));
+  EXPECT_EQ(load_controller_config((d / "v4" / "job_1_rank_0.toml").string()).params.get("gain_scale"),
+            load_controller_config((d / "v4" / "job_1_best.toml").string()).params.get("gain_scale"));
+  const auto csv1 = optim::read_csv_file((d / "v4" / "job_1.csv").string());
+  EXPECT_EQ(load_controller_config((d / "v4" / "job_1_rank_2.toml").string()).params.get("squat_amplitude"),
+            std::stod(csv1.rows[2][csv1.column("squat_amplitude")]));
+
   // another range of validation trials is another set of seeds
   auto o = validate_options(msg, 5, 4, 2, d / "v3");
   o.first_trial = 4;
