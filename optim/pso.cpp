@@ -71,6 +71,8 @@ bool PsoOptions::is_valid(std::string* error) const {
   }
   if (!(init_radius >= 0.0 && init_radius <= 1.0))
     return fail(fmt::format("init_radius = {}; must be in [0, 1] (0 = the whole cube)", init_radius));
+  if (reevaluate > swarm_size)
+    return fail(fmt::format("reevaluate = {}; must be at most swarm_size = {}", reevaluate, swarm_size));
   if (max_iterations < 1) return fail(fmt::format("max_iterations = {}; must be >= 1", max_iterations));
   if (std::isnan(target_cost)) return fail("target_cost = nan; must be a number or -inf");
   return true;
@@ -111,7 +113,23 @@ Pso::Pso(std::size_t dimension, PsoOptions options, std::uint64_t seed)
   }
   p_ = x_;
   p_cost_.assign(n, std::numeric_limits<double>::infinity());
+  p_n_.assign(n, 0);
   if (options_.variant == PsoVariant::spso2011) redraw_topology();
+  select_reevaluations();
+}
+
+void Pso::select_reevaluations() {
+  reeval_.clear();
+  batch_.clear();
+  if (options_.reevaluate == 0) return;
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < p_cost_.size(); ++i)
+    if (std::isfinite(p_cost_[i])) order.push_back(i);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p_cost_[a] < p_cost_[b]; });
+  if (order.size() > options_.reevaluate) order.resize(options_.reevaluate);
+  reeval_ = order;
+  batch_ = x_;
+  for (std::size_t i : reeval_) batch_.push_back(p_[i]);
 }
 
 std::string Pso::stop_reason() const {
@@ -148,26 +166,50 @@ void Pso::redraw_topology() {
 
 void Pso::tell(const std::vector<double>& costs) {
   const std::size_t n = options_.swarm_size;
-  if (costs.size() != n) {
+  const std::size_t batch = n + reeval_.size();
+  if (costs.size() != batch) {
     throw std::invalid_argument(
-        fmt::format("Pso::tell: got {} costs for a batch of {} points", costs.size(), n));
+        fmt::format("Pso::tell: got {} costs for a batch of {} points", costs.size(), batch));
   }
 
-  // personal bests (strict improvement), failures, the overall best
+  // re-evaluated personal bests: their cost becomes the mean of all their evaluations (a failure
+  // makes it +inf: a point that can diverge is no best)
   const double best_before = best_cost();
+  for (std::size_t k = 0; k < reeval_.size(); ++k) {
+    const std::size_t i = reeval_[k];
+    const double c = sanitise_cost(costs[n + k]);
+    if (c == std::numeric_limits<double>::infinity()) ++failures_;
+    const double m = static_cast<double>(p_n_[i]);
+    p_cost_[i] = (m * p_cost_[i] + c) / (m + 1.0);
+    ++p_n_[i];
+  }
+  // personal bests (strict improvement), failures, the overall best
   for (std::size_t i = 0; i < n; ++i) {
     const double c = sanitise_cost(costs[i]);
     if (c == std::numeric_limits<double>::infinity()) ++failures_;
     if (c < p_cost_[i]) {
       p_cost_[i] = c;
       p_[i] = x_[i];
+      p_n_[i] = 1;
     }
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (p_cost_[i] < p_cost_[best_index_]) best_index_ = i;
+  if (reeval_.empty() && options_.reevaluate == 0) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (p_cost_[i] < p_cost_[best_index_]) best_index_ = i;
+    }
+  } else {
+    // Costs can rise: the best from scratch (first on ties), among the personal bests evaluated
+    // more than once if there are any, so that a fresh single lucky draw neither leads the swarm
+    // nor is reported before it has been re-evaluated (it is, next iteration: it ranks high).
+    bool confirmed = false;
+    for (std::size_t i = 0; i < n; ++i) confirmed = confirmed || (p_n_[i] >= 2 && std::isfinite(p_cost_[i]));
+    const std::size_t need = confirmed ? 2 : 0;
+    best_index_ = n;
+    for (std::size_t i = 0; i < n; ++i)
+      if (p_n_[i] >= need && (best_index_ == n || p_cost_[i] < p_cost_[best_index_])) best_index_ = i;
   }
   ++iteration_;
-  evaluations_ += n;
+  evaluations_ += batch;
 
   // next positions
   if (options_.variant == PsoVariant::spso2011) {
@@ -176,6 +218,7 @@ void Pso::tell(const std::vector<double>& costs) {
   } else {
     move_inertia();
   }
+  select_reevaluations();
 }
 
 void Pso::clamp_to_box(std::size_t i) {
@@ -267,6 +310,8 @@ nlohmann::json Pso::save() const {
       {"informants", options_.informants},
       {"max_velocity", encode_double(options_.max_velocity)},
   };
+  // only when used, so that states written before the option existed load unchanged
+  if (options_.reevaluate > 0) j["options"]["reevaluate"] = options_.reevaluate;
   std::ostringstream rng;
   rng << rng_;
   j["rng"] = rng.str();
@@ -279,6 +324,7 @@ nlohmann::json Pso::save() const {
   j["p"] = encode_matrix(p_);
   j["p_cost"] = encode_vector(p_cost_);
   j["informants"] = informants_;
+  if (options_.reevaluate > 0) j["p_n"] = p_n_;
   return j;
 }
 
@@ -302,6 +348,9 @@ void Pso::load(const nlohmann::json& j) {
   }
   const nlohmann::json expected = save()["options"];
   const nlohmann::json& got = need(j, "options");
+  if (got.is_object() && got.contains("reevaluate") && !expected.contains("reevaluate"))
+    throw std::invalid_argument(fmt::format("PSO state: option 'reevaluate' is {} in the state but 0 in this optimizer",
+                                            got["reevaluate"].dump()));
   for (const auto& [key, value] : expected.items()) {
     if (!got.contains(key) || got[key] != value) {
       throw std::invalid_argument(fmt::format(
@@ -352,6 +401,17 @@ void Pso::load(const nlohmann::json& j) {
   const std::size_t iteration = need_size(j, "iteration");
   const std::size_t evaluations = need_size(j, "evaluations");
   const std::size_t failures = need_size(j, "failures");
+  std::vector<std::size_t> p_n(n, 0);
+  if (options_.reevaluate > 0) {
+    try {
+      p_n = need(j, "p_n").get<std::vector<std::size_t>>();
+    } catch (const nlohmann::json::exception&) {
+      throw std::invalid_argument("PSO state: 'p_n' must be an array of counts");
+    }
+    if (p_n.size() != n) throw std::invalid_argument("PSO state: p_n has the wrong size");
+  } else {
+    for (std::size_t i = 0; i < n; ++i) p_n[i] = std::isfinite(p_cost[i]) ? 1 : 0;
+  }
 
   // commit
   rng_ = rng;
@@ -364,6 +424,8 @@ void Pso::load(const nlohmann::json& j) {
   iteration_ = iteration;
   evaluations_ = evaluations;
   failures_ = failures;
+  p_n_ = std::move(p_n);
+  select_reevaluations();
 }
 
 }  // namespace nw::optim

@@ -14,6 +14,15 @@
 // Both: positions start uniform in [0,1]^n, velocities v = u - x with u uniform in [0,1]^n. A
 // coordinate that leaves [0,1] is clamped to the bound and its velocity set to 0. An optional
 // velocity clamp |v_d| <= max_velocity applies before the move.
+//
+// Noisy costs (reevaluate = K > 0; docs/optim.md, "Noisy objectives"): each batch is the swarm's
+// positions followed by the K best personal bests (distinct particles, best mean cost first, ties
+// the lower index). A re-evaluated personal best's cost becomes the mean of all its evaluations, so
+// a lucky draw regresses toward its true value instead of leading the swarm for ever; a new
+// position replaces a personal best when its single cost is lower than that mean. The global best
+// (the social attractor, and best_x()) is taken among the personal bests evaluated at least twice
+// once there are any: a fresh single draw is re-evaluated first (it ranks among the K best). K = 0
+// is the plain algorithm, bit for bit (the saved state of older runs loads unchanged).
 #pragma once
 
 #include <cstddef>
@@ -59,6 +68,9 @@ struct PsoOptions {
   // by it (a local search around a staged optimization's previous best); 0 = the whole cube. Uses the
   // same draws either way.
   double init_radius = 0.0;
+  // Personal bests re-evaluated per iteration (noisy objectives, see the top); 0 = none.
+  // At most swarm_size.
+  std::size_t reevaluate = 0;
 
   // Stopping criteria (checked by done(); they are not part of the saved state, so a resumed run
   // may be given a larger budget).
@@ -88,7 +100,8 @@ class Pso final : public BatchOptimizer {
 
   std::string name() const override { return "pso-" + to_string(options_.variant); }
   std::size_t dimension() const override { return dim_; }
-  const std::vector<Point>& ask() const override { return x_; }
+  // the swarm's positions, then (reevaluate > 0) the personal bests to re-evaluate
+  const std::vector<Point>& ask() const override { return options_.reevaluate > 0 ? batch_ : x_; }
   void tell(const std::vector<double>& costs) override;
   bool done() const override { return !stop_reason().empty(); }
   std::string stop_reason() const override;
@@ -107,6 +120,10 @@ class Pso final : public BatchOptimizer {
   const std::vector<Point>& velocities() const { return v_; }
   const std::vector<Point>& personal_bests() const { return p_; }
   const std::vector<double>& personal_best_costs() const { return p_cost_; }
+  // evaluations averaged into each personal best's cost (reevaluate > 0; else all 1 once finite)
+  const std::vector<std::size_t>& personal_best_counts() const { return p_n_; }
+  // particles whose personal bests follow the positions in the current batch
+  const std::vector<std::size_t>& reevaluated() const { return reeval_; }
   // spso2011: informants[i] = particles whose personal best particle i sees (itself included)
   const std::vector<std::vector<std::size_t>>& informants() const { return informants_; }
 
@@ -117,6 +134,7 @@ class Pso final : public BatchOptimizer {
   void move_inertia();
   void move_spso2011();
   void clamp_to_box(std::size_t i);
+  void select_reevaluations();  // reeval_ and batch_ from the current state
 
   // immutable configuration
   std::size_t dim_;
@@ -128,6 +146,9 @@ class Pso final : public BatchOptimizer {
   std::vector<Point> v_;       // velocities
   std::vector<Point> p_;       // personal best positions
   std::vector<double> p_cost_; // personal best costs (+inf until a finite cost is told)
+  std::vector<std::size_t> p_n_;  // evaluations averaged into p_cost_ (0 until finite)
+  std::vector<std::size_t> reeval_;  // derived from the state (not saved): particles re-evaluated next
+  std::vector<Point> batch_;         // derived: x_ then p_[reeval_] (reevaluate > 0)
   std::vector<std::vector<std::size_t>> informants_;  // spso2011 topology
   std::size_t best_index_ = 0; // particle holding the best personal best (first on ties)
   std::size_t iteration_ = 0;

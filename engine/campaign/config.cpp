@@ -38,7 +38,7 @@ std::size_t OptimizerConfig::max_iterations() const {
 }
 
 std::size_t OptimizerConfig::batch_size() const {
-  return type == OptimizerType::pso ? pso.swarm_size : iteration_size;
+  return type == OptimizerType::pso ? pso.swarm_size + pso.reevaluate : iteration_size;
 }
 
 int CampaignConfig::axis_index(const std::string& n) const {
@@ -466,7 +466,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     if (type == "pso") {
       o.type = OptimizerType::pso;
       r.allow(*t, "optimizer.",
-              {"type", "variant", "swarm", "iterations", "max_velocity", "start_from_base", "init_radius"});
+              {"type", "variant", "swarm", "iterations", "max_velocity", "start_from_base", "init_radius",
+               "reevaluate"});
       o.start_from_base = r.boolean(*t, "optimizer.", "start_from_base").value_or(false);
       const std::string variant = r.choice(*t, "optimizer.", "variant", {"inertia", "spso2011"}, "inertia");
       o.pso = variant == "inertia" ? optim::PsoOptions::inertia_vdn() : optim::PsoOptions::spso2011();
@@ -475,6 +476,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
         o.pso.max_iterations = static_cast<std::size_t>(*v);
       if (auto v = r.number(*t, "optimizer.", "max_velocity", 0, 1)) o.pso.max_velocity = *v;
       if (auto v = r.number(*t, "optimizer.", "init_radius", 0, 1)) o.pso.init_radius = *v;
+      if (auto v = r.integer(*t, "optimizer.", "reevaluate", 0, static_cast<std::int64_t>(o.pso.swarm_size)))
+        o.pso.reevaluate = static_cast<std::size_t>(*v);
       if (o.pso.init_radius > 0 && !o.start_from_base)
         r.fail("optimizer.init_radius", "needs start_from_base = true (the swarm is drawn around the base)");
       std::string err;

@@ -393,7 +393,16 @@ class Run {
       st.evaluations = pso.evaluations();
       st.best_x = pso.best_x();
       st.best_cost = pso.best_cost();
-      if (pso.best_cost() < prev) {
+      if (cfg_.optimizer.pso.reevaluate > 0) {
+        // the best's cost is a mean over its evaluations: its metrics are those of its latest one
+        for (std::size_t k = xs.size(); k-- > 0;)
+          if (xs[k] == pso.best_x()) {
+            st.best_time_s = outs[k].time_s;
+            st.best_distance_m = outs[k].distance_m;
+            st.best_mean_speed_mps = outs[k].mean_speed_mps;
+            break;
+          }
+      } else if (pso.best_cost() < prev) {
         for (std::size_t k = 0; k < xs.size(); ++k)
           if (costs[k] == pso.best_cost() && xs[k] == pso.best_x()) {
             st.best_time_s = outs[k].time_s;

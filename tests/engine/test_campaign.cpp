@@ -520,6 +520,16 @@ void check_resume_identity(const char* text, std::initializer_list<std::size_t> 
 
 TEST(CampaignResume, PsoStopAtSeveralPointsResumesExactly) { check_resume_identity(kAnalytic, {1, 6, 13, 22}); }
 
+TEST(CampaignResume, PsoWithReevaluationResumesExactly) {
+  const std::string text = replace(kAnalytic, "iterations = 6", "iterations = 6\nreevaluate = 3");
+  const CampaignConfig c = parse_campaign_config(text, "r.toml", ".");
+  EXPECT_EQ(c.optimizer.pso.reevaluate, 3u);
+  EXPECT_EQ(c.optimizer.batch_size(), 11u);
+  check_resume_identity(text.c_str(), {1, 6, 13, 22});
+  expect_config_error(replace(kAnalytic, "iterations = 6", "iterations = 6\nreevaluate = 9"),
+                      {"optimizer.reevaluate", "9"});
+}
+
 TEST(CampaignResume, NloptStopAtSeveralPointsResumesExactly) {
   check_resume_identity(kAnalyticNlopt, {1, 5, 12, 20});
 }

@@ -304,6 +304,143 @@ TEST(Pso, SpsoTopologyIncludesSelf) {
 }
 
 }  // namespace
+
+// ---- noisy objectives: re-evaluated personal bests -------------------------------------------------
+
+// A noisy sphere with a counter-based draw: cost = |x - 0.3|^2 + amplitude * u, u uniform in [0, 1)
+// from (the point's bits, how many times the objective was called), so a point's costs differ
+// between calls, deterministically.
+struct NoisySphere {
+  double amplitude = 0.5;
+  std::uint64_t calls = 0;
+  double truth(const Point& x) const {
+    double s = 0;
+    for (double v : x) s += (v - 0.3) * (v - 0.3);
+    return s;
+  }
+  double operator()(const Point& x) {
+    std::uint64_t h = 1469598103934665603ull ^ (calls++ * 0x9e3779b97f4a7c15ull);
+    for (double v : x) {
+      std::uint64_t b = 0;
+      std::memcpy(&b, &v, sizeof b);
+      h = (h ^ b) * 1099511628211ull;
+      h ^= h >> 29;
+    }
+    h = (h ^ (h >> 31)) * 0xbf58476d1ce4e5b9ull;
+    return truth(x) + amplitude * uniform01(h ^ (h >> 27));
+  }
+};
+
+TEST(PsoReevaluate, BatchHoldsTheBestPersonalBestsAndTheirCostsBecomeMeans) {
+  PsoOptions o;
+  o.swarm_size = 6;
+  o.reevaluate = 2;
+  Pso pso(2, o, 11);
+  ASSERT_EQ(pso.ask().size(), 6u);  // no finite personal best yet
+  EXPECT_TRUE(pso.reevaluated().empty());
+  pso.tell({5.0, 1.0, 4.0, 2.0, kInf, 3.0});
+  EXPECT_EQ(pso.reevaluated(), (std::vector<std::size_t>{1, 3}));  // best first
+  const auto batch = pso.ask();
+  ASSERT_EQ(batch.size(), 8u);
+  EXPECT_EQ(batch[6], pso.personal_bests()[1]);
+  EXPECT_EQ(batch[7], pso.personal_bests()[3]);
+  EXPECT_EQ(pso.best_cost(), 1.0);
+  EXPECT_EQ(pso.evaluations(), 6u);
+  // particle 1's lucky 1.0 is re-evaluated at 4.0: its mean is 2.5, and particle 3 (2.0, then 2.0)
+  // becomes the best; particle 5 finds 0.5 at a new position (count back to 1): a single draw, so
+  // not the best before it has been re-evaluated
+  const Point p5_new = batch[5];
+  pso.tell({9.0, 9.0, 9.0, 9.0, 9.0, 0.5, 4.0, 2.0});
+  EXPECT_EQ(pso.personal_best_costs()[1], 2.5);
+  EXPECT_EQ(pso.personal_best_counts()[1], 2u);
+  EXPECT_EQ(pso.personal_best_costs()[3], 2.0);
+  EXPECT_EQ(pso.personal_best_counts()[3], 2u);
+  EXPECT_EQ(pso.personal_best_costs()[5], 0.5);
+  EXPECT_EQ(pso.personal_best_counts()[5], 1u);
+  EXPECT_EQ(pso.personal_bests()[5], p5_new);
+  EXPECT_EQ(pso.best_cost(), 2.0);
+  EXPECT_EQ(pso.best_x(), pso.personal_bests()[3]);
+  EXPECT_EQ(pso.evaluations(), 14u);
+  EXPECT_EQ(pso.reevaluated(), (std::vector<std::size_t>{5, 3}));
+  // a wrong batch size is refused
+  EXPECT_THROW(pso.tell(std::vector<double>(6, 1.0)), std::invalid_argument);
+  // confirmed at 1.0 (mean of 0.5 and 1.5), particle 5 becomes the best
+  pso.tell({9.0, 9.0, 9.0, 9.0, 9.0, 9.0, 1.5, 2.0});
+  EXPECT_EQ(pso.personal_best_costs()[5], 1.0);
+  EXPECT_EQ(pso.best_x(), pso.personal_bests()[5]);
+  // a failed re-evaluation makes that personal best +inf (and its new position failed too)
+  pso.tell({9.0, 9.0, 9.0, 9.0, 9.0, kInf, kInf, 2.0});
+  EXPECT_EQ(pso.personal_best_costs()[5], kInf);
+  EXPECT_EQ(pso.best_cost(), 2.0);
+}
+
+TEST(PsoReevaluate, TheReportedBestIsLessOptimisticOnANoisyObjective) {
+  // Without re-evaluation the best cost is the luckiest single draw, far below what that point
+  // really costs on average (truth + 0.25); re-evaluating the best personal bests each iteration
+  // averages the luck out of them.
+  auto optimism = [](std::size_t reevaluate) {
+    PsoOptions o;
+    o.swarm_size = 16;
+    o.reevaluate = reevaluate;
+    o.max_iterations = 60;
+    Pso pso(3, o, 21);
+    NoisySphere f;
+    while (!pso.done()) {
+      std::vector<double> c;
+      for (const auto& x : pso.ask()) c.push_back(f(x));
+      pso.tell(c);
+    }
+    return (f.truth(pso.best_x()) + 0.25) - pso.best_cost();
+  };
+  // Measured (docs/optim.md): optimism 0.250 (K = 0), 0.219 (1), 0.194 (2), 0.167 (4), 0.208 (8).
+  // It does not vanish: the best is still the minimum over many means of a few draws each.
+  const double plain = optimism(0), reeval = optimism(4);
+  EXPECT_GT(plain, 0.2);  // the plain best sits near the noise floor: a lucky draw
+  EXPECT_LT(reeval, plain - 0.05) << "plain " << plain << ", re-evaluated " << reeval;
+}
+
+TEST(PsoReevaluate, CheckpointRestoresExactlyAndStatesOfOtherSettingsAreRefused) {
+  PsoOptions o;
+  o.swarm_size = 8;
+  o.reevaluate = 3;
+  NoisySphere f1, f2;
+  Pso full(2, o, 5);
+  std::vector<std::vector<Point>> batches;
+  auto step = [](Pso& p, NoisySphere& f, std::vector<std::vector<Point>>* log) {
+    std::vector<double> c;
+    if (log) log->push_back(p.ask());
+    for (const auto& x : p.ask()) c.push_back(f(x));
+    p.tell(c);
+  };
+  for (int i = 0; i < 12; ++i) step(full, f1, &batches);
+  Pso first(2, o, 5);
+  for (int i = 0; i < 5; ++i) step(first, f2, nullptr);
+  Pso second(2, o, 77);
+  second.load(nlohmann::json::parse(first.save().dump()));
+  EXPECT_EQ(second.reevaluated(), first.reevaluated());
+  std::vector<std::vector<Point>> rest;
+  for (int i = 5; i < 12; ++i) step(second, f2, &rest);
+  for (std::size_t i = 0; i < rest.size(); ++i) EXPECT_TRUE(same_bits(rest[i], batches[5 + i])) << "batch " << 5 + i;
+  EXPECT_EQ(second.save(), full.save());
+
+  // a plain state saves no re-evaluation keys (older checkpoints load unchanged) and does not load
+  // into a re-evaluating optimizer, nor the other way round
+  PsoOptions plain = o;
+  plain.reevaluate = 0;
+  Pso p(2, plain, 5);
+  const auto ps = p.save();
+  EXPECT_FALSE(ps["options"].contains("reevaluate"));
+  EXPECT_FALSE(ps.contains("p_n"));
+  Pso r(2, o, 5);
+  EXPECT_THROW(r.load(ps), std::invalid_argument);
+  EXPECT_THROW(p.load(full.save()), std::invalid_argument);
+  PsoOptions too_many = o;
+  too_many.reevaluate = 9;
+  std::string err;
+  EXPECT_FALSE(too_many.is_valid(&err));
+  EXPECT_NE(err.find("reevaluate = 9"), std::string::npos) << err;
+}
+
 }  // namespace nw::optim
 
 // A seeded initial particle: particle 0 starts at the given point, the others are exactly the
