@@ -4,7 +4,8 @@
 # start with START_LAT m/s lateral speed (default 0.3). One JSON line per seed on stdout, then a
 # summary line {"summary": ...}.
 #   scripts/heldout.sh CONTROLLER SCALE [FIRST LAST DURATION VREF START_LAT]
-# NW_SET="NAME=VALUE ..." overrides controller parameters (walk --set), NW_BIN the binary.
+# NW_SET="NAME=VALUE ..." overrides controller parameters (walk --set), NW_FLAGS adds walk flags
+# (e.g. "--leg-collisions physical"), NW_BIN the binary.
 set -euo pipefail
 C=$1; S=$2; FIRST=${3:-101}; LAST=${4:-110}; D=${5:-20}; V=${6:-0.65}; LAT=${7:-0.3}
 BIN=${NW_BIN:-build/neurowalk}
@@ -26,6 +27,7 @@ stop_at_fall = true
 TOML
 flag=""; $assist && flag="--lateral-assist"
 for kv in ${NW_SET:-}; do flag="$flag --set $kv"; done
+flag="$flag ${NW_FLAGS:-}"
 for N in $(seq "$FIRST" "$LAST"); do
   "$BIN" walk --controller "$C" --scenario "$tmp/sc.toml" $flag --duration "$D" --seed "$N" --json > "$tmp/one.json" 2>/dev/null || true
   python3 -c "import json,sys; d=json.load(open('$tmp/one.json')); d['seed']=$N; print(json.dumps(d))"

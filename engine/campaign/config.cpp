@@ -450,12 +450,14 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
 
   // [physics]
   if (const auto* t = r.table(root, "", "physics", false)) {
-    r.allow(*t, "physics.", {"dt_s", "solver", "quickstep_iterations"});
+    r.allow(*t, "physics.", {"dt_s", "solver", "quickstep_iterations", "leg_collisions"});
     if (auto v = r.number(*t, "physics.", "dt_s", 1e-5, 0.005)) c.physics.dt = *v;
     const std::string s = r.choice(*t, "physics.", "solver", {"quickstep", "worldstep"}, "quickstep");
     c.physics.solver = s == "worldstep" ? model::Solver::WorldStep : model::Solver::QuickStep;
     if (auto v = r.integer(*t, "physics.", "quickstep_iterations", 1, 1000))
       c.physics.quickstep_iterations = static_cast<int>(*v);
+    c.physics.physical_leg_collisions =
+        r.choice(*t, "physics.", "leg_collisions", {"counted", "physical"}, "counted") == "physical";
   }
 
   // [optimizer]

@@ -8,6 +8,10 @@ void PhysicsFlags::add(CLI::App& app) {
       ->check(CLI::IsMember({"quickstep", "worldstep"}))
       ->capture_default_str();
   app.add_option("--iterations", iterations, "QuickStep iterations")->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--leg-collisions", leg_collisions,
+                 "leg-leg contacts: counted (no force, as in the authors' simulator) or physical (solid)")
+      ->check(CLI::IsMember({"counted", "physical"}))
+      ->capture_default_str();
 }
 
 model::WorldOptions PhysicsFlags::options() const {
@@ -15,6 +19,7 @@ model::WorldOptions PhysicsFlags::options() const {
   o.dt = dt;
   o.solver = solver == "worldstep" ? model::Solver::WorldStep : model::Solver::QuickStep;
   o.quickstep_iterations = iterations;
+  o.physical_leg_collisions = leg_collisions == "physical";
   return o;
 }
 }  // namespace nw::cli

@@ -36,6 +36,7 @@ struct PhysicsFlags {
   double dt = 0.001;
   std::string solver = "quickstep";
   int iterations = 10;
+  std::string leg_collisions = "counted";
   void add(CLI::App& app);
   model::WorldOptions options() const;
 };

@@ -76,6 +76,16 @@ TEST(Cli, WalkStandJsonAndCrossProcessDeterminism) {
   EXPECT_NE(ja["trajectory_hash"], jc["trajectory_hash"]);
 }
 
+TEST(Cli, LegCollisionModeIsAPhysicsFlag) {
+  const auto counted = json_of(run("walk --controller limp --duration 1 --json"));
+  EXPECT_EQ(counted["leg_collision_mode"], "counted");
+  const auto physical = json_of(run("walk --controller limp --duration 1 --leg-collisions physical --json"));
+  EXPECT_EQ(physical["leg_collision_mode"], "physical");
+  const CmdResult bad = run("walk --leg-collisions solid");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.out.find("solid"), std::string::npos) << bad.out;
+}
+
 TEST(Cli, LimpFalls) {
   const auto j = json_of(run("walk --controller limp --duration 5 --json"));
   EXPECT_EQ(j["fell"], true);

@@ -530,6 +530,14 @@ TEST(CampaignResume, PsoWithReevaluationResumesExactly) {
                       {"optimizer.reevaluate", "9"});
 }
 
+TEST(CampaignConfig, LegCollisionModeIsAPhysicsOption) {
+  EXPECT_FALSE(parse_campaign_config(kAnalytic, "c.toml", ".").physics.physical_leg_collisions);
+  const std::string physical = std::string(kAnalytic) + "\n[physics]\nleg_collisions = \"physical\"\n";
+  EXPECT_TRUE(parse_campaign_config(physical, "c.toml", ".").physics.physical_leg_collisions);
+  expect_config_error(std::string(kAnalytic) + "\n[physics]\nleg_collisions = \"solid\"\n",
+                      {"physics.leg_collisions", "'solid' is not allowed", "physical"});
+}
+
 TEST(CampaignResume, NloptStopAtSeveralPointsResumesExactly) {
   check_resume_identity(kAnalyticNlopt, {1, 5, 12, 20});
 }

@@ -149,6 +149,25 @@ TEST(OdeWorld, LegLegCollisionDetection) {
   EXPECT_TRUE(w.leg_collision());
 }
 
+// With physical leg-leg contacts the overlapping legs are pushed apart; counted ones pass through.
+TEST(OdeWorld, PhysicalLegCollisionsPushTheLegsApart) {
+  const RobotModel& m = coman();
+  auto q = stance_pose();
+  q[RHipLat] = 0.30;
+  q[LHipLat] = -0.30;
+  auto adduction_after = [&](bool physical, int steps) {
+    WorldOptions o;
+    o.physical_leg_collisions = physical;
+    World w(m, o);
+    w.set_pose(q);
+    for (int i = 0; i < steps; ++i) w.step();
+    return w.joint_angle(RHipLat) - w.joint_angle(LHipLat);  // total adduction [rad]
+  };
+  // measured: 0.602 counted, 0.397 physical after 30 ms (from 0.6)
+  const double counted = adduction_after(false, 30), physical = adduction_after(true, 30);
+  EXPECT_LT(physical, counted - 0.1);
+}
+
 TEST(RobotModel, RotateAboutMatchesAngleAxisForPrincipalAndGeneralAxes) {
   using nw::model::Mat3;
   using nw::model::Vec3;
