@@ -123,6 +123,9 @@ void validate(const Scenario& sc, const std::string& source) {
   check_range(source, "options.lateral_assist_scale_y", sc.options.lateral_assist_scale_y, 0.0, 1.0, "");
   check_range(source, "options.lateral_assist_scale_roll", sc.options.lateral_assist_scale_roll, 0.0, 1.0, "");
   check_range(source, "options.lateral_assist_scale_yaw", sc.options.lateral_assist_scale_yaw, 0.0, 1.0, "");
+  check_range(source, "options.lateral_assist_band_m", sc.options.lateral_assist_band_m, 0.0, 0.5, "m");
+  check_range(source, "options.lateral_assist_band_roll_rad", sc.options.lateral_assist_band_roll_rad, 0.0, 0.5, "rad");
+  check_range(source, "options.lateral_assist_band_yaw_rad", sc.options.lateral_assist_band_yaw_rad, 0.0, 0.5, "rad");
   if (sc.options.start_state != "stance" && sc.options.start_state != "walking")
     fail(source, "options.start_state",
          "unknown start state '" + sc.options.start_state + "' (allowed: stance, walking)");
@@ -336,11 +339,15 @@ Scenario from_table(const toml::table& root, const std::string& source) {
   if (const toml::table* o = r.table(root, "", "options")) {
     r.allow_only(*o, "options", {"torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist",
                                  "start_lateral_mps", "start_hip_roll_rad", "lateral_assist_scale",
-                                 "lateral_assist_scale_y", "lateral_assist_scale_roll", "lateral_assist_scale_yaw"});
+                                 "lateral_assist_scale_y", "lateral_assist_scale_roll", "lateral_assist_scale_yaw",
+                                 "lateral_assist_band_m", "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad"});
     r.number(*o, "options", "lateral_assist_scale", sc.options.lateral_assist_scale);
     r.number(*o, "options", "lateral_assist_scale_y", sc.options.lateral_assist_scale_y);
     r.number(*o, "options", "lateral_assist_scale_roll", sc.options.lateral_assist_scale_roll);
     r.number(*o, "options", "lateral_assist_scale_yaw", sc.options.lateral_assist_scale_yaw);
+    r.number(*o, "options", "lateral_assist_band_m", sc.options.lateral_assist_band_m);
+    r.number(*o, "options", "lateral_assist_band_roll_rad", sc.options.lateral_assist_band_roll_rad);
+    r.number(*o, "options", "lateral_assist_band_yaw_rad", sc.options.lateral_assist_band_yaw_rad);
     r.number(*o, "options", "start_lateral_mps", sc.options.start_lateral_mps);
     r.number(*o, "options", "start_hip_roll_rad", sc.options.start_hip_roll_rad);
     r.boolean(*o, "options", "lateral_assist", sc.options.lateral_assist);
@@ -484,7 +491,10 @@ nlohmann::json to_json(const Scenario& sc) {
         {"lateral_assist_scale", sc.options.lateral_assist_scale},
         {"lateral_assist_scale_y", sc.options.lateral_assist_scale_y},
         {"lateral_assist_scale_roll", sc.options.lateral_assist_scale_roll},
-        {"lateral_assist_scale_yaw", sc.options.lateral_assist_scale_yaw}}},
+        {"lateral_assist_scale_yaw", sc.options.lateral_assist_scale_yaw},
+        {"lateral_assist_band_m", sc.options.lateral_assist_band_m},
+        {"lateral_assist_band_roll_rad", sc.options.lateral_assist_band_roll_rad},
+        {"lateral_assist_band_yaw_rad", sc.options.lateral_assist_band_yaw_rad}}},
   };
 }
 

@@ -84,6 +84,9 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   a.d_roll *= sc.options.lateral_assist_scale_roll;
   a.k_yaw *= sc.options.lateral_assist_scale_yaw;
   a.d_yaw *= sc.options.lateral_assist_scale_yaw;
+  a.band_y = sc.options.lateral_assist_band_m;
+  a.band_roll = sc.options.lateral_assist_band_roll_rad;
+  a.band_yaw = sc.options.lateral_assist_band_yaw_rad;
   const Schedule v = sc.v_ref, h = sc.h_ref;
   s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
   return s;

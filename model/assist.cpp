@@ -1,5 +1,6 @@
 #include "model/assist.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace nw::model {
@@ -12,6 +13,14 @@ double wrap(double a) {
 }
 
 }  // namespace
+
+double assist_term(double k, double d, double band, double e, double v) {
+  if (band <= 0) return -k * e - d * v;
+  const double excess = std::abs(e) - band;
+  if (excess <= 0) return 0.0;
+  const double ramp = std::min(1.0, excess / (0.25 * band));
+  return -k * std::copysign(excess, e) - ramp * d * v;
+}
 
 void LateralAssist::capture(const World& w) {
   const LinkPose lp = w.link_pose(kWaistBody);
@@ -38,13 +47,13 @@ LateralAssist::Wrench LateralAssist::apply(World& w) const {
   const Vec3 v = w.body_linear_velocity(kWaistBody);
   const Vec3 om = w.body_angular_velocity(kWaistBody);
   // Lateral force at the waist COM.
-  const double fy = -p_.k_y * e.lateral - p_.d_y * v.dot(left);
+  const double fy = assist_term(p_.k_y, p_.d_y, p_.band_y, e.lateral, v.dot(left));
   const LinkPose lp = w.link_pose(kWaistBody);
   const Vec3 com_link = lp.R.transpose() * (w.body_position(kWaistBody) - lp.p);
   w.add_force_at_link_point(kWaistBody, fy * left, com_link);
   // Torque (world frame): roll about the heading axis, yaw about z.
-  const double tr = -p_.k_roll * e.roll - p_.d_roll * om.dot(fwd);
-  const double tz = -p_.k_yaw * e.yaw - p_.d_yaw * om.z();
+  const double tr = assist_term(p_.k_roll, p_.d_roll, p_.band_roll, e.roll, om.dot(fwd));
+  const double tz = assist_term(p_.k_yaw, p_.d_yaw, p_.band_yaw, e.yaw, om.z());
   const Vec3 tau = tr * fwd + tz * Vec3::UnitZ();
   // A pure torque as a force couple: forces +-f at the COM +- h u with 2 h (u x f) = tau. With two
   // couples, u = z for the horizontal components and u = fwd for the vertical one.

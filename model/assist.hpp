@@ -22,7 +22,15 @@ struct LateralAssistParams {
   double k_y = 5000, d_y = 200;       // [N/m], [N s/m] lateral translation of the waist origin
   double k_roll = 1000, d_roll = 15;  // [N m/rad], [N m s/rad] waist roll (about the heading axis)
   double k_yaw = 600, d_yaw = 10;     // [N m/rad], [N m s/rad] waist yaw
+  // Assist as needed: a dead band per DOF ([m], [rad], [rad]; 0 = none). Inside it the DOF gets no
+  // wrench at all; outside, the spring acts on the excess |e| - band and the damping is ramped in
+  // over the first quarter band beyond it (no jump). The robot's own rules must then hold the
+  // normal sway, while the springs still catch a fall.
+  double band_y = 0, band_roll = 0, band_yaw = 0;
 };
+
+// The spring-damper of one assisted DOF with a dead band: error e, rate v (see LateralAssistParams).
+double assist_term(double k, double d, double band, double e, double v);
 
 class LateralAssist {
  public:

@@ -282,3 +282,18 @@ TEST(ScenarioLoad, DefaultScenario) {
   EXPECT_THROW((void)default_scenario(0.65, 2.0, 30.0), ScenarioError);
   EXPECT_THROW((void)default_scenario(0.65, 0.0, -1.0), ScenarioError);
 }
+
+// Assist as needed: the dead bands reach the episode setup and are range-checked.
+TEST(ScenarioLoad, LateralAssistDeadBands) {
+  const std::string text =
+      "[options]\nduration_s = 5\nlateral_assist = true\nlateral_assist_band_m = 0.03\n"
+      "lateral_assist_band_roll_rad = 0.05\nlateral_assist_band_yaw_rad = 0.1\n";
+  const Scenario sc = load_scenario(write_temp("bands.toml", text));
+  EXPECT_EQ(sc.options.lateral_assist_band_m, 0.03);
+  EXPECT_EQ(sc.options.lateral_assist_band_roll_rad, 0.05);
+  EXPECT_EQ(sc.options.lateral_assist_band_yaw_rad, 0.1);
+  expect_rejected("band_range.toml", "[options]\nduration_s = 5\nlateral_assist_band_m = 0.7\n",
+                  "options.lateral_assist_band_m", "0.5");
+  expect_rejected("band_nan.toml", "[options]\nduration_s = 5\nlateral_assist_band_yaw_rad = nan\n",
+                  "options.lateral_assist_band_yaw_rad", "not finite");
+}

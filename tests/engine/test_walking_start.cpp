@@ -72,6 +72,28 @@ TEST(LateralAssist, HoldsTheWaistUnderASidewaysPush) {
   EXPECT_GT(off.max_lateral + off.max_roll, 3 * (on.max_lateral + on.max_roll));
 }
 
+TEST(LateralAssist, DeadBandTermIsZeroInsideAndActsOnTheExcessOutside) {
+  using model::assist_term;
+  EXPECT_EQ(assist_term(100, 10, 0, 0.02, 0.5), -100 * 0.02 - 10 * 0.5);  // no band: the plain PD
+  EXPECT_EQ(assist_term(100, 10, 0.04, 0.03, 0.5), 0.0);                   // inside the band
+  EXPECT_EQ(assist_term(100, 10, 0.04, -0.04, -0.5), 0.0);                 // on its edge
+  // outside: the spring on the excess, the damping ramped in over a quarter band (0.01 here)
+  EXPECT_NEAR(assist_term(100, 10, 0.04, 0.045, 0.5), -100 * 0.005 - 0.5 * 10 * 0.5, 1e-12);
+  EXPECT_NEAR(assist_term(100, 10, 0.04, -0.07, -0.5), 100 * 0.03 + 10 * 0.5, 1e-12);
+  // continuous at the edge
+  EXPECT_NEAR(assist_term(100, 10, 0.04, 0.040001, 0.5), 0.0, 1e-3);
+}
+
+TEST(LateralAssist, DeadBandLetsTheWaistSwayWithinItAndStillHoldsIt) {
+  // The same push with a 3 cm / 0.05 rad band: the waist moves further than with the plain assist,
+  // by about the band, and still far less than without any assist.
+  model::LateralAssistParams banded;
+  banded.band_y = 0.03, banded.band_roll = 0.05, banded.band_yaw = 0.05;
+  const PushOutcome plain = push_stance(true), band = push_stance(true, banded), off = push_stance(false);
+  EXPECT_GT(band.max_lateral + band.max_roll, plain.max_lateral + plain.max_roll + 0.02);
+  EXPECT_LT(band.max_lateral + band.max_roll, off.max_lateral + off.max_roll);
+}
+
 TEST(LateralAssist, IsOffByDefaultAndLeavesTheEpisodeUnchanged) {
   EpisodeSetup a;
   a.duration_s = 0.3;
