@@ -410,7 +410,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       r.allow(*t, "scenario.",
               {"duration_s", "v_ref", "h_ref", "torque_noise", "stop_at_fall", "start_state", "lateral_assist",
                "start_lateral_mps", "start_hip_roll_rad", "lateral_assist_scale", "lateral_assist_scale_y",
-               "lateral_assist_scale_roll", "lateral_assist_scale_yaw"});
+               "lateral_assist_scale_roll", "lateral_assist_scale_yaw", "lateral_assist_band_m",
+               "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad"});
       const auto d = r.number(*t, "scenario.", "duration_s", 1e-3, kMaxDurationS);
       if (!d) r.fail("scenario.duration_s", "missing (or give scenario.file)");
       const double v = r.number(*t, "scenario.", "v_ref", kVRefMin, kVRefMax).value_or(0.0);
@@ -430,6 +431,11 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
           r.number(*t, "scenario.", "lateral_assist_scale_roll", 0.0, 1.0).value_or(1.0);
       c.scenario.options.lateral_assist_scale_yaw =
           r.number(*t, "scenario.", "lateral_assist_scale_yaw", 0.0, 1.0).value_or(1.0);
+      c.scenario.options.lateral_assist_band_m = r.number(*t, "scenario.", "lateral_assist_band_m", 0.0, 0.5).value_or(0.0);
+      c.scenario.options.lateral_assist_band_roll_rad =
+          r.number(*t, "scenario.", "lateral_assist_band_roll_rad", 0.0, 0.5).value_or(0.0);
+      c.scenario.options.lateral_assist_band_yaw_rad =
+          r.number(*t, "scenario.", "lateral_assist_band_yaw_rad", 0.0, 0.5).value_or(0.0);
       if (const auto st = r.string(*t, "scenario.", "start_state")) {
         c.scenario.options.start_state = *st;
         try {

@@ -538,6 +538,18 @@ TEST(CampaignConfig, LegCollisionModeIsAPhysicsOption) {
                       {"physics.leg_collisions", "'solid' is not allowed", "physical"});
 }
 
+TEST(CampaignConfig, InlineScenarioTakesTheAssistDeadBands) {
+  const std::string text = replace(kRealStand, "torque_noise = true",
+                                   "torque_noise = true\nlateral_assist = true\nlateral_assist_band_m = 0.03\n"
+                                   "lateral_assist_band_roll_rad = 0.05\nlateral_assist_band_yaw_rad = 0.1");
+  const CampaignConfig c = parse_campaign_config(text, "c.toml", ".");
+  EXPECT_EQ(c.scenario.options.lateral_assist_band_m, 0.03);
+  EXPECT_EQ(c.scenario.options.lateral_assist_band_roll_rad, 0.05);
+  EXPECT_EQ(c.scenario.options.lateral_assist_band_yaw_rad, 0.1);
+  expect_config_error(replace(kRealStand, "torque_noise = true", "torque_noise = true\nlateral_assist_band_m = 0.9"),
+                      {"scenario.lateral_assist_band_m", "0.9"});
+}
+
 TEST(CampaignResume, NloptStopAtSeveralPointsResumesExactly) {
   check_resume_identity(kAnalyticNlopt, {1, 5, 12, 20});
 }
