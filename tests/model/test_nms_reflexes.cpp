@@ -177,6 +177,23 @@ TEST(NmsReflexes, LateralFootPlacementFollowsTheComAndIsMirrored) {
   EXPECT_GT(torque_dir(nms::kHAB, Side::kLeft), 0.0);
 }
 
+// The derivative term steps toward where the COM is going (capture-point direction), on both legs.
+TEST(NmsReflexes, LateralFootPlacementRateTermStepsWithTheComVelocity) {
+  nms::LateralParams p;
+  p.kp_lambda = 0.0;
+  p.kd_lambda = 0.5;
+  nms::LateralRefs r;
+  nms::SensoryInputs d;
+  // Right stance, the COM moving left at 0.2 m/s: the left swing hip abducts (roll > 0 on the left).
+  d.com_lat_rate = {0.2, 0.0};
+  auto dem = nms::lateral_demands(p, r, d, 0);
+  EXPECT_NEAR(dem.hip_roll_ref[1], 0.5 * 0.2, 1e-12);
+  // Left stance, the COM moving right at 0.2 m/s: the right swing hip abducts (roll < 0 on the right).
+  d.com_lat_rate = {0.0, -0.2};
+  dem = nms::lateral_demands(p, r, d, 1);
+  EXPECT_NEAR(dem.hip_roll_ref[0], -0.5 * 0.2, 1e-12);
+}
+
 TEST(NmsReflexes, HipYawPdUsesThePaperGainsAndTheRotatorPair) {
   nms::LateralParams p;
   EXPECT_EQ(p.kp_yaw, 500.0);
