@@ -193,7 +193,7 @@ void Pso::tell(const std::vector<double>& costs) {
       p_n_[i] = 1;
     }
   }
-  if (reeval_.empty() && options_.reevaluate == 0) {
+  if (options_.reevaluate == 0) {
     for (std::size_t i = 0; i < n; ++i) {
       if (p_cost_[i] < p_cost_[best_index_]) best_index_ = i;
     }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -21,10 +22,6 @@ namespace {
 
 std::string num(double v) { return fmt::format("{}", v); }
 nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-double standard_error(const CandidateOutcome& o) {
-  return o.episodes > 0 ? o.cost_sd / std::sqrt(static_cast<double>(o.episodes)) : 0.0;
-}
 
 }  // namespace
 
@@ -56,6 +53,7 @@ std::vector<JobValidation> validate_campaign(const std::string& dir, const Valid
   Farm farm(o.threads);
   const auto free_names = cfg.space.free_names();
   std::vector<JobValidation> result;
+  std::vector<std::unique_ptr<const JobEvaluator>> evaluators;  // evaluators[k] belongs to result[k]
   nlohmann::json summary = {{"campaign", cfg.name}, {"dir", dir}, {"top", o.top}, {"trials", o.trials},
                             {"first_trial", o.first_trial}, {"jobs", nlohmann::json::array()}};
   const auto t0 = std::chrono::steady_clock::now();
@@ -67,15 +65,16 @@ std::vector<JobValidation> validate_campaign(const std::string& dir, const Valid
       continue;
     }
     if (cands.size() > o.top) cands.resize(o.top);
-    const JobEvaluator ev(cfg, cfg.jobs[id]);
     JobValidation jv;
     jv.job = id;
+    // one evaluator per job, kept for writing its controller files below (it refers to cfg)
+    evaluators.push_back(std::make_unique<const JobEvaluator>(cfg, cfg.jobs[id]));
     // a few candidates per farm batch, for progress lines; results do not depend on the batching
     const std::size_t batch = 2;
     for (std::size_t k0 = 0; k0 < cands.size(); k0 += batch) {
       std::vector<optim::Point> xs;
       for (std::size_t k = k0; k < std::min(cands.size(), k0 + batch); ++k) xs.push_back(cands[k].x);
-      const auto outs = ev.validate(farm, xs, o.first_trial, o.trials);
+      const auto outs = evaluators.back()->validate(farm, xs, o.first_trial, o.trials);
       for (std::size_t k = 0; k < outs.size(); ++k) jv.candidates.push_back({cands[k0 + k], k0 + k, outs[k]});
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       msg << fmt::format("validate: job {}: {}/{} candidates x {} trials ({:.0f} s)\n", id, jv.candidates.size(),
@@ -91,7 +90,8 @@ std::vector<JobValidation> validate_campaign(const std::string& dir, const Valid
 
   // outputs (after every evaluation, so that a failure above leaves nothing half-written)
   fs::create_directories(out);
-  for (const JobValidation& jv : result) {
+  for (std::size_t r_job = 0; r_job < result.size(); ++r_job) {
+    const JobValidation& jv = result[r_job];
     std::string csv = "job,validation_rank,train_rank,source,train_cost,validation_cost,validation_cost_sd,"
                       "validation_cost_se,completed,trials,first_trial,mean_time_s,mean_distance_m,mean_speed_mps,"
                       "diverged";
@@ -110,7 +110,7 @@ std::vector<JobValidation> validate_campaign(const std::string& dir, const Valid
     write_text_atomic((out / fmt::format("job_{}.csv", jv.job)).string(), csv);
 
     const ValidatedCandidate& best = jv.candidates.front();
-    const JobEvaluator ev(cfg, cfg.jobs[jv.job]);
+    const JobEvaluator& ev = *evaluators[r_job];
     for (std::size_t r = 0; r < std::min(std::max<std::size_t>(1, o.controllers), jv.candidates.size()); ++r) {
       const ValidatedCandidate& v = jv.candidates[r];
       ControllerConfig c = ev.controller_for(v.trained.x);

@@ -16,6 +16,7 @@
 // any thread count. Reads the checkpoints only; never writes into the campaign's own files.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <iosfwd>
 #include <string>
@@ -49,6 +50,11 @@ struct JobValidation {
   std::size_t job = 0;
   std::vector<ValidatedCandidate> candidates;  // best validation cost first (ties: better training rank)
 };
+
+// Standard error of a candidate's mean cost over its trials (cost_sd / sqrt(trials)).
+inline double standard_error(const CandidateOutcome& o) {
+  return o.episodes > 0 ? o.cost_sd / std::sqrt(static_cast<double>(o.episodes)) : 0.0;
+}
 
 // Throws CampaignError (bad options, unreadable campaign, output refused).
 std::vector<JobValidation> validate_campaign(const std::string& dir, const ValidateOptions& options);

@@ -188,9 +188,7 @@ void add_campaign_command(CLI::App& app) {
                                  "train_cost", "validation_cost", "completed", "time_s", "speed");
         for (std::size_t r = 0; r < jv.candidates.size(); ++r) {
           const auto& c = jv.candidates[r];
-          const double se = c.validation.episodes > 0
-                                ? c.validation.cost_sd / std::sqrt(static_cast<double>(c.validation.episodes))
-                                : 0.0;
+          const double se = camp::standard_error(c.validation);
           std::cout << fmt::format("{:>5} {:>6} {:>10} {:>11.1f} {:>9.1f} +-{:<5.1f} {:>5}/{:<4} {:>9.2f} {:>8.3f}\n", r,
                                    c.train_rank, c.trained.source, c.trained.train_cost, c.validation.cost, se,
                                    c.validation.completed, c.validation.episodes, c.validation.time_s,
