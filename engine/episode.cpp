@@ -128,7 +128,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
           const auto f = pushes[p].force_N();
           w.add_force_at_link_point(kTorsoBody, Vec3(f[0], f[1], f[2]), Vec3(0, 0, setup.pushes.height_m));
         }
-      const LateralAssist::Wrench aw = assist.apply(w);
+      const LateralAssist::Wrench aw = assist.apply(w, t);
       sum_f += std::abs(aw.f_lat);
       sum_roll += std::abs(aw.tau_roll);
       sum_yaw += std::abs(aw.tau_yaw);

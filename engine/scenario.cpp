@@ -126,6 +126,13 @@ void validate(const Scenario& sc, const std::string& source) {
   check_range(source, "options.lateral_assist_band_m", sc.options.lateral_assist_band_m, 0.0, 0.5, "m");
   check_range(source, "options.lateral_assist_band_roll_rad", sc.options.lateral_assist_band_roll_rad, 0.0, 0.5, "rad");
   check_range(source, "options.lateral_assist_band_yaw_rad", sc.options.lateral_assist_band_yaw_rad, 0.0, 0.5, "rad");
+  check_range(source, "options.lateral_assist_fade_start_s", sc.options.lateral_assist_fade_start_s, 0.0, dur, " s");
+  check_range(source, "options.lateral_assist_fade_end_s", sc.options.lateral_assist_fade_end_s, 0.0, dur, " s");
+  if (sc.options.lateral_assist_fade_end_s > 0 &&
+      sc.options.lateral_assist_fade_end_s <= sc.options.lateral_assist_fade_start_s)
+    fail(source, "options.lateral_assist_fade_end_s",
+         fmt::format("fade end {} s is not after its start {} s (options.lateral_assist_fade_start_s)",
+                     sc.options.lateral_assist_fade_end_s, sc.options.lateral_assist_fade_start_s));
   if (sc.options.start_state != "stance" && sc.options.start_state != "walking")
     fail(source, "options.start_state",
          "unknown start state '" + sc.options.start_state + "' (allowed: stance, walking)");
@@ -340,8 +347,11 @@ Scenario from_table(const toml::table& root, const std::string& source) {
     r.allow_only(*o, "options", {"torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist",
                                  "start_lateral_mps", "start_hip_roll_rad", "lateral_assist_scale",
                                  "lateral_assist_scale_y", "lateral_assist_scale_roll", "lateral_assist_scale_yaw",
-                                 "lateral_assist_band_m", "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad"});
+                                 "lateral_assist_band_m", "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad",
+                                 "lateral_assist_fade_start_s", "lateral_assist_fade_end_s"});
     r.number(*o, "options", "lateral_assist_scale", sc.options.lateral_assist_scale);
+    r.number(*o, "options", "lateral_assist_fade_start_s", sc.options.lateral_assist_fade_start_s);
+    r.number(*o, "options", "lateral_assist_fade_end_s", sc.options.lateral_assist_fade_end_s);
     r.number(*o, "options", "lateral_assist_scale_y", sc.options.lateral_assist_scale_y);
     r.number(*o, "options", "lateral_assist_scale_roll", sc.options.lateral_assist_scale_roll);
     r.number(*o, "options", "lateral_assist_scale_yaw", sc.options.lateral_assist_scale_yaw);

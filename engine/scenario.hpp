@@ -112,6 +112,8 @@ struct ScenarioOptions {
   double lateral_assist_scale_y = 1.0, lateral_assist_scale_roll = 1.0, lateral_assist_scale_yaw = 1.0;
   // assist as needed: dead bands of the lateral translation [m], roll and yaw [rad] (0 = none)
   double lateral_assist_band_m = 0.0, lateral_assist_band_roll_rad = 0.0, lateral_assist_band_yaw_rad = 0.0;
+  // fading assist: full until fade_start_s, linearly to none at fade_end_s [s] (end 0 = no fade)
+  double lateral_assist_fade_start_s = 0.0, lateral_assist_fade_end_s = 0.0;
   // Walking start only (engine::WalkingStart): lateral base velocity towards the stance side [m/s] and
   // hip roll shifting the pelvis over the stance foot [rad].
   double start_lateral_mps = 0.0;

@@ -87,6 +87,8 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   a.band_y = sc.options.lateral_assist_band_m;
   a.band_roll = sc.options.lateral_assist_band_roll_rad;
   a.band_yaw = sc.options.lateral_assist_band_yaw_rad;
+  a.fade_start_s = sc.options.lateral_assist_fade_start_s;
+  a.fade_end_s = sc.options.lateral_assist_fade_end_s;
   const Schedule v = sc.v_ref, h = sc.h_ref;
   s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
   return s;

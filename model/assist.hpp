@@ -27,6 +27,12 @@ struct LateralAssistParams {
   // over the first quarter band beyond it (no jump). The robot's own rules must then hold the
   // normal sway, while the springs still catch a fall.
   double band_y = 0, band_roll = 0, band_yaw = 0;
+  // Fading assist (a curriculum inside one episode): full strength until fade_start_s, then the
+  // stiffness and damping fall linearly to 0 at fade_end_s, and the robot is on its own after it.
+  // fade_end_s <= fade_start_s (the default 0, 0) = no fade.
+  double fade_start_s = 0, fade_end_s = 0;
+  // The factor on the stiffness and damping at time t (1 without a fade).
+  double fade_factor(double t) const;
 };
 
 // The spring-damper of one assisted DOF with a dead band: error e, rate v (see LateralAssistParams).
@@ -41,8 +47,9 @@ class LateralAssist {
   struct Wrench {
     double f_lat = 0, tau_roll = 0, tau_yaw = 0;
   };
-  // Adds this step's wrench to the waist (call before every World::step) and returns it.
-  Wrench apply(World& w) const;
+  // Adds this step's wrench to the waist (call before every World::step) and returns it; t is the
+  // episode time, which sets the fade (LateralAssistParams::fade_start_s).
+  Wrench apply(World& w, double t = 0.0) const;
   // Current errors (lateral [m], roll [rad], yaw [rad]) relative to the references.
   struct Errors {
     double lateral = 0, roll = 0, yaw = 0;

@@ -411,7 +411,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
               {"duration_s", "v_ref", "h_ref", "torque_noise", "stop_at_fall", "start_state", "lateral_assist",
                "start_lateral_mps", "start_hip_roll_rad", "lateral_assist_scale", "lateral_assist_scale_y",
                "lateral_assist_scale_roll", "lateral_assist_scale_yaw", "lateral_assist_band_m",
-               "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad"});
+               "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad", "lateral_assist_fade_start_s",
+               "lateral_assist_fade_end_s"});
       const auto d = r.number(*t, "scenario.", "duration_s", 1e-3, kMaxDurationS);
       if (!d) r.fail("scenario.duration_s", "missing (or give scenario.file)");
       const double v = r.number(*t, "scenario.", "v_ref", kVRefMin, kVRefMax).value_or(0.0);
@@ -436,6 +437,13 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
           r.number(*t, "scenario.", "lateral_assist_band_roll_rad", 0.0, 0.5).value_or(0.0);
       c.scenario.options.lateral_assist_band_yaw_rad =
           r.number(*t, "scenario.", "lateral_assist_band_yaw_rad", 0.0, 0.5).value_or(0.0);
+      c.scenario.options.lateral_assist_fade_start_s =
+          r.number(*t, "scenario.", "lateral_assist_fade_start_s", 0.0, *d).value_or(0.0);
+      c.scenario.options.lateral_assist_fade_end_s =
+          r.number(*t, "scenario.", "lateral_assist_fade_end_s", 0.0, *d).value_or(0.0);
+      if (c.scenario.options.lateral_assist_fade_end_s > 0 &&
+          c.scenario.options.lateral_assist_fade_end_s <= c.scenario.options.lateral_assist_fade_start_s)
+        r.fail("scenario.lateral_assist_fade_end_s", "must be after scenario.lateral_assist_fade_start_s");
       if (const auto st = r.string(*t, "scenario.", "start_state")) {
         c.scenario.options.start_state = *st;
         try {

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "engine/scenario.hpp"
+#include "engine/scenario_setup.hpp"
 
 using namespace nw::engine;
 namespace fs = std::filesystem;
@@ -296,4 +297,22 @@ TEST(ScenarioLoad, LateralAssistDeadBands) {
                   "options.lateral_assist_band_m", "0.5");
   expect_rejected("band_nan.toml", "[options]\nduration_s = 5\nlateral_assist_band_yaw_rad = nan\n",
                   "options.lateral_assist_band_yaw_rad", "not finite");
+}
+
+// The fading assist: its times reach the episode setup, must lie in the episode and in order.
+TEST(ScenarioLoad, LateralAssistFade) {
+  const std::string text =
+      "[options]\nduration_s = 12\nlateral_assist = true\nlateral_assist_fade_start_s = 2\n"
+      "lateral_assist_fade_end_s = 8\n";
+  const Scenario sc = load_scenario(write_temp("fade.toml", text));
+  EXPECT_EQ(sc.options.lateral_assist_fade_start_s, 2.0);
+  EXPECT_EQ(sc.options.lateral_assist_fade_end_s, 8.0);
+  const EpisodeSetup setup = episode_setup(sc, nw::model::WorldOptions{}, "fade.toml");
+  EXPECT_EQ(setup.lateral_assist.fade_start_s, 2.0);
+  EXPECT_EQ(setup.lateral_assist.fade_end_s, 8.0);
+  expect_rejected("fade_order.toml",
+                  "[options]\nduration_s = 12\nlateral_assist_fade_start_s = 5\nlateral_assist_fade_end_s = 4\n",
+                  "options.lateral_assist_fade_end_s", "not after");
+  expect_rejected("fade_long.toml", "[options]\nduration_s = 12\nlateral_assist_fade_end_s = 13\n",
+                  "options.lateral_assist_fade_end_s", "12");
 }

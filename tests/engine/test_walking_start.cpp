@@ -41,7 +41,7 @@ PushOutcome push_stance(bool assist_on, model::LateralAssistParams p = {}) {
     ctrl->update(*s, model::Command{}, cmd);
     if (t >= 0.3 && t < 0.6)
       robot.world().add_force_at_link_point(model::kTorsoBody, model::Vec3(0, 120, 0), model::Vec3(0, 0, 0.1));
-    assist.apply(robot.world());
+    assist.apply(robot.world(), t);
     robot.step(cmd);
     s = &robot.sense();
     const auto e = probe.errors(robot.world());
@@ -92,6 +92,36 @@ TEST(LateralAssist, DeadBandLetsTheWaistSwayWithinItAndStillHoldsIt) {
   const PushOutcome plain = push_stance(true), band = push_stance(true, banded), off = push_stance(false);
   EXPECT_GT(band.max_lateral + band.max_roll, plain.max_lateral + plain.max_roll + 0.02);
   EXPECT_LT(band.max_lateral + band.max_roll, off.max_lateral + off.max_roll);
+}
+
+TEST(LateralAssist, FadeFactorFallsLinearlyFromItsStartToItsEnd) {
+  model::LateralAssistParams p;
+  EXPECT_EQ(p.fade_factor(0.0), 1.0);  // no fade by default
+  EXPECT_EQ(p.fade_factor(100.0), 1.0);
+  p.fade_start_s = 2.0, p.fade_end_s = 8.0;
+  EXPECT_EQ(p.fade_factor(1.0), 1.0);
+  EXPECT_EQ(p.fade_factor(2.0), 1.0);
+  EXPECT_NEAR(p.fade_factor(5.0), 0.5, 1e-12);
+  EXPECT_NEAR(p.fade_factor(6.5), 0.25, 1e-12);
+  EXPECT_EQ(p.fade_factor(8.0), 0.0);
+  EXPECT_EQ(p.fade_factor(9.0), 0.0);
+  p.fade_end_s = 2.0;  // an empty fade is no fade
+  EXPECT_EQ(p.fade_factor(9.0), 1.0);
+}
+
+TEST(LateralAssist, FadedAssistNoLongerHoldsTheWaist) {
+  // The push of the test above lasts 0.3-0.6 s. A fade that ends before it leaves the robot as
+  // unassisted; one that starts after the push holds the waist as the full assist does.
+  model::LateralAssistParams early, late;
+  early.fade_start_s = 0.1, early.fade_end_s = 0.25;
+  late.fade_start_s = 0.9, late.fade_end_s = 1.1;
+  const PushOutcome on = push_stance(true), off = push_stance(false);
+  const PushOutcome gone = push_stance(true, early), kept = push_stance(true, late);
+  EXPECT_NEAR(gone.max_lateral + gone.max_roll, off.max_lateral + off.max_roll,
+              0.1 * (off.max_lateral + off.max_roll));
+  EXPECT_GT(gone.max_lateral + gone.max_roll, 3 * (on.max_lateral + on.max_roll));
+  EXPECT_NEAR(kept.max_lateral, on.max_lateral, 1e-3);
+  EXPECT_NEAR(kept.max_roll, on.max_roll, 1e-3);
 }
 
 TEST(LateralAssist, IsOffByDefaultAndLeavesTheEpisodeUnchanged) {
