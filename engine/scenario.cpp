@@ -1,4 +1,5 @@
 #include "engine/scenario.hpp"
+#include "engine/scenario_toml.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -114,28 +115,40 @@ void check_schedule(const std::string& source, const std::string& key, const Sch
 
 }  // namespace
 
+namespace {
+
+std::string join_key(const std::string& prefix, const std::string& k) { return prefix.empty() ? k : prefix + "." + k; }
+
+// The options of a scenario, wherever they are read from: a scenario file's [options] table
+// (prefix "options") or a campaign's inline [scenario] table (prefix "scenario").
+void validate_options(const ScenarioOptions& o, const std::string& source, const std::string& prefix) {
+  const auto key = [&](const char* k) { return join_key(prefix, k); };
+  const double dur = o.duration_s;
+  check_range(source, key("duration_s"), dur, 1e-3, kMaxDurationS, " s");
+  check_range(source, key("start_lateral_mps"), o.start_lateral_mps, -1.0, 1.0, " m/s");
+  check_range(source, key("start_hip_roll_rad"), o.start_hip_roll_rad, -0.3, 0.3, " rad");
+  check_range(source, key("lateral_assist_scale"), o.lateral_assist_scale, 0.0, 1.0, "");
+  check_range(source, key("lateral_assist_scale_y"), o.lateral_assist_scale_y, 0.0, 1.0, "");
+  check_range(source, key("lateral_assist_scale_roll"), o.lateral_assist_scale_roll, 0.0, 1.0, "");
+  check_range(source, key("lateral_assist_scale_yaw"), o.lateral_assist_scale_yaw, 0.0, 1.0, "");
+  check_range(source, key("lateral_assist_band_m"), o.lateral_assist_band_m, 0.0, 0.5, " m");
+  check_range(source, key("lateral_assist_band_roll_rad"), o.lateral_assist_band_roll_rad, 0.0, 0.5, " rad");
+  check_range(source, key("lateral_assist_band_yaw_rad"), o.lateral_assist_band_yaw_rad, 0.0, 0.5, " rad");
+  check_range(source, key("lateral_assist_fade_start_s"), o.lateral_assist_fade_start_s, 0.0, dur, " s");
+  check_range(source, key("lateral_assist_fade_end_s"), o.lateral_assist_fade_end_s, 0.0, dur, " s");
+  if (o.lateral_assist_fade_end_s > 0 && o.lateral_assist_fade_end_s <= o.lateral_assist_fade_start_s)
+    fail(source, key("lateral_assist_fade_end_s"),
+         fmt::format("fade end {} s is not after its start {} s ({})", o.lateral_assist_fade_end_s,
+                     o.lateral_assist_fade_start_s, key("lateral_assist_fade_start_s")));
+  if (o.start_state != "stance" && o.start_state != "walking")
+    fail(source, key("start_state"), "unknown start state '" + o.start_state + "' (allowed: stance, walking)");
+}
+
+}  // namespace
+
 void validate(const Scenario& sc, const std::string& source) {
   const double dur = sc.options.duration_s;
-  check_range(source, "options.duration_s", dur, 1e-3, kMaxDurationS, " s");
-  check_range(source, "options.start_lateral_mps", sc.options.start_lateral_mps, -1.0, 1.0, " m/s");
-  check_range(source, "options.start_hip_roll_rad", sc.options.start_hip_roll_rad, -0.3, 0.3, " rad");
-  check_range(source, "options.lateral_assist_scale", sc.options.lateral_assist_scale, 0.0, 1.0, "");
-  check_range(source, "options.lateral_assist_scale_y", sc.options.lateral_assist_scale_y, 0.0, 1.0, "");
-  check_range(source, "options.lateral_assist_scale_roll", sc.options.lateral_assist_scale_roll, 0.0, 1.0, "");
-  check_range(source, "options.lateral_assist_scale_yaw", sc.options.lateral_assist_scale_yaw, 0.0, 1.0, "");
-  check_range(source, "options.lateral_assist_band_m", sc.options.lateral_assist_band_m, 0.0, 0.5, "m");
-  check_range(source, "options.lateral_assist_band_roll_rad", sc.options.lateral_assist_band_roll_rad, 0.0, 0.5, "rad");
-  check_range(source, "options.lateral_assist_band_yaw_rad", sc.options.lateral_assist_band_yaw_rad, 0.0, 0.5, "rad");
-  check_range(source, "options.lateral_assist_fade_start_s", sc.options.lateral_assist_fade_start_s, 0.0, dur, " s");
-  check_range(source, "options.lateral_assist_fade_end_s", sc.options.lateral_assist_fade_end_s, 0.0, dur, " s");
-  if (sc.options.lateral_assist_fade_end_s > 0 &&
-      sc.options.lateral_assist_fade_end_s <= sc.options.lateral_assist_fade_start_s)
-    fail(source, "options.lateral_assist_fade_end_s",
-         fmt::format("fade end {} s is not after its start {} s (options.lateral_assist_fade_start_s)",
-                     sc.options.lateral_assist_fade_end_s, sc.options.lateral_assist_fade_start_s));
-  if (sc.options.start_state != "stance" && sc.options.start_state != "walking")
-    fail(source, "options.start_state",
-         "unknown start state '" + sc.options.start_state + "' (allowed: stance, walking)");
+  validate_options(sc.options, source, "options");
   check_schedule(source, "v_ref", sc.v_ref, kVRefMin, kVRefMax, dur);
   check_schedule(source, "h_ref", sc.h_ref, kHRefMin, kHRefMax, dur);
 
@@ -198,13 +211,12 @@ class Reader {
     fail(source_, key, why);
   }
 
-  void allow_only(const toml::table& t, const std::string& prefix,
-                  std::initializer_list<const char*> allowed) const {
+  void allow_only(const toml::table& t, const std::string& prefix, const std::vector<std::string>& allowed) const {
     for (auto&& [k, v] : t) {
       const std::string name(k.str());
-      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return name == a; })) {
+      if (std::none_of(allowed.begin(), allowed.end(), [&](const std::string& a) { return name == a; })) {
         std::string list;
-        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
         fail_at(&v, join(prefix, name), fmt::format("unknown key (allowed here: {})", list));
       }
     }
@@ -229,7 +241,7 @@ class Reader {
     const toml::node* n = t.get(k);
     if (n == nullptr) return;
     if (!n->is_boolean())
-      fail_at(n, join(prefix, k), fmt::format("expected a boolean, got {}", type_name(*n)));
+      fail_at(n, join(prefix, k), fmt::format("expected a boolean (true or false), got {}", type_name(*n)));
     out = n->as_boolean()->get();
   }
 
@@ -334,6 +346,34 @@ class Reader {
   std::string source_;
 };
 
+// The keys of a scenario's options, and how they are read (a scenario file's [options], or the
+// flat inline form of a campaign's [scenario]).
+const std::vector<std::string> kOptionKeys = {
+    "torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist", "start_lateral_mps",
+    "start_hip_roll_rad", "lateral_assist_scale", "lateral_assist_scale_y", "lateral_assist_scale_roll",
+    "lateral_assist_scale_yaw", "lateral_assist_band_m", "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad",
+    "lateral_assist_fade_start_s", "lateral_assist_fade_end_s"};
+
+void read_options(const Reader& r, const toml::table& o, const std::string& prefix, ScenarioOptions& opt) {
+  r.number(o, prefix, "lateral_assist_scale", opt.lateral_assist_scale);
+  r.number(o, prefix, "lateral_assist_scale_y", opt.lateral_assist_scale_y);
+  r.number(o, prefix, "lateral_assist_scale_roll", opt.lateral_assist_scale_roll);
+  r.number(o, prefix, "lateral_assist_scale_yaw", opt.lateral_assist_scale_yaw);
+  r.number(o, prefix, "lateral_assist_band_m", opt.lateral_assist_band_m);
+  r.number(o, prefix, "lateral_assist_band_roll_rad", opt.lateral_assist_band_roll_rad);
+  r.number(o, prefix, "lateral_assist_band_yaw_rad", opt.lateral_assist_band_yaw_rad);
+  r.number(o, prefix, "lateral_assist_fade_start_s", opt.lateral_assist_fade_start_s);
+  r.number(o, prefix, "lateral_assist_fade_end_s", opt.lateral_assist_fade_end_s);
+  r.number(o, prefix, "start_lateral_mps", opt.start_lateral_mps);
+  r.number(o, prefix, "start_hip_roll_rad", opt.start_hip_roll_rad);
+  r.boolean(o, prefix, "lateral_assist", opt.lateral_assist);
+  r.boolean(o, prefix, "torque_noise", opt.torque_noise);
+  r.string(o, prefix, "start_state", opt.start_state);
+  opt.start_state_given = o.contains("start_state");
+  r.number(o, prefix, "duration_s", opt.duration_s);
+  r.boolean(o, prefix, "stop_at_fall", opt.stop_at_fall);
+}
+
 Scenario from_table(const toml::table& root, const std::string& source) {
   const Reader r(source);
   r.allow_only(root, "", {"name", "description", "v_ref", "h_ref", "pushes", "terrain", "options"});
@@ -344,28 +384,8 @@ Scenario from_table(const toml::table& root, const std::string& source) {
   sc.h_ref = r.schedule(root, "h_ref", sc.h_ref.default_value);
 
   if (const toml::table* o = r.table(root, "", "options")) {
-    r.allow_only(*o, "options", {"torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist",
-                                 "start_lateral_mps", "start_hip_roll_rad", "lateral_assist_scale",
-                                 "lateral_assist_scale_y", "lateral_assist_scale_roll", "lateral_assist_scale_yaw",
-                                 "lateral_assist_band_m", "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad",
-                                 "lateral_assist_fade_start_s", "lateral_assist_fade_end_s"});
-    r.number(*o, "options", "lateral_assist_scale", sc.options.lateral_assist_scale);
-    r.number(*o, "options", "lateral_assist_fade_start_s", sc.options.lateral_assist_fade_start_s);
-    r.number(*o, "options", "lateral_assist_fade_end_s", sc.options.lateral_assist_fade_end_s);
-    r.number(*o, "options", "lateral_assist_scale_y", sc.options.lateral_assist_scale_y);
-    r.number(*o, "options", "lateral_assist_scale_roll", sc.options.lateral_assist_scale_roll);
-    r.number(*o, "options", "lateral_assist_scale_yaw", sc.options.lateral_assist_scale_yaw);
-    r.number(*o, "options", "lateral_assist_band_m", sc.options.lateral_assist_band_m);
-    r.number(*o, "options", "lateral_assist_band_roll_rad", sc.options.lateral_assist_band_roll_rad);
-    r.number(*o, "options", "lateral_assist_band_yaw_rad", sc.options.lateral_assist_band_yaw_rad);
-    r.number(*o, "options", "start_lateral_mps", sc.options.start_lateral_mps);
-    r.number(*o, "options", "start_hip_roll_rad", sc.options.start_hip_roll_rad);
-    r.boolean(*o, "options", "lateral_assist", sc.options.lateral_assist);
-    r.boolean(*o, "options", "torque_noise", sc.options.torque_noise);
-    r.string(*o, "options", "start_state", sc.options.start_state);
-    sc.options.start_state_given = o->contains("start_state");
-    r.number(*o, "options", "duration_s", sc.options.duration_s);
-    r.boolean(*o, "options", "stop_at_fall", sc.options.stop_at_fall);
+    r.allow_only(*o, "options", kOptionKeys);
+    read_options(r, *o, "options", sc.options);
   }
 
   if (const toml::table* p = r.table(root, "", "pushes")) {
@@ -449,6 +469,27 @@ Scenario parse_scenario(const std::string& toml_text, const std::string& source)
   return from_table(root, source);
 }
 
+Scenario scenario_from_flat_table(const toml::table& t, const std::string& source, const std::string& prefix) {
+  const Reader r(source);
+  std::vector<std::string> allowed = kOptionKeys;
+  allowed.insert(allowed.end(), {"v_ref", "h_ref"});
+  r.allow_only(t, prefix, allowed);
+  r.require(t, prefix, "duration_s");
+  Scenario sc;
+  sc.name = "inline";
+  sc.description = "constant commands on flat ground";
+  double v = 0.0, h = 0.0;
+  r.number(t, prefix, "v_ref", v);
+  r.number(t, prefix, "h_ref", h);
+  check_range(source, Reader::join(prefix, "v_ref"), v, kVRefMin, kVRefMax, " m/s");
+  check_range(source, Reader::join(prefix, "h_ref"), h, kHRefMin, kHRefMax, "");
+  sc.v_ref = Schedule::constant(v);
+  sc.h_ref = Schedule::constant(h);
+  read_options(r, t, prefix, sc.options);
+  validate_options(sc.options, source, prefix);
+  return sc;
+}
+
 Scenario load_scenario(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(fmt::format("{}: cannot open scenario file", path));
@@ -504,7 +545,9 @@ nlohmann::json to_json(const Scenario& sc) {
         {"lateral_assist_scale_yaw", sc.options.lateral_assist_scale_yaw},
         {"lateral_assist_band_m", sc.options.lateral_assist_band_m},
         {"lateral_assist_band_roll_rad", sc.options.lateral_assist_band_roll_rad},
-        {"lateral_assist_band_yaw_rad", sc.options.lateral_assist_band_yaw_rad}}},
+        {"lateral_assist_band_yaw_rad", sc.options.lateral_assist_band_yaw_rad},
+        {"lateral_assist_fade_start_s", sc.options.lateral_assist_fade_start_s},
+        {"lateral_assist_fade_end_s", sc.options.lateral_assist_fade_end_s}}},
   };
 }
 

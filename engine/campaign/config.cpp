@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "engine/scenario_toml.hpp"
+
 namespace nw::engine::campaign {
 namespace fs = std::filesystem;
 
@@ -407,50 +409,10 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
         r.fail("scenario.file", e.what());
       }
     } else {
-      r.allow(*t, "scenario.",
-              {"duration_s", "v_ref", "h_ref", "torque_noise", "stop_at_fall", "start_state", "lateral_assist",
-               "start_lateral_mps", "start_hip_roll_rad", "lateral_assist_scale", "lateral_assist_scale_y",
-               "lateral_assist_scale_roll", "lateral_assist_scale_yaw", "lateral_assist_band_m",
-               "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad", "lateral_assist_fade_start_s",
-               "lateral_assist_fade_end_s"});
-      const auto d = r.number(*t, "scenario.", "duration_s", 1e-3, kMaxDurationS);
-      if (!d) r.fail("scenario.duration_s", "missing (or give scenario.file)");
-      const double v = r.number(*t, "scenario.", "v_ref", kVRefMin, kVRefMax).value_or(0.0);
-      const double h = r.number(*t, "scenario.", "h_ref", kHRefMin, kHRefMax).value_or(0.0);
-      c.scenario = default_scenario(v, h, *d);
-      c.scenario.name = "inline";
-      c.scenario.options.torque_noise = r.boolean(*t, "scenario.", "torque_noise").value_or(true);
-      c.scenario.options.stop_at_fall = r.boolean(*t, "scenario.", "stop_at_fall").value_or(true);
-      c.scenario.options.lateral_assist = r.boolean(*t, "scenario.", "lateral_assist").value_or(false);
-      c.scenario.options.start_lateral_mps = r.number(*t, "scenario.", "start_lateral_mps", -1.0, 1.0).value_or(0.0);
-      c.scenario.options.start_hip_roll_rad = r.number(*t, "scenario.", "start_hip_roll_rad", -0.3, 0.3).value_or(0.0);
-      c.scenario.options.lateral_assist_scale =
-          r.number(*t, "scenario.", "lateral_assist_scale", 0.0, 1.0).value_or(1.0);
-      c.scenario.options.lateral_assist_scale_y =
-          r.number(*t, "scenario.", "lateral_assist_scale_y", 0.0, 1.0).value_or(1.0);
-      c.scenario.options.lateral_assist_scale_roll =
-          r.number(*t, "scenario.", "lateral_assist_scale_roll", 0.0, 1.0).value_or(1.0);
-      c.scenario.options.lateral_assist_scale_yaw =
-          r.number(*t, "scenario.", "lateral_assist_scale_yaw", 0.0, 1.0).value_or(1.0);
-      c.scenario.options.lateral_assist_band_m = r.number(*t, "scenario.", "lateral_assist_band_m", 0.0, 0.5).value_or(0.0);
-      c.scenario.options.lateral_assist_band_roll_rad =
-          r.number(*t, "scenario.", "lateral_assist_band_roll_rad", 0.0, 0.5).value_or(0.0);
-      c.scenario.options.lateral_assist_band_yaw_rad =
-          r.number(*t, "scenario.", "lateral_assist_band_yaw_rad", 0.0, 0.5).value_or(0.0);
-      c.scenario.options.lateral_assist_fade_start_s =
-          r.number(*t, "scenario.", "lateral_assist_fade_start_s", 0.0, *d).value_or(0.0);
-      c.scenario.options.lateral_assist_fade_end_s =
-          r.number(*t, "scenario.", "lateral_assist_fade_end_s", 0.0, *d).value_or(0.0);
-      if (c.scenario.options.lateral_assist_fade_end_s > 0 &&
-          c.scenario.options.lateral_assist_fade_end_s <= c.scenario.options.lateral_assist_fade_start_s)
-        r.fail("scenario.lateral_assist_fade_end_s", "must be after scenario.lateral_assist_fade_start_s");
-      if (const auto st = r.string(*t, "scenario.", "start_state")) {
-        c.scenario.options.start_state = *st;
-        try {
-          validate(c.scenario, c.source);
-        } catch (const ScenarioError& e) {
-          r.fail("scenario.start_state", e.what());
-        }
+      try {  // the flat form of a scenario, read by the scenario parser itself
+        c.scenario = scenario_from_flat_table(*t, c.source, "scenario");
+      } catch (const ScenarioError& e) {
+        throw CampaignError(e.what());
       }
     }
     const std::string key = c.scenario_file.empty() ? "scenario" : "scenario.file";

@@ -550,6 +550,28 @@ TEST(CampaignConfig, InlineScenarioTakesTheAssistDeadBands) {
                       {"scenario.lateral_assist_band_m", "0.9"});
 }
 
+// The inline [scenario] is read by the scenario parser itself: every scenario option is accepted,
+// with the same checks, named as scenario.KEY.
+TEST(CampaignConfig, InlineScenarioTakesEveryScenarioOptionWithItsChecks) {
+  const std::string fade = replace(kRealStand, "duration_s = 0.3\ntorque_noise = true",
+                                   "duration_s = 12\ntorque_noise = true\nlateral_assist = true\n"
+                                   "lateral_assist_fade_start_s = 2\nlateral_assist_fade_end_s = 8");
+  const CampaignConfig c = parse_campaign_config(fade, "c.toml", ".");
+  EXPECT_EQ(c.scenario.options.duration_s, 12.0);
+  EXPECT_EQ(c.scenario.options.lateral_assist_fade_start_s, 2.0);
+  EXPECT_EQ(c.scenario.options.lateral_assist_fade_end_s, 8.0);
+  EXPECT_EQ(c.scenario.name, "inline");
+  expect_config_error(replace(fade, "lateral_assist_fade_end_s = 8", "lateral_assist_fade_end_s = 1"),
+                      {"bad.toml", "scenario.lateral_assist_fade_end_s", "not after"});
+  expect_config_error(replace(fade, "lateral_assist_fade_end_s = 8", "lateral_assist_fade_end_s = 13"),
+                      {"scenario.lateral_assist_fade_end_s", "[0, 12]"});
+  expect_config_error(replace(fade, "lateral_assist = true", "lateral_assist = true\nstart_state = \"running\""),
+                      {"scenario.start_state", "running", "stance, walking"});
+  expect_config_error(replace(fade, "lateral_assist = true", "lateral_asist = true"),
+                      {"scenario.lateral_asist", "unknown key", "lateral_assist_fade_end_s"});
+  expect_config_error(replace(fade, "duration_s = 12\n", ""), {"scenario.duration_s", "missing"});
+}
+
 TEST(CampaignResume, NloptStopAtSeveralPointsResumesExactly) {
   check_resume_identity(kAnalyticNlopt, {1, 5, 12, 20});
 }
