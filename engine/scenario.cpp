@@ -140,6 +140,15 @@ void validate_options(const ScenarioOptions& o, const std::string& source, const
     fail(source, key("lateral_assist_fade_end_s"),
          fmt::format("fade end {} s is not after its start {} s ({})", o.lateral_assist_fade_end_s,
                      o.lateral_assist_fade_start_s, key("lateral_assist_fade_start_s")));
+  const auto& dofs = o.lateral_assist_fade_dofs;
+  if (dofs.empty()) fail(source, key("lateral_assist_fade_dofs"), "empty (allowed: some of y, roll, yaw)");
+  for (size_t i = 0; i < dofs.size(); ++i) {
+    if (dofs[i] != "y" && dofs[i] != "roll" && dofs[i] != "yaw")
+      fail(source, fmt::format("{}[{}]", key("lateral_assist_fade_dofs"), i),
+           "unknown DOF '" + dofs[i] + "' (allowed: y, roll, yaw)");
+    if (std::find(dofs.begin(), dofs.begin() + static_cast<long>(i), dofs[i]) != dofs.begin() + static_cast<long>(i))
+      fail(source, fmt::format("{}[{}]", key("lateral_assist_fade_dofs"), i), "'" + dofs[i] + "' is listed twice");
+  }
   if (o.start_state != "stance" && o.start_state != "walking")
     fail(source, key("start_state"), "unknown start state '" + o.start_state + "' (allowed: stance, walking)");
 }
@@ -253,6 +262,21 @@ class Reader {
     out = n->as_string()->get();
   }
 
+  void strings(const toml::table& t, const std::string& prefix, const char* k, std::vector<std::string>& out) const {
+    const toml::node* n = t.get(k);
+    if (n == nullptr) return;
+    const std::string key = join(prefix, k);
+    if (!n->is_array()) fail_at(n, key, fmt::format("expected an array of strings, got {}", type_name(*n)));
+    std::vector<std::string> v;
+    const toml::array& a = *n->as_array();
+    for (size_t i = 0; i < a.size(); ++i) {
+      if (!a[i].is_string())
+        fail_at(&a[i], fmt::format("{}[{}]", key, i), fmt::format("expected a string, got {}", type_name(a[i])));
+      v.push_back(a[i].as_string()->get());
+    }
+    out = std::move(v);
+  }
+
   const toml::table* table(const toml::table& t, const std::string& prefix, const char* k) const {
     const toml::node* n = t.get(k);
     if (n == nullptr) return nullptr;
@@ -352,7 +376,7 @@ const std::vector<std::string> kOptionKeys = {
     "torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist", "start_lateral_mps",
     "start_hip_roll_rad", "lateral_assist_scale", "lateral_assist_scale_y", "lateral_assist_scale_roll",
     "lateral_assist_scale_yaw", "lateral_assist_band_m", "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad",
-    "lateral_assist_fade_start_s", "lateral_assist_fade_end_s"};
+    "lateral_assist_fade_start_s", "lateral_assist_fade_end_s", "lateral_assist_fade_dofs"};
 
 void read_options(const Reader& r, const toml::table& o, const std::string& prefix, ScenarioOptions& opt) {
   r.number(o, prefix, "lateral_assist_scale", opt.lateral_assist_scale);
@@ -364,6 +388,7 @@ void read_options(const Reader& r, const toml::table& o, const std::string& pref
   r.number(o, prefix, "lateral_assist_band_yaw_rad", opt.lateral_assist_band_yaw_rad);
   r.number(o, prefix, "lateral_assist_fade_start_s", opt.lateral_assist_fade_start_s);
   r.number(o, prefix, "lateral_assist_fade_end_s", opt.lateral_assist_fade_end_s);
+  r.strings(o, prefix, "lateral_assist_fade_dofs", opt.lateral_assist_fade_dofs);
   r.number(o, prefix, "start_lateral_mps", opt.start_lateral_mps);
   r.number(o, prefix, "start_hip_roll_rad", opt.start_hip_roll_rad);
   r.boolean(o, prefix, "lateral_assist", opt.lateral_assist);
@@ -547,7 +572,8 @@ nlohmann::json to_json(const Scenario& sc) {
         {"lateral_assist_band_roll_rad", sc.options.lateral_assist_band_roll_rad},
         {"lateral_assist_band_yaw_rad", sc.options.lateral_assist_band_yaw_rad},
         {"lateral_assist_fade_start_s", sc.options.lateral_assist_fade_start_s},
-        {"lateral_assist_fade_end_s", sc.options.lateral_assist_fade_end_s}}},
+        {"lateral_assist_fade_end_s", sc.options.lateral_assist_fade_end_s},
+        {"lateral_assist_fade_dofs", sc.options.lateral_assist_fade_dofs}}},
   };
 }
 

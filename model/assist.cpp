@@ -49,19 +49,20 @@ LateralAssist::Errors LateralAssist::errors(const World& w) const {
 LateralAssist::Wrench LateralAssist::apply(World& w, double t) const {
   if (!p_.enabled) return {};
   const double g = p_.fade_factor(t);
-  if (g <= 0.0) return {};
+  const double gy = p_.fade_y ? g : 1.0, gr = p_.fade_roll ? g : 1.0, gz = p_.fade_yaw ? g : 1.0;
+  if (gy <= 0.0 && gr <= 0.0 && gz <= 0.0) return {};
   const Errors e = errors(w);
   const Vec3 fwd(std::cos(yaw0_), std::sin(yaw0_), 0), left(-std::sin(yaw0_), std::cos(yaw0_), 0);
   const Vec3 v = w.body_linear_velocity(kWaistBody);
   const Vec3 om = w.body_angular_velocity(kWaistBody);
   // Lateral force at the waist COM.
-  const double fy = assist_term(g * p_.k_y, g * p_.d_y, p_.band_y, e.lateral, v.dot(left));
+  const double fy = assist_term(gy * p_.k_y, gy * p_.d_y, p_.band_y, e.lateral, v.dot(left));
   const LinkPose lp = w.link_pose(kWaistBody);
   const Vec3 com_link = lp.R.transpose() * (w.body_position(kWaistBody) - lp.p);
   w.add_force_at_link_point(kWaistBody, fy * left, com_link);
   // Torque (world frame): roll about the heading axis, yaw about z.
-  const double tr = assist_term(g * p_.k_roll, g * p_.d_roll, p_.band_roll, e.roll, om.dot(fwd));
-  const double tz = assist_term(g * p_.k_yaw, g * p_.d_yaw, p_.band_yaw, e.yaw, om.z());
+  const double tr = assist_term(gr * p_.k_roll, gr * p_.d_roll, p_.band_roll, e.roll, om.dot(fwd));
+  const double tz = assist_term(gz * p_.k_yaw, gz * p_.d_yaw, p_.band_yaw, e.yaw, om.z());
   const Vec3 tau = tr * fwd + tz * Vec3::UnitZ();
   // A pure torque as a force couple: forces +-f at the COM +- h u with 2 h (u x f) = tau. With two
   // couples, u = z for the horizontal components and u = fwd for the vertical one.

@@ -31,6 +31,9 @@ struct LateralAssistParams {
   // stiffness and damping fall linearly to 0 at fade_end_s, and the robot is on its own after it.
   // fade_end_s <= fade_start_s (the default 0, 0) = no fade.
   double fade_start_s = 0, fade_end_s = 0;
+  // Which DOFs fade (the others keep their full assist): by default all three; fading roll and yaw
+  // first and the lateral translation in a later stage is a per-DOF curriculum.
+  bool fade_y = true, fade_roll = true, fade_yaw = true;
   // The factor on the stiffness and damping at time t (1 without a fade).
   double fade_factor(double t) const;
 };

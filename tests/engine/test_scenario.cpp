@@ -315,4 +315,18 @@ TEST(ScenarioLoad, LateralAssistFade) {
                   "options.lateral_assist_fade_end_s", "not after");
   expect_rejected("fade_long.toml", "[options]\nduration_s = 12\nlateral_assist_fade_end_s = 13\n",
                   "options.lateral_assist_fade_end_s", "12");
+  // by default every DOF fades; a list picks some
+  EXPECT_TRUE(setup.lateral_assist.fade_y && setup.lateral_assist.fade_roll && setup.lateral_assist.fade_yaw);
+  const Scenario some = load_scenario(write_temp("fade_dofs.toml", text + "lateral_assist_fade_dofs = [\"roll\", \"yaw\"]\n"));
+  const EpisodeSetup s2 = episode_setup(some, nw::model::WorldOptions{}, "fade_dofs.toml");
+  EXPECT_FALSE(s2.lateral_assist.fade_y);
+  EXPECT_TRUE(s2.lateral_assist.fade_roll && s2.lateral_assist.fade_yaw);
+  expect_rejected("fade_dof_bad.toml", text + "lateral_assist_fade_dofs = [\"pitch\"]\n",
+                  "options.lateral_assist_fade_dofs[0]", "allowed: y, roll, yaw");
+  expect_rejected("fade_dof_twice.toml", text + "lateral_assist_fade_dofs = [\"y\", \"y\"]\n",
+                  "options.lateral_assist_fade_dofs[1]", "twice");
+  expect_rejected("fade_dof_empty.toml", text + "lateral_assist_fade_dofs = []\n",
+                  "options.lateral_assist_fade_dofs", "empty");
+  expect_rejected("fade_dof_type.toml", text + "lateral_assist_fade_dofs = \"y\"\n",
+                  "options.lateral_assist_fade_dofs", "array of strings");
 }

@@ -124,6 +124,19 @@ TEST(LateralAssist, FadedAssistNoLongerHoldsTheWaist) {
   EXPECT_NEAR(kept.max_roll, on.max_roll, 1e-3);
 }
 
+TEST(LateralAssist, OnlyTheChosenDofsFade) {
+  // The lateral translation keeps its spring while roll and yaw fade before the push: the waist's
+  // lateral excursion is the full assist's, its roll grows towards the unassisted one.
+  model::LateralAssistParams keep_y;
+  keep_y.fade_start_s = 0.1, keep_y.fade_end_s = 0.25, keep_y.fade_y = false;
+  const PushOutcome on = push_stance(true), part = push_stance(true, keep_y);
+  model::LateralAssistParams all = keep_y;
+  all.fade_y = true;
+  const PushOutcome gone = push_stance(true, all);
+  EXPECT_LT(part.max_lateral, 0.5 * gone.max_lateral);
+  EXPECT_GT(part.max_roll, 2 * on.max_roll);
+}
+
 TEST(LateralAssist, IsOffByDefaultAndLeavesTheEpisodeUnchanged) {
   EpisodeSetup a;
   a.duration_s = 0.3;
