@@ -231,9 +231,7 @@ class Reader {
     }
   }
 
-  static std::string join(const std::string& prefix, const std::string& k) {
-    return prefix.empty() ? k : prefix + "." + k;
-  }
+  static std::string join(const std::string& prefix, const std::string& k) { return join_key(prefix, k); }
 
   void number(const toml::table& t, const std::string& prefix, const char* k, double& out) const {
     const toml::node* n = t.get(k);
