@@ -113,10 +113,6 @@ void check_schedule(const std::string& source, const std::string& key, const Sch
   }
 }
 
-}  // namespace
-
-namespace {
-
 std::string join_key(const std::string& prefix, const std::string& k) { return prefix.empty() ? k : prefix + "." + k; }
 
 // The options of a scenario, wherever they are read from: a scenario file's [options] table
