@@ -130,6 +130,7 @@ void validate_options(const ScenarioOptions& o, const std::string& source, const
   check_range(source, key("lateral_assist_band_m"), o.lateral_assist_band_m, 0.0, 0.5, " m");
   check_range(source, key("lateral_assist_band_roll_rad"), o.lateral_assist_band_roll_rad, 0.0, 0.5, " rad");
   check_range(source, key("lateral_assist_band_yaw_rad"), o.lateral_assist_band_yaw_rad, 0.0, 0.5, " rad");
+  check_range(source, key("lateral_assist_gravity"), o.lateral_assist_gravity, 0.0, 1.0, "");
   check_range(source, key("lateral_assist_fade_start_s"), o.lateral_assist_fade_start_s, 0.0, dur, " s");
   check_range(source, key("lateral_assist_fade_end_s"), o.lateral_assist_fade_end_s, 0.0, dur, " s");
   if (o.lateral_assist_fade_end_s > 0 && o.lateral_assist_fade_end_s <= o.lateral_assist_fade_start_s)
@@ -370,7 +371,7 @@ const std::vector<std::string> kOptionKeys = {
     "torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist", "start_lateral_mps",
     "start_hip_roll_rad", "lateral_assist_scale", "lateral_assist_scale_y", "lateral_assist_scale_roll",
     "lateral_assist_scale_yaw", "lateral_assist_band_m", "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad",
-    "lateral_assist_fade_start_s", "lateral_assist_fade_end_s", "lateral_assist_fade_dofs"};
+    "lateral_assist_fade_start_s", "lateral_assist_fade_end_s", "lateral_assist_fade_dofs", "lateral_assist_gravity"};
 
 void read_options(const Reader& r, const toml::table& o, const std::string& prefix, ScenarioOptions& opt) {
   r.number(o, prefix, "lateral_assist_scale", opt.lateral_assist_scale);
@@ -383,6 +384,7 @@ void read_options(const Reader& r, const toml::table& o, const std::string& pref
   r.number(o, prefix, "lateral_assist_fade_start_s", opt.lateral_assist_fade_start_s);
   r.number(o, prefix, "lateral_assist_fade_end_s", opt.lateral_assist_fade_end_s);
   r.strings(o, prefix, "lateral_assist_fade_dofs", opt.lateral_assist_fade_dofs);
+  r.number(o, prefix, "lateral_assist_gravity", opt.lateral_assist_gravity);
   r.number(o, prefix, "start_lateral_mps", opt.start_lateral_mps);
   r.number(o, prefix, "start_hip_roll_rad", opt.start_hip_roll_rad);
   r.boolean(o, prefix, "lateral_assist", opt.lateral_assist);
@@ -567,7 +569,8 @@ nlohmann::json to_json(const Scenario& sc) {
         {"lateral_assist_band_yaw_rad", sc.options.lateral_assist_band_yaw_rad},
         {"lateral_assist_fade_start_s", sc.options.lateral_assist_fade_start_s},
         {"lateral_assist_fade_end_s", sc.options.lateral_assist_fade_end_s},
-        {"lateral_assist_fade_dofs", sc.options.lateral_assist_fade_dofs}}},
+        {"lateral_assist_fade_dofs", sc.options.lateral_assist_fade_dofs},
+        {"lateral_assist_gravity", sc.options.lateral_assist_gravity}}},
   };
 }
 

@@ -116,6 +116,9 @@ struct ScenarioOptions {
   double lateral_assist_fade_start_s = 0.0, lateral_assist_fade_end_s = 0.0;
   // the DOFs that fade ("y", "roll", "yaw"); the others keep their assist
   std::vector<std::string> lateral_assist_fade_dofs = {"y", "roll", "yaw"};
+  // lateral gravity compensation, the fraction of gravity's sideways toppling cancelled (0 = off;
+  // model::LateralAssistParams::gravity_fraction); added to the y spring, fades with "y"
+  double lateral_assist_gravity = 0.0;
   // Walking start only (engine::WalkingStart): lateral base velocity towards the stance side [m/s] and
   // hip roll shifting the pelvis over the stance foot [rad].
   double start_lateral_mps = 0.0;

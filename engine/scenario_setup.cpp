@@ -87,6 +87,7 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   a.band_y = sc.options.lateral_assist_band_m;
   a.band_roll = sc.options.lateral_assist_band_roll_rad;
   a.band_yaw = sc.options.lateral_assist_band_yaw_rad;
+  a.gravity_fraction = sc.options.lateral_assist_gravity;
   a.fade_start_s = sc.options.lateral_assist_fade_start_s;
   a.fade_end_s = sc.options.lateral_assist_fade_end_s;
   const auto& dofs = sc.options.lateral_assist_fade_dofs;

@@ -22,6 +22,13 @@ double assist_term(double k, double d, double band, double e, double v) {
   return -k * std::copysign(excess, e) - ramp * d * v;
 }
 
+double gravity_compensation_force(double fraction, double m, double g, const Vec3& com, const Vec3& cop,
+                                  const Vec3& left) {
+  const double h = com.z() - cop.z();
+  if (fraction <= 0 || h <= 0) return 0.0;
+  return fraction * m * g * (cop - com).dot(left) / h;
+}
+
 double LateralAssistParams::fade_factor(double t) const {
   if (fade_end_s <= fade_start_s || t <= fade_start_s) return 1.0;
   if (t >= fade_end_s) return 0.0;
@@ -56,7 +63,20 @@ LateralAssist::Wrench LateralAssist::apply(World& w, double t) const {
   const Vec3 v = w.body_linear_velocity(kWaistBody);
   const Vec3 om = w.body_angular_velocity(kWaistBody);
   // Lateral force at the waist COM.
-  const double fy = assist_term(gy * p_.k_y, gy * p_.d_y, p_.band_y, e.lateral, v.dot(left));
+  double fy = assist_term(gy * p_.k_y, gy * p_.d_y, p_.band_y, e.lateral, v.dot(left));
+  if (p_.gravity_fraction > 0 && gy > 0) {
+    // Centre of pressure of the feet in contact (last step's contacts), weighted by normal force.
+    Vec3 cop = Vec3::Zero();
+    double fz = 0;
+    for (int side = 0; side < 2; ++side) {
+      const FootContact& c = w.foot_contact(side);
+      if (!c.in_contact || c.force.z() <= 0) continue;
+      cop += c.force.z() * c.cop;
+      fz += c.force.z();
+    }
+    if (fz > 0)
+      fy += gravity_compensation_force(gy * p_.gravity_fraction, w.total_mass(), -w.options().gravity, w.com(), cop / fz, left);
+  }
   const LinkPose lp = w.link_pose(kWaistBody);
   const Vec3 com_link = lp.R.transpose() * (w.body_position(kWaistBody) - lp.p);
   w.add_force_at_link_point(kWaistBody, fy * left, com_link);

@@ -34,9 +34,22 @@ struct LateralAssistParams {
   // Which DOFs fade (the others keep their full assist): by default all three; fading roll and yaw
   // first and the lateral translation in a later stage is a per-DOF curriculum.
   bool fade_y = true, fade_roll = true, fade_yaw = true;
+  // Lateral gravity compensation (0 = off): a lateral force on the waist, in addition to the y
+  // spring, F = gravity_fraction m g (cop - com) / (com_z - cop_z) (heading-lateral components; the
+  // whole robot's COM and the centre of pressure of the feet in contact; none without contact).
+  // In the linear inverted pendulum it cancels that fraction of gravity's sideways toppling,
+  // y'' = (1 - fraction) g / h (y - cop), without preferring any line or any phase of the sway, so
+  // the robot must still step to where its COM goes. It fades with the y DOF (fade_y).
+  double gravity_fraction = 0;
   // The factor on the stiffness and damping at time t (1 without a fade).
   double fade_factor(double t) const;
 };
+
+// The lateral gravity compensation force (see LateralAssistParams::gravity_fraction) for a robot
+// of mass m with its COM at `com` over the centre of pressure `cop`, along the unit vector `left`;
+// 0 if the COM is not above the COP.
+double gravity_compensation_force(double fraction, double m, double g, const Vec3& com, const Vec3& cop,
+                                  const Vec3& left);
 
 // The spring-damper of one assisted DOF with a dead band: error e, rate v (see LateralAssistParams).
 double assist_term(double k, double d, double band, double e, double v);

@@ -570,6 +570,11 @@ TEST(CampaignConfig, InlineScenarioTakesEveryScenarioOptionWithItsChecks) {
   expect_config_error(replace(fade, "lateral_assist = true", "lateral_asist = true"),
                       {"scenario.lateral_asist", "unknown key", "lateral_assist_fade_end_s"});
   expect_config_error(replace(fade, "duration_s = 12\n", ""), {"scenario.duration_s", "missing"});
+  const CampaignConfig g = parse_campaign_config(
+      replace(fade, "lateral_assist = true", "lateral_assist = true\nlateral_assist_gravity = 0.8"), "c.toml", ".");
+  EXPECT_EQ(g.scenario.options.lateral_assist_gravity, 0.8);
+  expect_config_error(replace(fade, "lateral_assist = true", "lateral_assist = true\nlateral_assist_gravity = -1"),
+                      {"scenario.lateral_assist_gravity", "[0, 1]"});
 }
 
 TEST(CampaignResume, NloptStopAtSeveralPointsResumesExactly) {

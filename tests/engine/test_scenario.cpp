@@ -330,3 +330,18 @@ TEST(ScenarioLoad, LateralAssistFade) {
   expect_rejected("fade_dof_type.toml", text + "lateral_assist_fade_dofs = \"y\"\n",
                   "options.lateral_assist_fade_dofs", "array of strings");
 }
+
+// The lateral gravity compensation: off by default, its fraction reaches the episode setup, [0, 1].
+TEST(ScenarioLoad, LateralAssistGravity) {
+  const std::string text = "[options]\nduration_s = 12\nlateral_assist = true\n";
+  const Scenario plain = load_scenario(write_temp("grav0.toml", text));
+  EXPECT_EQ(plain.options.lateral_assist_gravity, 0.0);
+  EXPECT_EQ(episode_setup(plain, nw::model::WorldOptions{}, "grav0.toml").lateral_assist.gravity_fraction, 0.0);
+  const Scenario sc = load_scenario(write_temp("grav.toml", text + "lateral_assist_gravity = 0.8\n"));
+  EXPECT_EQ(sc.options.lateral_assist_gravity, 0.8);
+  EXPECT_EQ(episode_setup(sc, nw::model::WorldOptions{}, "grav.toml").lateral_assist.gravity_fraction, 0.8);
+  expect_rejected("grav_range.toml", text + "lateral_assist_gravity = 1.2\n", "options.lateral_assist_gravity",
+                  "[0, 1]");
+  expect_rejected("grav_nan.toml", text + "lateral_assist_gravity = nan\n", "options.lateral_assist_gravity",
+                  "not finite");
+}

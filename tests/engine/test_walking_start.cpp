@@ -207,3 +207,74 @@ TEST(LateralAssist, EffortIsMeasuredAndGrowsWhenTheRobotLeansOnIt) {
   EXPECT_LT(std::abs(r0.mean_torso_pitch_rad), 0.1);
   EXPECT_LT(r0.mean_abs_torso_roll_rad, 0.02);
 }
+
+TEST(LateralAssist, GravityCompensationCancelsItsFractionOfTheSidewaysToppling) {
+  using model::gravity_compensation_force;
+  const model::Vec3 left(0, 1, 0);
+  // The linear inverted pendulum: gravity pushes the COM away from the COP with m g (y - p) / h;
+  // the compensation pushes it back with the given fraction of that.
+  const model::Vec3 com(0.3, 0.05, 0.5), cop(0.25, -0.05, 0.0);
+  EXPECT_NEAR(gravity_compensation_force(0.5, 30, 9.81, com, cop, left), -0.5 * 30 * 9.81 * 0.1 / 0.5, 1e-12);
+  EXPECT_NEAR(gravity_compensation_force(1.0, 30, 9.81, com, cop, left), -30 * 9.81 * 0.1 / 0.5, 1e-12);
+  // towards the COP whichever side the COM is on, along the given lateral axis only
+  EXPECT_GT(gravity_compensation_force(0.5, 30, 9.81, model::Vec3(0, -0.1, 0.5), model::Vec3(1, 0, 0), left), 0);
+  EXPECT_NEAR(gravity_compensation_force(0.5, 30, 9.81, com, cop, model::Vec3(1, 0, 0)), 0.5 * 30 * 9.81 * -0.05 / 0.5,
+              1e-12);
+  // off, or no COM above the COP: none
+  EXPECT_EQ(gravity_compensation_force(0.0, 30, 9.81, com, cop, left), 0.0);
+  EXPECT_EQ(gravity_compensation_force(0.5, 30, 9.81, model::Vec3(0, 0.05, 0.0), cop, left), 0.0);
+}
+
+TEST(LateralAssist, GravityCompensationActsOnTheWholeRobotsComOverTheFeetsCop) {
+  // On the PD stance under a sideways push (no springs): the wrench's lateral force is the formula
+  // applied to the world's COM and the normal-force-weighted COP of the feet, it is not zero while
+  // the robot is pushed, and a fade scales it down.
+  model::ode_thread_init();
+  model::RobotOptions opt;
+  opt.torque_noise = false;
+  model::Robot robot(model::coman(), opt, 7);
+  robot.place(model::stance_pose());
+  model::StandSpec stand;
+  auto ctrl = stand.make(model::coman());
+  model::LateralAssistParams p;
+  p.enabled = true;
+  p.k_y = p.d_y = p.k_roll = p.d_roll = p.k_yaw = p.d_yaw = 0;
+  p.gravity_fraction = 0.8;
+  p.fade_start_s = 0.5, p.fade_end_s = 0.7;  // half at 0.6 s
+  model::LateralAssist assist(p);
+  assist.capture(robot.world());
+  const model::SensorData* s = &robot.sense();
+  ctrl->reset(*s);
+  model::ActuatorCommand cmd{};
+  double max_force = 0;
+  int checked = 0;
+  for (int k = 0; k < 700; ++k) {
+    const double t = robot.time();
+    ctrl->update(*s, model::Command{}, cmd);
+    if (t >= 0.2 && t < 0.5)
+      robot.world().add_force_at_link_point(model::kTorsoBody, model::Vec3(0, 120, 0), model::Vec3(0, 0, 0.1));
+    const model::World& w = robot.world();
+    model::Vec3 cop = model::Vec3::Zero();
+    double fz = 0;
+    for (int side = 0; side < 2; ++side)
+      if (w.foot_contact(side).in_contact && w.foot_contact(side).force.z() > 0) {
+        cop += w.foot_contact(side).force.z() * w.foot_contact(side).cop;
+        fz += w.foot_contact(side).force.z();
+      }
+    const double expected =
+        fz > 0 ? p.fade_factor(t) * model::gravity_compensation_force(0.8, w.total_mass(), 9.81, w.com(), cop / fz,
+                                                                        model::Vec3(0, 1, 0))
+               : 0.0;
+    const double got = assist.apply(robot.world(), t).f_lat;
+    EXPECT_NEAR(got, expected, 1e-9 + 1e-9 * std::abs(expected)) << "t = " << t;
+    if (t >= 0.2 && t < 0.5) max_force = std::max(max_force, std::abs(got));
+    if (std::abs(t - 0.6) < 1e-9) {
+      EXPECT_NEAR(p.fade_factor(t), 0.5, 1e-9);
+      ++checked;
+    }
+    robot.step(cmd);
+    s = &robot.sense();
+  }
+  EXPECT_GT(max_force, 1.0);  // N
+  EXPECT_EQ(checked, 1);
+}
