@@ -88,6 +88,10 @@ GaitReport compute_report(const GaitTrace& tr, const ReportOptions& o) {
   r.stride_period_s = n_strides > 0 ? sum_period / static_cast<double>(n_strides) : nan;
   r.mean_speed_mps = mean_forward_speed(tr.t, tr.com, r.legs, o.steady_from_s, to);
   r.leg_collisions = count_events(tr.leg_collision);
+  LateralOptions lo;
+  lo.t_from_s = o.steady_from_s;
+  lo.t_to_s = to;
+  r.lateral = lateral_report(tr, contacts, lo);
   return r;
 }
 
@@ -111,6 +115,13 @@ nlohmann::json to_json(const GaitReport& r) {
                     {"strides", g.strides.size()}, {"stride_length_m", num(g.stride_length_m)},
                     {"stride_period_s", num(g.stride_period_s)}, {"swing_ratio", num(g.swing_ratio)}});
   }
+  json touchdowns = json::array();
+  for (const Touchdown& td : r.lateral.touchdowns)
+    touchdowns.push_back({{"foot", names[td.foot]}, {"t_s", num(td.t_s)}, {"foot_offset_m", num(td.foot_offset_m)},
+                          {"speed_toward_mps", num(td.speed_toward_mps)},
+                          {"capture_margin_m", num(td.capture_margin_m)}, {"step_time_s", num(td.step_time_s)},
+                          {"periodic_step_time_s", num(td.periodic_step_time_s)}});
+  const LateralReport& la = r.lateral;
   const CircleFit& c = r.circle;
   return {
       {"duration_s", num(r.duration_s)},
@@ -136,6 +147,11 @@ nlohmann::json to_json(const GaitReport& r) {
       {"stride_period_s", num(r.stride_period_s)},
       {"mean_speed_mps", num(r.mean_speed_mps)},
       {"leg_collisions", r.leg_collisions},
+      {"lateral",
+       {{"touchdowns", touchdowns}, {"mean_abs_offset_m", num(la.mean_abs_offset_m)},
+        {"mean_speed_toward_mps", num(la.mean_speed_toward_mps)},
+        {"mean_capture_margin_m", num(la.mean_capture_margin_m)}, {"mean_step_time_s", num(la.mean_step_time_s)},
+        {"mean_periodic_step_time_s", num(la.mean_periodic_step_time_s)}, {"periodic_count", la.periodic_count}}},
   };
 }
 

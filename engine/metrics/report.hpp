@@ -10,6 +10,7 @@
 #include "engine/metrics/curvature.hpp"
 #include "engine/metrics/gait.hpp"
 #include "engine/metrics/heading.hpp"
+#include "engine/metrics/lateral.hpp"
 #include "engine/metrics/trace.hpp"
 
 namespace nw::engine::metrics {
@@ -53,6 +54,7 @@ struct GaitReport {
   double stride_period_s = 0.0;  // mean over all strides of both legs
   double mean_speed_mps = 0.0;
   size_t leg_collisions = 0;
+  LateralReport lateral;  // touch-downs on [steady_from_s, steady_to_s] before the fall
 };
 
 GaitReport compute_report(const GaitTrace& trace, const ReportOptions& options = {});

@@ -483,3 +483,118 @@ TEST(MetricsPlot, TopViewPngWithFootprints) {
   std::string all((std::istreambuf_iterator<char>(fr)), std::istreambuf_iterator<char>());
   EXPECT_GE(std::count(all.begin(), all.end(), '\n'), 1 + 10 * 6);  // >= 10 stances x 6 lines
 }
+
+// ---- Lateral orbit (engine/metrics/lateral.hpp) ----
+
+TEST(MetricsLateral, PeriodicStepTimeInvertsTheOrbitSpeed) {
+  const double w = std::sqrt(9.81 / 0.5);
+  for (double T : {0.2, 0.4, 0.8})
+    for (double d : {0.05, 0.07, -0.07})
+      EXPECT_NEAR(lip_periodic_step_time(d, lip_orbit_speed(std::abs(d), w, T), w), T, 1e-12);
+  // tanh(u / 2) sinh(u) = cosh(u) - 1: the orbit's COM is back on the midline after T
+  const double d = 0.07, T = 0.4, v = lip_orbit_speed(d, w, T);
+  EXPECT_NEAR(-d * std::cosh(w * T) + v / w * std::sinh(w * T), -d, 1e-12);
+  // no orbit when the COM moves away from the foot or would pass over it
+  EXPECT_TRUE(std::isnan(lip_periodic_step_time(d, -0.1, w)));
+  EXPECT_TRUE(std::isnan(lip_periodic_step_time(d, 0.0, w)));
+  EXPECT_TRUE(std::isnan(lip_periodic_step_time(d, d * w, w)));
+}
+
+namespace {
+
+// The LIP's period-2 lateral orbit: feet 2 d apart, a step every T from t = 0.1 s (right foot on
+// even steps), the COM crossing the midline at every touch-down towards the new foot at
+// v*. Double support of 0.06 s; COM 0.5 m above the ankles, which
+// are taken to be at the sole (ankle_height_m = 0 below), so h = 0.5 m.
+GaitTrace lip_orbit_walk(double d, double T, double t_end = 4.0, double dt = 0.0002) {
+  const double w = std::sqrt(9.81 / 0.5), v = lip_orbit_speed(d, w, T);
+  GaitTrace tr;
+  const size_t n = static_cast<size_t>(std::llround(t_end / dt)) + 1;
+  for (size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) * dt;
+    const long k = static_cast<long>(std::floor((t - 0.1) / T + 1e-9));
+    const double tk = 0.1 + static_cast<double>(k) * T, tau = t - tk;
+    const double p = (k % 2 == 0) ? -d : d, s = p > 0 ? 1.0 : -1.0;
+    tr.t.push_back(t);
+    tr.com.push_back({0.5 * t, p - p * std::cosh(w * tau) + s * v / w * std::sinh(w * tau), 0.5});
+    tr.yaw.push_back(0.0);
+    for (int f = 0; f < 2; ++f) {
+      // foot f stands on the steps of its parity, and for 0.06 s into the next step
+      const bool own = ((k % 2 == 0) == (f == 0));
+      const bool contact = own || tau < 0.06;
+      tr.foot_pos[f].push_back({0.5 * t, f == 0 ? -d : d, 0.0});
+      tr.foot_fz[f].push_back(contact ? 150.0 : 0.0);
+    }
+  }
+  return tr;
+}
+
+}  // namespace
+
+TEST(MetricsLateral, KnownOrbitGivesItsOffsetSpeedMarginAndStepTime) {
+  const double d = 0.07, T = 0.4, w = std::sqrt(9.81 / 0.5), v = lip_orbit_speed(d, w, T);
+  const GaitTrace tr = lip_orbit_walk(d, T);
+  std::array<std::vector<uint8_t>, 2> contacts;
+  for (int f = 0; f < 2; ++f) contacts[f] = contact_from_force(tr.foot_fz[f], 20.0);
+  LateralOptions o;
+  o.ankle_height_m = 0.0;
+  const LateralReport r = lateral_report(tr, contacts, o);
+  ASSERT_GE(r.touchdowns.size(), 8u);
+  for (size_t j = 0; j < r.touchdowns.size(); ++j) {
+    const Touchdown& td = r.touchdowns[j];
+    EXPECT_EQ(td.foot, j % 2 == 0 ? 0 : 1) << j;  // the right foot strikes first, at 0.1 s
+    EXPECT_NEAR(td.foot_offset_m, td.foot == 0 ? -d : d, 1e-6) << j;
+    // the central difference straddles the support exchange, where the COM's acceleration
+    // w^2 d flips: an error of w^2 d dt / 2 = 1.4e-4 m/s at dt = 0.2 ms
+    EXPECT_NEAR(td.speed_toward_mps, v, 2e-4) << j;
+    EXPECT_NEAR(td.omega, w, 1e-9);
+    EXPECT_NEAR(td.capture_margin_m, d * (1 - std::tanh(0.5 * w * T)), 1e-4) << j;
+    if (j > 0) EXPECT_NEAR(td.step_time_s, T, 3e-4) << j;
+    EXPECT_NEAR(td.periodic_step_time_s, T, 1e-3) << j;
+  }
+  EXPECT_NEAR(r.mean_abs_offset_m, d, 1e-6);
+  EXPECT_NEAR(r.mean_periodic_step_time_s, T, 1e-3);
+  EXPECT_EQ(r.periodic_count, r.touchdowns.size());
+  // The report carries it, restricted to the steady window.
+  ReportOptions ro;
+  ro.steady_from_s = 1.0;
+  const GaitReport rep = compute_report(tr, ro);
+  for (const Touchdown& td : rep.lateral.touchdowns) EXPECT_GE(td.t_s, 1.0);
+  EXPECT_FALSE(rep.lateral.touchdowns.empty());
+  const auto js = to_json(rep);
+  EXPECT_EQ(js["lateral"]["touchdowns"].size(), rep.lateral.touchdowns.size());
+  EXPECT_TRUE(js["lateral"].contains("mean_capture_margin_m"));
+}
+
+TEST(MetricsLateral, TooSlowASwayAsksForQuickerSteps) {
+  // One touch-down of the right foot at 0.1 s, 0.07 m to the right of the COM, which moves
+  // towards it at half the speed of the 0.4 s orbit: the COM stops short of the foot (a larger
+  // capture margin than the orbit's), and the orbit that fits this touch-down has a step under
+  // half as long as 0.4 s.
+  const double d = 0.07, w = std::sqrt(9.81 / 0.5), v = 0.5 * lip_orbit_speed(d, w, 0.4);
+  GaitTrace tr;
+  for (int i = 0; i <= 300; ++i) {
+    const double t = 0.001 * i;
+    tr.t.push_back(t);
+    tr.com.push_back({0.5 * t, -v * (t - 0.1), 0.5});
+    tr.yaw.push_back(0.0);
+    tr.foot_pos[0].push_back({0.5 * t, -d, 0.0});
+    tr.foot_pos[1].push_back({0.5 * t, d, 0.0});
+    tr.foot_fz[0].push_back(t >= 0.1 ? 150.0 : 0.0);
+    tr.foot_fz[1].push_back(t < 0.16 ? 150.0 : 0.0);
+  }
+  std::array<std::vector<uint8_t>, 2> contacts;
+  for (int f = 0; f < 2; ++f) contacts[f] = contact_from_force(tr.foot_fz[f], 20.0);
+  LateralOptions o;
+  o.ankle_height_m = 0.0;
+  const LateralReport r = lateral_report(tr, contacts, o);
+  ASSERT_EQ(r.touchdowns.size(), 1u);
+  const Touchdown& td = r.touchdowns[0];
+  EXPECT_EQ(td.foot, 0);
+  EXPECT_NEAR(td.speed_toward_mps, v, 1e-9);
+  EXPECT_NEAR(td.capture_margin_m, d - v / w, 1e-9);
+  EXPECT_GT(td.capture_margin_m, d * (1 - std::tanh(0.5 * w * 0.4)) + 0.01);
+  EXPECT_NEAR(td.periodic_step_time_s, 2 / w * std::atanh(v / (d * w)), 1e-9);
+  EXPECT_LT(td.periodic_step_time_s, 0.2);
+  EXPECT_TRUE(std::isnan(td.step_time_s));  // the left foot never struck
+}

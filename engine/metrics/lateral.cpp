@@ -1,0 +1,82 @@
+#include "engine/metrics/lateral.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "engine/metrics/gait.hpp"
+
+namespace nw::engine::metrics {
+
+double lip_orbit_speed(double d, double omega, double step_time_s) {
+  return d * omega * std::tanh(0.5 * omega * step_time_s);
+}
+
+double lip_periodic_step_time(double d, double v, double omega) {
+  const double q = v / (std::abs(d) * omega);
+  if (!(q > 0.0 && q < 1.0)) return std::numeric_limits<double>::quiet_NaN();
+  return 2.0 / omega * std::atanh(q);
+}
+
+LateralReport lateral_report(const GaitTrace& tr, const std::array<std::vector<uint8_t>, 2>& contacts,
+                             const LateralOptions& o) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  LateralReport r;
+  const size_t n = tr.size();
+  if (n < 3) {
+    r.mean_abs_offset_m = r.mean_speed_toward_mps = r.mean_capture_margin_m = nan;
+    r.mean_step_time_s = r.mean_periodic_step_time_s = nan;
+    return r;
+  }
+  struct Strike {
+    size_t i;
+    int foot;
+  };
+  std::vector<Strike> strikes;
+  for (int k = 0; k < 2; ++k)
+    if (contacts[static_cast<size_t>(k)].size() == n)
+      for (size_t i : foot_events(contacts[static_cast<size_t>(k)]).strikes) strikes.push_back({i, k});
+  std::sort(strikes.begin(), strikes.end(), [](const Strike& a, const Strike& b) { return a.i < b.i; });
+  double last_other[2] = {nan, nan};  // time of the last strike of each foot
+  for (const Strike& s : strikes) {
+    const size_t i = s.i;
+    const double t = tr.t[i];
+    const double prev_other = last_other[1 - s.foot];
+    last_other[s.foot] = t;
+    if (t < o.t_from_s || t > o.t_to_s || i == 0 || i + 1 >= n) continue;
+    const auto k = static_cast<size_t>(s.foot);
+    const double psi = tr.yaw.size() == n ? tr.yaw[i] : 0.0;
+    const double lx = -std::sin(psi), ly = std::cos(psi);
+    const auto& c = tr.com[i];
+    const auto& f = tr.foot_pos[k][i];
+    Touchdown td;
+    td.foot = s.foot;
+    td.t_s = t;
+    td.foot_offset_m = (f[0] - c[0]) * lx + (f[1] - c[1]) * ly;
+    const double dt = tr.t[i + 1] - tr.t[i - 1];
+    const double v_lat = ((tr.com[i + 1][0] - tr.com[i - 1][0]) * lx + (tr.com[i + 1][1] - tr.com[i - 1][1]) * ly) / dt;
+    td.speed_toward_mps = td.foot_offset_m >= 0 ? v_lat : -v_lat;
+    const double h = c[2] - f[2] + o.ankle_height_m;
+    td.omega = h > 0 ? std::sqrt(o.gravity / h) : nan;
+    td.capture_margin_m = std::abs(td.foot_offset_m) - td.speed_toward_mps / td.omega;
+    td.step_time_s = t - prev_other;  // NaN when the other foot has not struck yet
+    td.periodic_step_time_s = lip_periodic_step_time(td.foot_offset_m, td.speed_toward_mps, td.omega);
+    r.touchdowns.push_back(td);
+  }
+  double so = 0, sv = 0, sm = 0, st = 0, sp = 0;
+  size_t nt = 0;
+  for (const Touchdown& td : r.touchdowns) {
+    so += std::abs(td.foot_offset_m), sv += td.speed_toward_mps, sm += td.capture_margin_m;
+    if (std::isfinite(td.step_time_s)) st += td.step_time_s, ++nt;
+    if (std::isfinite(td.periodic_step_time_s)) sp += td.periodic_step_time_s, ++r.periodic_count;
+  }
+  const double m = static_cast<double>(r.touchdowns.size());
+  r.mean_abs_offset_m = m > 0 ? so / m : nan;
+  r.mean_speed_toward_mps = m > 0 ? sv / m : nan;
+  r.mean_capture_margin_m = m > 0 ? sm / m : nan;
+  r.mean_step_time_s = nt > 0 ? st / static_cast<double>(nt) : nan;
+  r.mean_periodic_step_time_s = r.periodic_count > 0 ? sp / static_cast<double>(r.periodic_count) : nan;
+  return r;
+}
+
+}  // namespace nw::engine::metrics
