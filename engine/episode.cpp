@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "engine/metrics/lateral.hpp"
 #include "engine/recorder.hpp"
 
 namespace nw::engine {
@@ -98,6 +99,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     double yaw_prev = heading0, yaw_unwrapped = heading0;
     bool colliding = false;
     double sum_f = 0, sum_roll = 0, sum_yaw = 0;  // assist wrench magnitudes
+    metrics::LateralOrbitMeter orbit;
     double sum_pitch = 0, sum_roll_abs = 0;       // torso angles after the first second
     long torso_n = 0;
     const double weight = std::max(1e-9, robot_model.total_mass() * std::abs(setup.robot.world.gravity));
@@ -156,6 +158,22 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
         sum_roll_abs += std::abs(std::atan2(Rt(2, 1), Rt(2, 2)));
         ++torso_n;
       }
+      {
+        const std::array<bool, 2> contact{w.foot_contact(0).in_contact, w.foot_contact(1).in_contact};
+        std::array<std::array<double, 3>, 2> feet{};
+        std::array<double, 3> c{}, cv{};
+        if (orbit.strike_pending(res.time_s, contact)) {
+          for (int f = 0; f < 2; ++f) {
+            const Vec3 p = w.link_pose(f == 0 ? kRFootBody : kLFootBody).p;
+            feet[static_cast<size_t>(f)] = {p.x(), p.y(), p.z()};
+          }
+          const Vec3 cm = w.com(), cmv = w.com_velocity();
+          c = {cm.x(), cm.y(), cm.z()}, cv = {cmv.x(), cmv.y(), cmv.z()};
+        }
+        const auto& la = setup.lateral_assist;
+        const double comp = la.enabled ? la.gravity_fraction * (la.fade_y ? la.fade_factor(res.time_s) : 1.0) : 0.0;
+        orbit.step(res.time_s, contact, feet, c, cv, yaw, comp);
+      }
       if (w.leg_collision() && !colliding) ++res.leg_collisions;
       colliding = w.leg_collision();
       if (setup.on_step) setup.on_step(robot);
@@ -171,6 +189,8 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
       if (recorder) recorder->sample(robot, command, res.fell, controller.get());
       if (res.fell && setup.stop_at_fall) break;
     }
+    res.orbit_touchdowns = orbit.touchdowns();
+    res.mean_orbit_speed_error_mps = orbit.mean_abs_speed_error_mps();
     if (res.steps > 0) {
       const double n = static_cast<double>(res.steps);
       res.mean_assist_force_N = sum_f / n;

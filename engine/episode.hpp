@@ -81,6 +81,10 @@ struct EpisodeResult {
   // Torso link (above the waist joints): mean pitch (ZYX, > 0 forward) and mean |roll| after the
   // first second (the start transient), over the time walked.
   double mean_torso_pitch_rad = 0, mean_abs_torso_roll_rad = 0;
+  // Lateral orbit (engine/metrics/lateral.hpp, LateralOrbitMeter): at the touch-downs after 0.5 s,
+  // the mean |COM speed towards the new foot - the LIP orbit's| (NaN without a touch-down).
+  std::size_t orbit_touchdowns = 0;
+  double mean_orbit_speed_error_mps = 0;
   long steps = 0;
   double controller_s = 0;            // wall time spent in the controller's update()
   std::uint64_t trajectory_hash = 0;  // FNV-1a over the state after every step

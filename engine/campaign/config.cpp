@@ -374,13 +374,15 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       if (auto v = r.number(*t, "objective.", "delay_s", 0, 10)) o.delay_s = *v;
     } else if (o.type == ObjectiveType::walk) {
       r.allow(*t, "objective.", {"type", "trials", "assist_weight", "torso_weight", "torso_pitch_ref",
-                                 "torso_roll_weight", "collision_weight", "heading_weight", "v_refs"});
+                                 "torso_roll_weight", "collision_weight", "heading_weight", "orbit_weight",
+                                 "v_refs"});
       if (auto v = r.number(*t, "objective.", "assist_weight", 0, 1e5)) o.assist_weight = *v;
       if (auto v = r.number(*t, "objective.", "torso_weight", 0, 1e5)) o.torso_weight = *v;
       if (auto v = r.number(*t, "objective.", "torso_pitch_ref", -0.5, 0.5)) o.torso_pitch_ref = *v;
       if (auto v = r.number(*t, "objective.", "torso_roll_weight", 0, 1e5)) o.torso_roll_weight = *v;
       if (auto v = r.number(*t, "objective.", "collision_weight", 0, 1e5)) o.collision_weight = *v;
       if (auto v = r.number(*t, "objective.", "heading_weight", 0, 1e5)) o.heading_weight = *v;
+      if (auto v = r.number(*t, "objective.", "orbit_weight", 0, 1e5)) o.orbit_weight = *v;
       if (const toml::node* n = t->get("v_refs")) {
         if (!n->is_array()) r.fail("objective.v_refs", "expected a list of speeds [m/s]");
         o.v_refs = axis_values(r, *n, "objective.v_refs", kVRefMin, kVRefMax);

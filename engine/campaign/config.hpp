@@ -82,6 +82,9 @@ struct ObjectiveConfig {
   double torso_roll_weight = 0; // x mean |torso roll| [1/rad]
   double collision_weight = 0;  // x leg-leg collisions per simulated second
   double heading_weight = 0;    // x |heading change| per simulated second [s/rad]
+  // x mean |COM speed towards the new foot - the LIP orbit's| at the touch-downs
+  // (EpisodeResult::mean_orbit_speed_error_mps; 1 m/s when none was measured) [s/m]
+  double orbit_weight = 0;
   // walk only: target speeds the trials cycle through (trial t at v_refs[t % n]; trials a multiple
   // of n), the authors' fitness averaged over a grid of speeds for optimizing the speed laws.
   // Empty: every trial at the job's v_ref (scenario or grid axis).

@@ -79,4 +79,35 @@ LateralReport lateral_report(const GaitTrace& tr, const std::array<std::vector<u
   return r;
 }
 
+void LateralOrbitMeter::step(double t, const std::array<bool, 2>& contact,
+                             const std::array<std::array<double, 3>, 2>& foot, const std::array<double, 3>& com,
+                             const std::array<double, 3>& com_vel, double yaw, double compensation) {
+  for (int k = 0; k < 2; ++k) {
+    const auto ks = static_cast<std::size_t>(k);
+    if (!contact[ks]) continue;
+    const bool strike = t - last_contact_t_[ks] >= o_.min_swing_s;
+    last_contact_t_[ks] = t;
+    if (!strike) continue;
+    const auto other = static_cast<std::size_t>(1 - k);
+    if (had_strike_[other] && t >= o_.from_s) {
+      const double lx = -std::sin(yaw), ly = std::cos(yaw);
+      const double d = (foot[ks][0] - com[0]) * lx + (foot[ks][1] - com[1]) * ly;
+      const double v_lat = com_vel[0] * lx + com_vel[1] * ly;
+      const double v = d >= 0 ? v_lat : -v_lat;
+      const double h = com[2] - foot[ks][2] + o_.ankle_height_m;
+      if (h > 0) {
+        const double w = std::sqrt(o_.gravity / h * std::max(0.0, 1.0 - compensation));
+        sum_err_ += std::abs(v - lip_orbit_speed(std::abs(d), w, t - last_strike_t_[other]));
+        ++n_;
+      }
+    }
+    last_strike_t_[ks] = t;
+    had_strike_[ks] = true;
+  }
+}
+
+double LateralOrbitMeter::mean_abs_speed_error_mps() const {
+  return n_ > 0 ? sum_err_ / static_cast<double>(n_) : std::numeric_limits<double>::quiet_NaN();
+}
+
 }  // namespace nw::engine::metrics

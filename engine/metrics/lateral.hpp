@@ -59,4 +59,44 @@ struct LateralReport {
 LateralReport lateral_report(const GaitTrace& trace, const std::array<std::vector<uint8_t>, 2>& contacts,
                              const LateralOptions& options = {});
 
+// The same view, online, for episodes that are not recorded (the walk objective's `orbit_weight`):
+// fed every physics step, it measures at every touch-down after `from_s` (a foot's contact onset
+// after at least `min_swing_s` without contact, once the other foot has struck) how far the COM's
+// lateral speed towards the new foot is from the orbit's, |v - lip_orbit_speed(|d|, omega', T)|,
+// with T the time since the other foot's last strike and omega' = omega sqrt(1 - a) for a lateral
+// gravity compensation a (model::LateralAssistParams::gravity_fraction times its fade).
+class LateralOrbitMeter {
+ public:
+  struct Options {
+    double min_swing_s = 0.05;
+    double from_s = 0.5;
+    double ankle_height_m = 0.1;
+    double gravity = 9.81;
+  };
+  LateralOrbitMeter() = default;
+  explicit LateralOrbitMeter(const Options& o) : o_(o) {}
+  // contact: feet in contact this step; foot: their points (ankles); com, com_vel: the whole
+  // robot's; yaw: the waist's heading; compensation: the lateral gravity compensation at time t.
+  void step(double t, const std::array<bool, 2>& contact, const std::array<std::array<double, 3>, 2>& foot,
+            const std::array<double, 3>& com, const std::array<double, 3>& com_vel, double yaw,
+            double compensation = 0.0);
+  // Whether step() at time t with these contacts would register a strike (callers may skip
+  // computing the COM otherwise and call step() with the contacts alone).
+  bool strike_pending(double t, const std::array<bool, 2>& contact) const {
+    for (std::size_t k = 0; k < 2; ++k)
+      if (contact[k] && t - last_contact_t_[k] >= o_.min_swing_s) return true;
+    return false;
+  }
+  std::size_t touchdowns() const { return n_; }
+  double mean_abs_speed_error_mps() const;  // NaN without a measured touch-down
+
+ private:
+  Options o_;
+  std::array<double, 2> last_contact_t_{-1e300, -1e300};  // last step each foot was in contact
+  std::array<double, 2> last_strike_t_{-1e300, -1e300};
+  std::array<bool, 2> had_strike_{false, false};
+  std::size_t n_ = 0;
+  double sum_err_ = 0.0;
+};
+
 }  // namespace nw::engine::metrics

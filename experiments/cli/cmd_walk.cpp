@@ -147,6 +147,9 @@ void run_walk(const WalkFlags& f) {
   j["leg_collisions"] = r.leg_collisions;
   j["mean_torso_pitch_rad"] = r.mean_torso_pitch_rad;
   j["mean_abs_torso_roll_rad"] = r.mean_abs_torso_roll_rad;
+  j["orbit_touchdowns"] = r.orbit_touchdowns;
+  j["mean_orbit_speed_error_mps"] =
+      std::isfinite(r.mean_orbit_speed_error_mps) ? nlohmann::json(r.mean_orbit_speed_error_mps) : nlohmann::json(nullptr);
   if (setup.lateral_assist.enabled)
     j["assist"] = {{"effort", r.assist_effort}, {"mean_force_N", r.mean_assist_force_N},
                    {"mean_roll_Nm", r.mean_assist_roll_Nm}, {"mean_yaw_Nm", r.mean_assist_yaw_Nm}};

@@ -303,6 +303,14 @@ TEST(CampaignObjective, WalkAndStandFormulas) {
   r.heading_change_rad = -0.5;  // over 5 s: 0.1 rad/s, either sign
   pen.heading_weight = 30;
   EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), walk_cost(r, 0.2, 10.0) + 20.0 + 10.0 + 1.0 + 8.0 + 3.0);
+  // The lateral orbit error: weight x mean error; an episode without a measured touch-down counts 1 m/s.
+  pen.orbit_weight = 200;
+  r.orbit_touchdowns = 6;
+  r.mean_orbit_speed_error_mps = 0.15;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), walk_cost(r, 0.2, 10.0) + 20.0 + 10.0 + 1.0 + 8.0 + 3.0 + 30.0);
+  r.orbit_touchdowns = 0;
+  r.mean_orbit_speed_error_mps = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), walk_cost(r, 0.2, 10.0) + 20.0 + 10.0 + 1.0 + 8.0 + 3.0 + 200.0);
   r.time_s = 2.0;
   EXPECT_DOUBLE_EQ(stand_cost(r, 0.01, 2.0), 1.0);
   r.time_s = 1.0;
@@ -858,4 +866,13 @@ TEST(CampaignValidate, BadOptionsAndAnEarlierValidationAreRefused) {
   } catch (const CampaignError& e) {
     EXPECT_NE(std::string(e.what()).find("nowhere"), std::string::npos) << e.what();
   }
+}
+
+TEST(CampaignConfig, OrbitWeightIsAWalkPenaltyWithItsRange) {
+  const std::string walk = replace(kRealStand, "type = \"stand\"", "type = \"walk\"\norbit_weight = 300");
+  const CampaignConfig c = parse_campaign_config(walk, "c.toml", ".");
+  EXPECT_EQ(c.objective.orbit_weight, 300.0);
+  expect_config_error(replace(walk, "orbit_weight = 300", "orbit_weight = -1"), {"objective.orbit_weight", "-1"});
+  expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\norbit_weight = 3"),
+                      {"objective.orbit_weight", "unknown key"});
 }

@@ -598,3 +598,26 @@ TEST(MetricsLateral, TooSlowASwayAsksForQuickerSteps) {
   EXPECT_LT(td.periodic_step_time_s, 0.2);
   EXPECT_TRUE(std::isnan(td.step_time_s));  // the left foot never struck
 }
+
+TEST(MetricsLateral, OnlineMeterFindsNoErrorOnTheOrbitAndTheSlowSwaysDeficit) {
+  // Fed the exact orbit step by step, the episode's meter measures no error; with a lateral
+  // gravity compensation a, the orbit it expects is the slower one of omega sqrt(1 - a).
+  const double d = 0.07, T = 0.4, w = std::sqrt(9.81 / 0.5);
+  const GaitTrace tr = lip_orbit_walk(d, T, 4.0, 0.0002);
+  LateralOrbitMeter::Options mo;
+  mo.ankle_height_m = 0.0;
+  LateralOrbitMeter exact(mo), compensated(mo);
+  for (size_t i = 1; i + 1 < tr.size(); ++i) {
+    const std::array<bool, 2> contact{tr.foot_fz[0][i] > 20, tr.foot_fz[1][i] > 20};
+    std::array<double, 3> v{};
+    for (int a = 0; a < 3; ++a) v[a] = (tr.com[i + 1][a] - tr.com[i - 1][a]) / (tr.t[i + 1] - tr.t[i - 1]);
+    const std::array<std::array<double, 3>, 2> feet{tr.foot_pos[0][i], tr.foot_pos[1][i]};
+    exact.step(tr.t[i], contact, feet, tr.com[i], v, 0.0);
+    compensated.step(tr.t[i], contact, feet, tr.com[i], v, 0.0, 0.75);
+  }
+  EXPECT_GE(exact.touchdowns(), 8u);  // 0.5 s to 4 s at 0.4 s per step
+  EXPECT_LT(exact.mean_abs_speed_error_mps(), 1e-3);
+  EXPECT_NEAR(compensated.mean_abs_speed_error_mps(), lip_orbit_speed(d, w, T) - lip_orbit_speed(d, 0.5 * w, T), 1e-3);
+  // no touch-down, no measure
+  EXPECT_TRUE(std::isnan(LateralOrbitMeter{}.mean_abs_speed_error_mps()));
+}
