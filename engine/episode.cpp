@@ -11,6 +11,22 @@
 namespace nw::engine {
 namespace {
 
+// Feeds the lateral orbit meter one physics step; the COM and feet only at a touch-down.
+void orbit_step(metrics::LateralOrbitMeter& orbit, const model::World& w, double t, double yaw, double compensation) {
+  const std::array<bool, 2> contact{w.foot_contact(0).in_contact, w.foot_contact(1).in_contact};
+  std::array<std::array<double, 3>, 2> feet{};
+  std::array<double, 3> c{}, cv{};
+  if (orbit.strike_pending(t, contact)) {
+    for (int f = 0; f < 2; ++f) {
+      const model::Vec3 p = w.link_pose(f == 0 ? model::kRFootBody : model::kLFootBody).p;
+      feet[static_cast<size_t>(f)] = {p.x(), p.y(), p.z()};
+    }
+    const model::Vec3 cm = w.com(), cmv = w.com_velocity();
+    c = {cm.x(), cm.y(), cm.z()}, cv = {cmv.x(), cmv.y(), cmv.z()};
+  }
+  orbit.step(t, contact, feet, c, cv, yaw, compensation);
+}
+
 constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
 constexpr std::uint64_t kFnvPrime = 1099511628211ull;
 
@@ -158,22 +174,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
         sum_roll_abs += std::abs(std::atan2(Rt(2, 1), Rt(2, 2)));
         ++torso_n;
       }
-      {
-        const std::array<bool, 2> contact{w.foot_contact(0).in_contact, w.foot_contact(1).in_contact};
-        std::array<std::array<double, 3>, 2> feet{};
-        std::array<double, 3> c{}, cv{};
-        if (orbit.strike_pending(res.time_s, contact)) {
-          for (int f = 0; f < 2; ++f) {
-            const Vec3 p = w.link_pose(f == 0 ? kRFootBody : kLFootBody).p;
-            feet[static_cast<size_t>(f)] = {p.x(), p.y(), p.z()};
-          }
-          const Vec3 cm = w.com(), cmv = w.com_velocity();
-          c = {cm.x(), cm.y(), cm.z()}, cv = {cmv.x(), cmv.y(), cmv.z()};
-        }
-        const auto& la = setup.lateral_assist;
-        const double comp = la.enabled ? la.gravity_fraction * (la.fade_y ? la.fade_factor(res.time_s) : 1.0) : 0.0;
-        orbit.step(res.time_s, contact, feet, c, cv, yaw, comp);
-      }
+      orbit_step(orbit, w, res.time_s, yaw, setup.lateral_assist.gravity_fraction_at(res.time_s));
       if (w.leg_collision() && !colliding) ++res.leg_collisions;
       colliding = w.leg_collision();
       if (setup.on_step) setup.on_step(robot);

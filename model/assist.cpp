@@ -64,7 +64,7 @@ LateralAssist::Wrench LateralAssist::apply(World& w, double t) const {
   const Vec3 om = w.body_angular_velocity(kWaistBody);
   // Lateral force at the waist COM.
   double fy = assist_term(gy * p_.k_y, gy * p_.d_y, p_.band_y, e.lateral, v.dot(left));
-  if (p_.gravity_fraction > 0 && gy > 0) {
+  if (const double a = p_.gravity_fraction_at(t); a > 0) {
     // Centre of pressure of the feet in contact (last step's contacts), weighted by normal force.
     Vec3 cop = Vec3::Zero();
     double fz = 0;
@@ -75,7 +75,7 @@ LateralAssist::Wrench LateralAssist::apply(World& w, double t) const {
       fz += c.force.z();
     }
     if (fz > 0)
-      fy += gravity_compensation_force(gy * p_.gravity_fraction, w.total_mass(), -w.options().gravity, w.com(), cop / fz, left);
+      fy += gravity_compensation_force(a, w.total_mass(), -w.options().gravity, w.com(), cop / fz, left);
   }
   const LinkPose lp = w.link_pose(kWaistBody);
   const Vec3 com_link = lp.R.transpose() * (w.body_position(kWaistBody) - lp.p);

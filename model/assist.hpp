@@ -43,6 +43,10 @@ struct LateralAssistParams {
   double gravity_fraction = 0;
   // The factor on the stiffness and damping at time t (1 without a fade).
   double fade_factor(double t) const;
+  // The lateral gravity compensation in force at time t (0 when the assist is off).
+  double gravity_fraction_at(double t) const {
+    return enabled ? gravity_fraction * (fade_y ? fade_factor(t) : 1.0) : 0.0;
+  }
 };
 
 // The lateral gravity compensation force (see LateralAssistParams::gravity_fraction) for a robot
