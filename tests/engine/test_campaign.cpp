@@ -742,8 +742,9 @@ TEST(CampaignValidate, RanksPersonalBestsOnCommonSeedsWhateverTheThreads) {
   ASSERT_EQ(one.size(), 4u);
   for (const char* f : {"validation.json", "job_0.csv", "job_3.csv", "job_2_best.toml"}) {
     ASSERT_TRUE(fs::exists(d / "v1" / f)) << f;
-    if (std::string(f) != "validation.json")  // the JSON names its own directory
+    if (std::string(f) != "validation.json") {  // the JSON names its own directory
       EXPECT_EQ(read_file(d / "v1" / f), read_file(d / "v2" / f)) << f << " differs between 1 and 2 threads";
+    }
   }
   // the campaign's own files are untouched
   EXPECT_EQ(read_file(d / "run" / "final.csv"), final_before);
@@ -760,7 +761,9 @@ TEST(CampaignValidate, RanksPersonalBestsOnCommonSeedsWhateverTheThreads) {
     const auto trained = job_candidates(snap.cfg, snap.states[jv.job]);
     for (const auto& c : jv.candidates) {
       EXPECT_EQ(c.trained.train_cost, trained[c.train_rank].train_cost);
-      if (c.train_rank > 0) EXPECT_GE(c.trained.train_cost, trained[c.train_rank - 1].train_cost);
+      if (c.train_rank > 0) {
+        EXPECT_GE(c.trained.train_cost, trained[c.train_rank - 1].train_cost);
+      }
     }
     EXPECT_EQ(trained[0].train_cost, snap.states[jv.job].best_cost);
     EXPECT_EQ(trained[0].x, snap.states[jv.job].best_x);
@@ -772,7 +775,9 @@ TEST(CampaignValidate, RanksPersonalBestsOnCommonSeedsWhateverTheThreads) {
       EXPECT_NEAR(c.validation.cost - noiseless_sphere(c.trained.x, centre), noise, 1e-12);
       EXPECT_EQ(c.validation.episodes, 4u);
       EXPECT_EQ(c.validation.completed, 4u);
-      if (r > 0) EXPECT_GE(c.validation.cost, jv.candidates[r - 1].validation.cost);
+      if (r > 0) {
+        EXPECT_GE(c.validation.cost, jv.candidates[r - 1].validation.cost);
+      }
     }
     // the noise is the mean over the validation seeds, which no training episode uses
     double mean_u = 0;

@@ -549,7 +549,9 @@ TEST(MetricsLateral, KnownOrbitGivesItsOffsetSpeedMarginAndStepTime) {
     EXPECT_NEAR(td.speed_toward_mps, v, 2e-4) << j;
     EXPECT_NEAR(td.omega, w, 1e-9);
     EXPECT_NEAR(td.capture_margin_m, d * (1 - std::tanh(0.5 * w * T)), 1e-4) << j;
-    if (j > 0) EXPECT_NEAR(td.step_time_s, T, 3e-4) << j;
+    if (j > 0) {
+      EXPECT_NEAR(td.step_time_s, T, 3e-4) << j;
+    }
     EXPECT_NEAR(td.periodic_step_time_s, T, 1e-3) << j;
   }
   EXPECT_NEAR(r.mean_abs_offset_m, d, 1e-6);
