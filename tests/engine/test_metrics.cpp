@@ -529,16 +529,21 @@ GaitTrace lip_orbit_walk(double d, double T, double t_end = 4.0, double dt = 0.0
   return tr;
 }
 
+// The lateral report of a synthetic trace: contacts from the forces, ankles at the sole.
+LateralReport lateral_of(const GaitTrace& tr) {
+  std::array<std::vector<uint8_t>, 2> contacts;
+  for (int f = 0; f < 2; ++f) contacts[f] = contact_from_force(tr.foot_fz[f], 20.0);
+  LateralOptions o;
+  o.ankle_height_m = 0.0;
+  return lateral_report(tr, contacts, o);
+}
+
 }  // namespace
 
 TEST(MetricsLateral, KnownOrbitGivesItsOffsetSpeedMarginAndStepTime) {
   const double d = 0.07, T = 0.4, w = std::sqrt(9.81 / 0.5), v = lip_orbit_speed(d, w, T);
   const GaitTrace tr = lip_orbit_walk(d, T);
-  std::array<std::vector<uint8_t>, 2> contacts;
-  for (int f = 0; f < 2; ++f) contacts[f] = contact_from_force(tr.foot_fz[f], 20.0);
-  LateralOptions o;
-  o.ankle_height_m = 0.0;
-  const LateralReport r = lateral_report(tr, contacts, o);
+  const LateralReport r = lateral_of(tr);
   ASSERT_GE(r.touchdowns.size(), 8u);
   for (size_t j = 0; j < r.touchdowns.size(); ++j) {
     const Touchdown& td = r.touchdowns[j];
@@ -585,11 +590,7 @@ TEST(MetricsLateral, TooSlowASwayAsksForQuickerSteps) {
     tr.foot_fz[0].push_back(t >= 0.1 ? 150.0 : 0.0);
     tr.foot_fz[1].push_back(t < 0.16 ? 150.0 : 0.0);
   }
-  std::array<std::vector<uint8_t>, 2> contacts;
-  for (int f = 0; f < 2; ++f) contacts[f] = contact_from_force(tr.foot_fz[f], 20.0);
-  LateralOptions o;
-  o.ankle_height_m = 0.0;
-  const LateralReport r = lateral_report(tr, contacts, o);
+  const LateralReport r = lateral_of(tr);
   ASSERT_EQ(r.touchdowns.size(), 1u);
   const Touchdown& td = r.touchdowns[0];
   EXPECT_EQ(td.foot, 0);

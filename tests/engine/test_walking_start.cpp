@@ -18,15 +18,27 @@ struct PushOutcome {
   double max_lateral = 0, max_roll = 0, max_yaw = 0;
 };
 
+// COMAN in its stance pose under the PD stance controller, without torque noise.
+struct PdStance {
+  static model::RobotOptions options() {
+    model::ode_thread_init();
+    model::RobotOptions opt;
+    opt.torque_noise = false;
+    return opt;
+  }
+  PdStance() : robot(model::coman(), options(), 7) {
+    robot.place(model::stance_pose());
+    ctrl = model::StandSpec{}.make(model::coman());
+  }
+  model::Robot robot;
+  std::unique_ptr<model::Controller> ctrl;
+};
+
 // PD stance, a 120 N sideways push on the torso for 0.3 s starting at 0.3 s, 1.2 s in all.
 PushOutcome push_stance(bool assist_on, model::LateralAssistParams p = {}) {
-  model::ode_thread_init();
-  model::RobotOptions opt;
-  opt.torque_noise = false;
-  model::Robot robot(model::coman(), opt, 7);
-  robot.place(model::stance_pose());
-  model::StandSpec stand;
-  auto ctrl = stand.make(model::coman());
+  PdStance pd;
+  model::Robot& robot = pd.robot;
+  auto& ctrl = pd.ctrl;
   p.enabled = assist_on;
   model::LateralAssist assist(p);
   assist.capture(robot.world());
@@ -229,13 +241,9 @@ TEST(LateralAssist, GravityCompensationActsOnTheWholeRobotsComOverTheFeetsCop) {
   // On the PD stance under a sideways push (no springs): the wrench's lateral force is the formula
   // applied to the world's COM and the normal-force-weighted COP of the feet, it is not zero while
   // the robot is pushed, and a fade scales it down.
-  model::ode_thread_init();
-  model::RobotOptions opt;
-  opt.torque_noise = false;
-  model::Robot robot(model::coman(), opt, 7);
-  robot.place(model::stance_pose());
-  model::StandSpec stand;
-  auto ctrl = stand.make(model::coman());
+  PdStance pd;
+  model::Robot& robot = pd.robot;
+  auto& ctrl = pd.ctrl;
   model::LateralAssistParams p;
   p.enabled = true;
   p.k_y = p.d_y = p.k_roll = p.d_roll = p.k_yaw = p.d_yaw = 0;
