@@ -34,8 +34,13 @@ struct Touchdown {
   double omega = 0.0;                 // sqrt(g / h) at this touch-down [1/s]
 };
 
+// A touch-down is a strike after a swing of at least this long: shorter lifts are scuffs and
+// re-touches of a foot that stays in support (COMAN's swings last 0.3-0.6 s).
+inline constexpr double kMinStepSwingS = 0.2;
+
 struct LateralOptions {
   double t_from_s = 0.0;         // touch-downs in [t_from_s, t_to_s] count
+  double min_swing_s = kMinStepSwingS;
   double t_to_s = 1e300;
   double ankle_height_m = 0.1;   // the foot point (ankle) above the sole; h = com_z - foot_z + this
   double gravity = 9.81;
@@ -53,7 +58,9 @@ struct LateralReport {
   size_t periodic_count = 0;  // touch-downs with a periodic step time
 };
 
-// Strikes are the 0 -> 1 transitions of `contacts` (debounced, see report_contacts); the COM's
+// Strikes are the 0 -> 1 transitions of `contacts` (debounced, see report_contacts) that end a
+// swing of at least min_swing_s (the first contact of a foot counts when the trace starts in
+// swing for that long); the COM's
 // velocity is the central difference of the neighbouring samples; the lateral axis follows the
 // waist yaw (trace.yaw).
 LateralReport lateral_report(const GaitTrace& trace, const std::array<std::vector<uint8_t>, 2>& contacts,
@@ -68,7 +75,7 @@ LateralReport lateral_report(const GaitTrace& trace, const std::array<std::vecto
 class LateralOrbitMeter {
  public:
   struct Options {
-    double min_swing_s = 0.05;
+    double min_swing_s = kMinStepSwingS;
     double from_s = 0.5;
     double ankle_height_m = 0.1;
     double gravity = 9.81;

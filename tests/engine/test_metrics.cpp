@@ -547,7 +547,9 @@ TEST(MetricsLateral, KnownOrbitGivesItsOffsetSpeedMarginAndStepTime) {
   ASSERT_GE(r.touchdowns.size(), 8u);
   for (size_t j = 0; j < r.touchdowns.size(); ++j) {
     const Touchdown& td = r.touchdowns[j];
-    EXPECT_EQ(td.foot, j % 2 == 0 ? 0 : 1) << j;  // the right foot strikes first, at 0.1 s
+    // the right foot's strike at 0.1 s ends a swing of only 0.1 s since the trace began (no step):
+    // the first step is the left foot's, at 0.5 s
+    EXPECT_EQ(td.foot, j % 2 == 0 ? 1 : 0) << j;
     EXPECT_NEAR(td.foot_offset_m, td.foot == 0 ? -d : d, 1e-6) << j;
     // the central difference straddles the support exchange, where the COM's acceleration
     // w^2 d flips: an error of w^2 d dt / 2 = 1.4e-4 m/s at dt = 0.2 ms
@@ -574,32 +576,33 @@ TEST(MetricsLateral, KnownOrbitGivesItsOffsetSpeedMarginAndStepTime) {
 }
 
 TEST(MetricsLateral, TooSlowASwayAsksForQuickerSteps) {
-  // One touch-down of the right foot at 0.1 s, 0.07 m to the right of the COM, which moves
-  // towards it at half the speed of the 0.4 s orbit: the COM stops short of the foot (a larger
-  // capture margin than the orbit's), and the orbit that fits this touch-down has a step under
-  // half as long as 0.4 s.
+  // One touch-down of the right foot at 0.3 s (after a 0.3 s swing), 0.07 m to the right of the
+  // COM, which moves towards it at half the speed of the 0.4 s orbit: the COM stops short of the
+  // foot (a larger capture margin than the orbit's), and the orbit that fits this touch-down has a
+  // step under half as long as 0.4 s. The left foot's 0.07 s lift at 0.05 s is a scuff, not a step.
   const double d = 0.07, w = std::sqrt(9.81 / 0.5), v = 0.5 * lip_orbit_speed(d, w, 0.4);
   GaitTrace tr;
-  for (int i = 0; i <= 300; ++i) {
+  for (int i = 0; i <= 500; ++i) {
     const double t = 0.001 * i;
     tr.t.push_back(t);
-    tr.com.push_back({0.5 * t, -v * (t - 0.1), 0.5});
+    tr.com.push_back({0.5 * t, -v * (t - 0.3), 0.5});
     tr.yaw.push_back(0.0);
     tr.foot_pos[0].push_back({0.5 * t, -d, 0.0});
     tr.foot_pos[1].push_back({0.5 * t, d, 0.0});
-    tr.foot_fz[0].push_back(t >= 0.1 ? 150.0 : 0.0);
-    tr.foot_fz[1].push_back(t < 0.16 ? 150.0 : 0.0);
+    tr.foot_fz[0].push_back(t >= 0.3 ? 150.0 : 0.0);
+    tr.foot_fz[1].push_back(t < 0.36 && !(t >= 0.05 && t < 0.12) ? 150.0 : 0.0);
   }
   const LateralReport r = lateral_of(tr);
   ASSERT_EQ(r.touchdowns.size(), 1u);
   const Touchdown& td = r.touchdowns[0];
   EXPECT_EQ(td.foot, 0);
+  EXPECT_NEAR(td.t_s, 0.3, 1e-9);
   EXPECT_NEAR(td.speed_toward_mps, v, 1e-9);
   EXPECT_NEAR(td.capture_margin_m, d - v / w, 1e-9);
   EXPECT_GT(td.capture_margin_m, d * (1 - std::tanh(0.5 * w * 0.4)) + 0.01);
   EXPECT_NEAR(td.periodic_step_time_s, 2 / w * std::atanh(v / (d * w)), 1e-9);
   EXPECT_LT(td.periodic_step_time_s, 0.2);
-  EXPECT_TRUE(std::isnan(td.step_time_s));  // the left foot never struck
+  EXPECT_TRUE(std::isnan(td.step_time_s));  // the left foot never made a step
 }
 
 TEST(MetricsLateral, OnlineMeterFindsNoErrorOnTheOrbitAndTheSlowSwaysDeficit) {
