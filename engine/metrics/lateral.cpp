@@ -18,6 +18,29 @@ double lip_periodic_step_time(double d, double v, double omega) {
   return 2.0 / omega * std::atanh(q);
 }
 
+namespace {
+
+// A touch-down in the heading's lateral plane: the foot's offset from the COM (left > 0), the COM's
+// speed towards the foot, and the LIP's omega for the COM's height over the sole.
+struct LateralState {
+  double offset = 0, speed_toward = 0, omega = 0;
+};
+LateralState lateral_state(const std::array<double, 3>& foot, const std::array<double, 3>& com,
+                           const std::array<double, 3>& com_vel, double yaw, double ankle_height_m,
+                           double gravity, double compensation = 0.0) {
+  const double lx = -std::sin(yaw), ly = std::cos(yaw);
+  LateralState s;
+  s.offset = (foot[0] - com[0]) * lx + (foot[1] - com[1]) * ly;
+  const double v_lat = com_vel[0] * lx + com_vel[1] * ly;
+  s.speed_toward = s.offset >= 0 ? v_lat : -v_lat;
+  const double h = com[2] - foot[2] + ankle_height_m;
+  s.omega = h > 0 ? std::sqrt(gravity / h * std::max(0.0, 1.0 - compensation))
+                  : std::numeric_limits<double>::quiet_NaN();
+  return s;
+}
+
+}  // namespace
+
 LateralReport lateral_report(const GaitTrace& tr, const std::array<std::vector<uint8_t>, 2>& contacts,
                              const LateralOptions& o) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -53,19 +76,17 @@ LateralReport lateral_report(const GaitTrace& tr, const std::array<std::vector<u
     last_other[s.foot] = t;
     if (t < o.t_from_s || t > o.t_to_s || i == 0 || i + 1 >= n) continue;
     const auto k = static_cast<size_t>(s.foot);
-    const double psi = tr.yaw.size() == n ? tr.yaw[i] : 0.0;
-    const double lx = -std::sin(psi), ly = std::cos(psi);
-    const auto& c = tr.com[i];
-    const auto& f = tr.foot_pos[k][i];
+    const double dt = tr.t[i + 1] - tr.t[i - 1];
+    std::array<double, 3> v{};
+    for (std::size_t a = 0; a < 3; ++a) v[a] = (tr.com[i + 1][a] - tr.com[i - 1][a]) / dt;
+    const LateralState ls = lateral_state(tr.foot_pos[k][i], tr.com[i], v, tr.yaw.size() == n ? tr.yaw[i] : 0.0,
+                                          o.ankle_height_m, o.gravity);
     Touchdown td;
     td.foot = s.foot;
     td.t_s = t;
-    td.foot_offset_m = (f[0] - c[0]) * lx + (f[1] - c[1]) * ly;
-    const double dt = tr.t[i + 1] - tr.t[i - 1];
-    const double v_lat = ((tr.com[i + 1][0] - tr.com[i - 1][0]) * lx + (tr.com[i + 1][1] - tr.com[i - 1][1]) * ly) / dt;
-    td.speed_toward_mps = td.foot_offset_m >= 0 ? v_lat : -v_lat;
-    const double h = c[2] - f[2] + o.ankle_height_m;
-    td.omega = h > 0 ? std::sqrt(o.gravity / h) : nan;
+    td.foot_offset_m = ls.offset;
+    td.speed_toward_mps = ls.speed_toward;
+    td.omega = ls.omega;
     td.capture_margin_m = std::abs(td.foot_offset_m) - td.speed_toward_mps / td.omega;
     td.step_time_s = t - prev_other;  // NaN when the other foot has not struck yet
     td.periodic_step_time_s = lip_periodic_step_time(td.foot_offset_m, td.speed_toward_mps, td.omega);
@@ -98,14 +119,9 @@ void LateralOrbitMeter::step(double t, const std::array<bool, 2>& contact,
     if (!strike) continue;
     const auto other = static_cast<std::size_t>(1 - k);
     if (had_strike_[other] && t >= o_.from_s) {
-      const double lx = -std::sin(yaw), ly = std::cos(yaw);
-      const double d = (foot[ks][0] - com[0]) * lx + (foot[ks][1] - com[1]) * ly;
-      const double v_lat = com_vel[0] * lx + com_vel[1] * ly;
-      const double v = d >= 0 ? v_lat : -v_lat;
-      const double h = com[2] - foot[ks][2] + o_.ankle_height_m;
-      if (h > 0) {
-        const double w = std::sqrt(o_.gravity / h * std::max(0.0, 1.0 - compensation));
-        sum_err_ += std::abs(v - lip_orbit_speed(std::abs(d), w, t - last_strike_t_[other]));
+      const LateralState ls = lateral_state(foot[ks], com, com_vel, yaw, o_.ankle_height_m, o_.gravity, compensation);
+      if (std::isfinite(ls.omega)) {
+        sum_err_ += std::abs(ls.speed_toward - lip_orbit_speed(std::abs(ls.offset), ls.omega, t - last_strike_t_[other]));
         ++n_;
       }
     }
