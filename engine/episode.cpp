@@ -115,7 +115,9 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     double yaw_prev = heading0, yaw_unwrapped = heading0;
     bool colliding = false;
     double sum_f = 0, sum_roll = 0, sum_yaw = 0;  // assist wrench magnitudes
-    metrics::LateralOrbitMeter orbit;
+    metrics::LateralOrbitMeter::Options orbit_opt;
+    orbit_opt.gravity = std::abs(setup.robot.world.gravity);
+    metrics::LateralOrbitMeter orbit(orbit_opt);
     double sum_pitch = 0, sum_roll_abs = 0;       // torso angles after the first second
     long torso_n = 0;
     const double weight = std::max(1e-9, robot_model.total_mass() * std::abs(setup.robot.world.gravity));

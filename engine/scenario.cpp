@@ -140,7 +140,7 @@ void validate_options(const ScenarioOptions& o, const std::string& source, const
   const auto& dofs = o.lateral_assist_fade_dofs;
   if (dofs.empty()) fail(source, key("lateral_assist_fade_dofs"), "empty (allowed: some of y, roll, yaw)");
   for (size_t i = 0; i < dofs.size(); ++i) {
-    if (dofs[i] != "y" && dofs[i] != "roll" && dofs[i] != "yaw")
+    if (std::find(kLateralAssistDofs.begin(), kLateralAssistDofs.end(), dofs[i]) == kLateralAssistDofs.end())
       fail(source, fmt::format("{}[{}]", key("lateral_assist_fade_dofs"), i),
            "unknown DOF '" + dofs[i] + "' (allowed: y, roll, yaw)");
     if (std::find(dofs.begin(), dofs.begin() + static_cast<long>(i), dofs[i]) != dofs.begin() + static_cast<long>(i))

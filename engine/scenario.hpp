@@ -100,6 +100,9 @@ struct Terrain {
   bool is_flat() const { return holes.empty() && slopes.empty() && steps.empty(); }
 };
 
+// The lateral-assist DOFs that can fade (lateral_assist_fade_dofs): translation, roll, yaw.
+inline const std::vector<std::string> kLateralAssistDofs = {"y", "roll", "yaw"};
+
 struct ScenarioOptions {
   bool torque_noise = true;             // the paper's 0.4 Nm torque-sensing noise
   std::string start_state = "stance";   // "stance": at rest in the PD stance pose (see engine/episode.hpp)
@@ -115,7 +118,7 @@ struct ScenarioOptions {
   // fading assist: full until fade_start_s, linearly to none at fade_end_s [s] (end 0 = no fade)
   double lateral_assist_fade_start_s = 0.0, lateral_assist_fade_end_s = 0.0;
   // the DOFs that fade ("y", "roll", "yaw"); the others keep their assist
-  std::vector<std::string> lateral_assist_fade_dofs = {"y", "roll", "yaw"};
+  std::vector<std::string> lateral_assist_fade_dofs = kLateralAssistDofs;
   // lateral gravity compensation, the fraction of gravity's sideways toppling cancelled (0 = off;
   // model::LateralAssistParams::gravity_fraction); added to the y spring, fades with "y"
   double lateral_assist_gravity = 0.0;

@@ -91,8 +91,10 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   a.fade_start_s = sc.options.lateral_assist_fade_start_s;
   a.fade_end_s = sc.options.lateral_assist_fade_end_s;
   const auto& dofs = sc.options.lateral_assist_fade_dofs;
-  const auto fades = [&](const char* d) { return std::find(dofs.begin(), dofs.end(), d) != dofs.end(); };
-  a.fade_y = fades("y"), a.fade_roll = fades("roll"), a.fade_yaw = fades("yaw");
+  const auto fades = [&](std::size_t i) {
+    return std::find(dofs.begin(), dofs.end(), kLateralAssistDofs[i]) != dofs.end();
+  };
+  a.fade_y = fades(0), a.fade_roll = fades(1), a.fade_yaw = fades(2);
   const Schedule v = sc.v_ref, h = sc.h_ref;
   s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
   return s;

@@ -118,7 +118,7 @@ void LateralOrbitMeter::step(double t, const std::array<bool, 2>& contact,
     last_contact_t_[ks] = t;
     if (!strike) continue;
     const auto other = static_cast<std::size_t>(1 - k);
-    if (had_strike_[other] && t >= o_.from_s) {
+    if (last_strike_t_[other] > kNever && t >= o_.from_s) {
       const LateralState ls = lateral_state(foot[ks], com, com_vel, yaw, o_.ankle_height_m, o_.gravity, compensation);
       if (std::isfinite(ls.omega)) {
         sum_err_ += std::abs(ls.speed_toward - lip_orbit_speed(std::abs(ls.offset), ls.omega, t - last_strike_t_[other]));
@@ -126,7 +126,6 @@ void LateralOrbitMeter::step(double t, const std::array<bool, 2>& contact,
       }
     }
     last_strike_t_[ks] = t;
-    had_strike_[ks] = true;
   }
 }
 

@@ -37,12 +37,14 @@ struct Touchdown {
 // A touch-down is a strike after a swing of at least this long: shorter lifts are scuffs and
 // re-touches of a foot that stays in support (COMAN's swings last 0.3-0.6 s).
 inline constexpr double kMinStepSwingS = 0.2;
+// The foot point (ankle) above the sole: the LIP height is com_z - foot_z + this.
+inline constexpr double kAnkleHeightM = 0.1;
 
 struct LateralOptions {
   double t_from_s = 0.0;         // touch-downs in [t_from_s, t_to_s] count
   double min_swing_s = kMinStepSwingS;
   double t_to_s = 1e300;
-  double ankle_height_m = 0.1;   // the foot point (ankle) above the sole; h = com_z - foot_z + this
+  double ankle_height_m = kAnkleHeightM;
   double gravity = 9.81;
 };
 
@@ -77,7 +79,7 @@ class LateralOrbitMeter {
   struct Options {
     double min_swing_s = kMinStepSwingS;
     double from_s = 0.5;
-    double ankle_height_m = 0.1;
+    double ankle_height_m = kAnkleHeightM;
     double gravity = 9.81;
   };
   LateralOrbitMeter() = default;
@@ -99,9 +101,9 @@ class LateralOrbitMeter {
 
  private:
   Options o_;
-  std::array<double, 2> last_contact_t_{-1e300, -1e300};  // last step each foot was in contact
-  std::array<double, 2> last_strike_t_{-1e300, -1e300};
-  std::array<bool, 2> had_strike_{false, false};
+  static constexpr double kNever = -1e300;
+  std::array<double, 2> last_contact_t_{kNever, kNever};  // last step each foot was in contact
+  std::array<double, 2> last_strike_t_{kNever, kNever};  // kNever until the foot's first strike
   std::size_t n_ = 0;
   double sum_err_ = 0.0;
 };
