@@ -9,7 +9,15 @@ namespace nw::engine::metrics {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Middle sample of the contact run that starts at sample i (its end is the next swing sample or
+// the end of the trace).
+size_t stance_middle(const std::vector<uint8_t>& contact, size_t i) {
+  size_t j = i;
+  while (j < contact.size() && contact[j]) ++j;
+  return i + (j - 1 - i) / 2;
 }
+}  // namespace
 
 std::vector<uint8_t> contact_from_force(const std::vector<double>& fz, double threshold_N) {
   std::vector<uint8_t> c(fz.size());
@@ -39,6 +47,20 @@ std::vector<uint8_t> debounce(const std::vector<double>& t, const std::vector<ui
   return out;
 }
 
+std::vector<size_t> step_strikes(const std::vector<double>& t, const std::vector<uint8_t>& contact,
+                                 double min_swing_s) {
+  if (t.size() != contact.size()) throw std::invalid_argument("step_strikes: sizes differ");
+  std::vector<size_t> out;
+  if (t.empty()) return out;
+  const FootEvents ev = foot_events(contact);
+  for (size_t i : ev.strikes) {
+    const auto it = std::lower_bound(ev.lift_offs.begin(), ev.lift_offs.end(), i);
+    const double lift_t = it == ev.lift_offs.begin() ? t.front() : t[*(it - 1)];
+    if (t[i] - lift_t >= min_swing_s) out.push_back(i);
+  }
+  return out;
+}
+
 FootEvents foot_events(const std::vector<uint8_t>& c) {
   FootEvents e;
   for (size_t i = 1; i < c.size(); ++i) {
@@ -58,9 +80,7 @@ std::vector<Footprint> footprints(const std::vector<double>& t, const std::vecto
   for (size_t i = 0; i < n; ++i) {
     const bool start = contact[i] && (i == 0 || !contact[i - 1]);
     if (!start) continue;
-    size_t j = i;
-    while (j < n && contact[j]) ++j;  // j = lift-off sample or n
-    const size_t mid = i + (j - 1 - i) / 2;
+    const size_t mid = stance_middle(contact, i);
     Footprint f;
     f.foot = foot;
     f.t_s = t[i];
@@ -74,40 +94,42 @@ std::vector<Footprint> footprints(const std::vector<double>& t, const std::vecto
 
 LegGait leg_gait(const std::vector<double>& t, const std::vector<uint8_t>& contact,
                  const std::vector<std::array<double, 3>>& foot_pos, double t_from_s,
-                 double t_to_s) {
+                 double t_to_s, double min_swing_s) {
+  if (t.size() != contact.size() || t.size() != foot_pos.size())
+    throw std::invalid_argument("leg_gait: sizes differ");
   LegGait g;
+  const std::vector<size_t> steps = step_strikes(t, contact, min_swing_s);
   const FootEvents ev = foot_events(contact);
-  const std::vector<Footprint> fp = footprints(t, contact, foot_pos, {}, 0);
-  // Footprints of strikes (skip a stance that started at sample 0: it is not a strike).
-  std::vector<Footprint> strike_fp;
-  for (const Footprint& f : fp)
-    if (!(contact.size() > 0 && contact[0] && f.t_s == t[0])) strike_fp.push_back(f);
-  for (size_t s : ev.strikes)
-    if (t[s] >= t_from_s && t[s] <= t_to_s) ++g.strikes;
-  for (size_t s : ev.lift_offs)
-    if (t[s] >= t_from_s && t[s] <= t_to_s) ++g.lift_offs;
+  auto in_window = [&](size_t i) { return t[i] >= t_from_s && t[i] <= t_to_s; };
+  // first lift-off after sample i, or none
+  auto toe_off = [&](size_t i) {
+    const auto it = std::upper_bound(ev.lift_offs.begin(), ev.lift_offs.end(), i);
+    return it == ev.lift_offs.end() ? t.size() : *it;
+  };
+  for (size_t k = 0; k < steps.size(); ++k) {
+    if (in_window(steps[k])) ++g.strikes;
+    const size_t l = toe_off(steps[k]);
+    if (l < t.size() && (k + 1 == steps.size() || l < steps[k + 1]) && in_window(l)) ++g.lift_offs;
+  }
+  if (!t.empty() && contact[0]) {  // the stance the trace starts in ends at its first lift-off
+    const size_t l = toe_off(0);
+    if (l < t.size() && (steps.empty() || l < steps[0]) && in_window(l)) ++g.lift_offs;
+  }
 
   double sum_len = 0.0, sum_per = 0.0, sum_swing = 0.0;
-  for (size_t k = 0; k + 1 < ev.strikes.size(); ++k) {
-    const size_t a = ev.strikes[k], b = ev.strikes[k + 1];
-    if (t[a] < t_from_s || t[b] > t_to_s) continue;
-    size_t lift = 0;
-    bool found = false;
-    for (size_t l : ev.lift_offs)
-      if (l > a && l < b) {
-        lift = l;
-        found = true;
-        break;
-      }
-    if (!found) continue;
+  for (size_t k = 0; k + 1 < steps.size(); ++k) {
+    const size_t a = steps[k], b = steps[k + 1];
+    if (!in_window(a) || !in_window(b)) continue;
     Stride s;
     s.t_strike_s = t[a];
     s.t_next_strike_s = t[b];
-    s.t_lift_off_s = t[lift];
+    s.t_lift_off_s = t[toe_off(a)];  // exists: b ends a swing that began after a
     s.period_s = t[b] - t[a];
-    s.swing_s = t[b] - t[lift];
-    s.length_m = std::hypot(strike_fp[k + 1].x_m - strike_fp[k].x_m,
-                            strike_fp[k + 1].y_m - strike_fp[k].y_m);
+    for (size_t i = a; i < b; ++i)
+      if (!contact[i]) s.swing_s += t[i + 1] - t[i];
+    const auto& p = foot_pos[stance_middle(contact, a)];
+    const auto& q = foot_pos[stance_middle(contact, b)];
+    s.length_m = std::hypot(q[0] - p[0], q[1] - p[1]);
     sum_len += s.length_m;
     sum_per += s.period_s;
     sum_swing += s.swing_s;

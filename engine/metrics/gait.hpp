@@ -24,18 +24,29 @@ struct FootEvents {
 };
 FootEvents foot_events(const std::vector<uint8_t>& contact);
 
+// A step (touch-down) is a strike that ends a swing of at least this long: shorter lifts are the
+// trailing foot's scuffs and re-touches of a foot that stays in support (COMAN's swings last
+// 0.3-0.6 s; docs/instruments.md, "Gait features").
+inline constexpr double kMinStepSwingS = 0.2;
+
+// Sample indices of the strikes of `contact` that end a swing of at least min_swing_s. The swing
+// began at the latest lift-off before the strike, or at the trace start when there is none (so
+// the first contact counts when the trace starts in swing for that long).
+std::vector<size_t> step_strikes(const std::vector<double>& t, const std::vector<uint8_t>& contact,
+                                 double min_swing_s = kMinStepSwingS);
+
 struct Stride {
-  double t_strike_s = 0.0;       // strike that opens the stride
-  double t_next_strike_s = 0.0;  // next strike of the same foot
-  double t_lift_off_s = 0.0;     // lift-off in between
+  double t_strike_s = 0.0;       // step that opens the stride
+  double t_next_strike_s = 0.0;  // next step of the same foot
+  double t_lift_off_s = 0.0;     // toe-off: the first lift-off in between
   double length_m = 0.0;         // horizontal distance between the two footprints
   double period_s = 0.0;         // t_next_strike - t_strike
-  double swing_s = 0.0;          // t_next_strike - t_lift_off
+  double swing_s = 0.0;          // time off the ground in between (scuffs count as ground time)
 };
 
 struct LegGait {
-  size_t strikes = 0;
-  size_t lift_offs = 0;
+  size_t strikes = 0;    // steps (step_strikes) in the window
+  size_t lift_offs = 0;  // toe-offs in the window: the first lift-off after the trace start or a step
   std::vector<Stride> strides;
   double stride_length_m = 0.0;  // mean over strides (NaN without a complete stride)
   double stride_period_s = 0.0;  // mean over strides
@@ -54,11 +65,13 @@ std::vector<Footprint> footprints(const std::vector<double>& t, const std::vecto
                                   const std::vector<std::array<double, 3>>& foot_pos,
                                   const std::vector<double>& foot_yaw, int foot);
 
-// A stride of one leg runs from one of its strikes to the next. Only strides with both strikes in
-// [t_from_s, t_to_s] count. Length = |footprint_{k+1} - footprint_k| in the horizontal plane.
+// A stride of one leg runs from one of its steps (step_strikes) to the next, so a scuff or a
+// re-touch inside it neither opens a stride nor moves its footprint. Only strides with both steps
+// in [t_from_s, t_to_s] count. Length = |footprint_{k+1} - footprint_k| in the horizontal plane,
+// each footprint sampled at the middle of the contact that the step opens.
 LegGait leg_gait(const std::vector<double>& t, const std::vector<uint8_t>& contact,
                  const std::vector<std::array<double, 3>>& foot_pos, double t_from_s,
-                 double t_to_s);
+                 double t_to_s, double min_swing_s = kMinStepSwingS);
 
 // Mean forward speed: sum of horizontal COM chords between consecutive strikes of a foot, divided by
 // the time they span, averaged over both feet (sampling the COM at one gait phase cancels the

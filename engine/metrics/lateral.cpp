@@ -59,13 +59,7 @@ LateralReport lateral_report(const GaitTrace& tr, const std::array<std::vector<u
   for (int k = 0; k < 2; ++k) {
     const auto& c = contacts[static_cast<size_t>(k)];
     if (c.size() != n) continue;
-    const FootEvents ev = foot_events(c);
-    for (size_t i : ev.strikes) {
-      // the swing that this strike ends began at the latest lift-off before it (or the trace start)
-      const auto it = std::lower_bound(ev.lift_offs.begin(), ev.lift_offs.end(), i);
-      const double lift_t = it == ev.lift_offs.begin() ? tr.t.front() : tr.t[*(it - 1)];
-      if (tr.t[i] - lift_t >= o.min_swing_s) strikes.push_back({i, k});
-    }
+    for (size_t i : step_strikes(tr.t, c, o.min_swing_s)) strikes.push_back({i, k});
   }
   std::sort(strikes.begin(), strikes.end(), [](const Strike& a, const Strike& b) { return a.i < b.i; });
   double last_other[2] = {nan, nan};  // time of the last strike of each foot

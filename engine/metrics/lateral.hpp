@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/metrics/gait.hpp"
 #include "engine/metrics/trace.hpp"
 
 namespace nw::engine::metrics {
@@ -34,9 +35,6 @@ struct Touchdown {
   double omega = 0.0;                 // sqrt(g / h) at this touch-down [1/s]
 };
 
-// A touch-down is a strike after a swing of at least this long: shorter lifts are scuffs and
-// re-touches of a foot that stays in support (COMAN's swings last 0.3-0.6 s).
-inline constexpr double kMinStepSwingS = 0.2;
 // The foot point (ankle) above the sole: the LIP height is com_z - foot_z + this.
 inline constexpr double kAnkleHeightM = 0.1;
 
@@ -60,9 +58,8 @@ struct LateralReport {
   size_t periodic_count = 0;  // touch-downs with a periodic step time
 };
 
-// Strikes are the 0 -> 1 transitions of `contacts` (debounced, see report_contacts) that end a
-// swing of at least min_swing_s (the first contact of a foot counts when the trace starts in
-// swing for that long); the COM's
+// Touch-downs are the steps of `contacts` (debounced, see report_contacts; step_strikes with
+// min_swing_s); the COM's
 // velocity is the central difference of the neighbouring samples; the lateral axis follows the
 // waist yaw (trace.yaw).
 LateralReport lateral_report(const GaitTrace& trace, const std::array<std::vector<uint8_t>, 2>& contacts,

@@ -74,6 +74,7 @@ struct SyntheticWalk {
   double first_strike[2] = {0.2, 0.7};
   double radius = 0.0;  // 0: straight along +x; else a clockwise (right) circle of this radius
   double h_ref = 0.0;
+  bool scuff = false;  // the trailing foot re-touches for 0.04 s, 0.08 s after its toe-off
 };
 
 // Maps path coordinates (distance along the path, lateral offset to the left) to the ground
@@ -126,6 +127,7 @@ GaitTrace make_walk(const SyntheticWalk& w, bool chatter) {
         }
         // Touch-down chatter: a 4 ms drop-out 10 ms after each strike.
         if (chatter && ph >= 0.010 && ph < 0.014) contact = false;
+        if (w.scuff && ph >= stance + 0.08 && ph < stance + 0.12) contact = true;
       }
       x += (k == 1 ? 0.25 : 0.0);
       tr.foot_pos[k].push_back(place(w, x, k == 0 ? -0.06 : 0.06, contact ? 0.0 : 0.03));
@@ -310,6 +312,41 @@ TEST(MetricsGait, SyntheticContactsGiveKnownFeatures) {
   const GaitTrace tr = make_walk(w, true);
   const auto raw = contact_from_force(tr.foot_fz[0], 20.0);
   EXPECT_GT(foot_events(raw).strikes.size(), 2 * foot_events(debounce(tr.t, raw, 0.03)).strikes.size() - 2);
+}
+
+// The trailing foot's scuff (a 0.04 s contact 0.08 s after toe-off, longer than the debounce) is
+// no step: the strides, their footprints and the forward speed are those of the clean walk, and
+// the scuff counts as ground time in the swing ratio.
+TEST(MetricsGait, ScuffsAreNotSteps) {
+  SyntheticWalk w;
+  w.scuff = true;
+  const GaitTrace tr = make_walk(w, false);
+  ReportOptions o;
+  o.use_contact_flags = false;
+  o.steady_from_s = 1.0;
+  const GaitReport r = compute_report(tr, o);
+  const auto c = debounce(tr.t, contact_from_force(tr.foot_fz[0], 20.0), 0.03);
+  // every strike after toe-off is a scuff or a step, but only the steps are steps
+  EXPECT_GE(foot_events(c).strikes.size(), 2 * step_strikes(tr.t, c).size() - 1);
+  for (int k = 0; k < 2; ++k) {
+    SCOPED_TRACE(k);
+    const LegGait& g = r.legs[k];
+    ASSERT_GE(g.strides.size(), 9u);
+    EXPECT_NEAR(g.stride_period_s, w.T, 1.5e-3);
+    EXPECT_NEAR(g.stride_length_m, w.L, 1e-9);
+    EXPECT_NEAR(g.swing_ratio, 1.0 - w.stance[k] - 0.04 / w.T, 2e-3);
+    EXPECT_EQ(g.strikes, g.strides.size() + 1);
+    EXPECT_NEAR(static_cast<double>(g.lift_offs), static_cast<double>(g.strikes), 1.0);
+    for (const Stride& st : g.strides) {
+      EXPECT_NEAR(st.t_lift_off_s - st.t_strike_s, w.stance[k] * w.T, 1.5e-3);
+      EXPECT_NEAR(st.swing_s, (1.0 - w.stance[k]) * w.T - 0.04, 1.5e-3);
+    }
+  }
+  EXPECT_NEAR(r.stride_period_s, w.T, 1.5e-3);
+  EXPECT_NEAR(r.mean_speed_mps, w.L / w.T, 2e-3);
+  // a swing threshold below the scuff's lift (0.08 s) counts the scuffs as steps again
+  const LegGait with_scuffs = leg_gait(tr.t, c, tr.foot_pos[0], 1.0, 12.0, 0.05);
+  EXPECT_LT(with_scuffs.stride_period_s, 0.6 * w.T);
 }
 
 TEST(MetricsGait, CircularWalkReport) {
