@@ -133,6 +133,7 @@ void validate_options(const ScenarioOptions& o, const std::string& source, const
   check_range(source, key("lateral_assist_gravity"), o.lateral_assist_gravity, 0.0, 1.0, "");
   check_range(source, key("lateral_assist_fade_start_s"), o.lateral_assist_fade_start_s, 0.0, dur, " s");
   check_range(source, key("lateral_assist_fade_end_s"), o.lateral_assist_fade_end_s, 0.0, dur, " s");
+  check_range(source, key("lateral_assist_fade_floor"), o.lateral_assist_fade_floor, 0.0, 1.0, "");
   if (o.lateral_assist_fade_end_s > 0 && o.lateral_assist_fade_end_s <= o.lateral_assist_fade_start_s)
     fail(source, key("lateral_assist_fade_end_s"),
          fmt::format("fade end {} s is not after its start {} s ({})", o.lateral_assist_fade_end_s,
@@ -371,7 +372,8 @@ const std::vector<std::string> kOptionKeys = {
     "torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist", "start_lateral_mps",
     "start_hip_roll_rad", "lateral_assist_scale", "lateral_assist_scale_y", "lateral_assist_scale_roll",
     "lateral_assist_scale_yaw", "lateral_assist_band_m", "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad",
-    "lateral_assist_fade_start_s", "lateral_assist_fade_end_s", "lateral_assist_fade_dofs", "lateral_assist_gravity"};
+    "lateral_assist_fade_start_s", "lateral_assist_fade_end_s", "lateral_assist_fade_dofs", "lateral_assist_gravity",
+    "lateral_assist_fade_floor"};
 
 void read_options(const Reader& r, const toml::table& o, const std::string& prefix, ScenarioOptions& opt) {
   r.number(o, prefix, "lateral_assist_scale", opt.lateral_assist_scale);
@@ -383,6 +385,7 @@ void read_options(const Reader& r, const toml::table& o, const std::string& pref
   r.number(o, prefix, "lateral_assist_band_yaw_rad", opt.lateral_assist_band_yaw_rad);
   r.number(o, prefix, "lateral_assist_fade_start_s", opt.lateral_assist_fade_start_s);
   r.number(o, prefix, "lateral_assist_fade_end_s", opt.lateral_assist_fade_end_s);
+  r.number(o, prefix, "lateral_assist_fade_floor", opt.lateral_assist_fade_floor);
   r.strings(o, prefix, "lateral_assist_fade_dofs", opt.lateral_assist_fade_dofs);
   r.number(o, prefix, "lateral_assist_gravity", opt.lateral_assist_gravity);
   r.number(o, prefix, "start_lateral_mps", opt.start_lateral_mps);
@@ -569,6 +572,7 @@ nlohmann::json to_json(const Scenario& sc) {
         {"lateral_assist_band_yaw_rad", sc.options.lateral_assist_band_yaw_rad},
         {"lateral_assist_fade_start_s", sc.options.lateral_assist_fade_start_s},
         {"lateral_assist_fade_end_s", sc.options.lateral_assist_fade_end_s},
+        {"lateral_assist_fade_floor", sc.options.lateral_assist_fade_floor},
         {"lateral_assist_fade_dofs", sc.options.lateral_assist_fade_dofs},
         {"lateral_assist_gravity", sc.options.lateral_assist_gravity}}},
   };

@@ -117,6 +117,8 @@ struct ScenarioOptions {
   double lateral_assist_band_m = 0.0, lateral_assist_band_roll_rad = 0.0, lateral_assist_band_yaw_rad = 0.0;
   // fading assist: full until fade_start_s, linearly to none at fade_end_s [s] (end 0 = no fade)
   double lateral_assist_fade_start_s = 0.0, lateral_assist_fade_end_s = 0.0;
+  // the fraction of the assist the fade keeps after its end (0 = none; LateralAssistParams::fade_floor)
+  double lateral_assist_fade_floor = 0.0;
   // the DOFs that fade ("y", "roll", "yaw"); the others keep their assist
   std::vector<std::string> lateral_assist_fade_dofs = kLateralAssistDofs;
   // lateral gravity compensation, the fraction of gravity's sideways toppling cancelled (0 = off;

@@ -90,6 +90,7 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   a.gravity_fraction = sc.options.lateral_assist_gravity;
   a.fade_start_s = sc.options.lateral_assist_fade_start_s;
   a.fade_end_s = sc.options.lateral_assist_fade_end_s;
+  a.fade_floor = sc.options.lateral_assist_fade_floor;
   const auto& dofs = sc.options.lateral_assist_fade_dofs;
   const auto fades = [&](std::size_t i) {
     return std::find(dofs.begin(), dofs.end(), kLateralAssistDofs[i]) != dofs.end();

@@ -31,8 +31,8 @@ double gravity_compensation_force(double fraction, double m, double g, const Vec
 
 double LateralAssistParams::fade_factor(double t) const {
   if (fade_end_s <= fade_start_s || t <= fade_start_s) return 1.0;
-  if (t >= fade_end_s) return 0.0;
-  return (fade_end_s - t) / (fade_end_s - fade_start_s);
+  if (t >= fade_end_s) return fade_floor;
+  return fade_floor + (1.0 - fade_floor) * (fade_end_s - t) / (fade_end_s - fade_start_s);
 }
 
 void LateralAssist::capture(const World& w) {

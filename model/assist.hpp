@@ -31,6 +31,9 @@ struct LateralAssistParams {
   // stiffness and damping fall linearly to 0 at fade_end_s, and the robot is on its own after it.
   // fade_end_s <= fade_start_s (the default 0, 0) = no fade.
   double fade_start_s = 0, fade_end_s = 0;
+  // The fraction of the assist that the fade keeps (0 = none, the default): the factor falls from
+  // 1 to fade_floor and stays there, a weak constant assist as the next step of the curriculum.
+  double fade_floor = 0;
   // Which DOFs fade (the others keep their full assist): by default all three; fading roll and yaw
   // first and the lateral translation in a later stage is a per-DOF curriculum.
   bool fade_y = true, fade_roll = true, fade_yaw = true;

@@ -310,6 +310,11 @@ TEST(ScenarioLoad, LateralAssistFade) {
   const EpisodeSetup setup = episode_setup(sc, nw::model::WorldOptions{}, "fade.toml");
   EXPECT_EQ(setup.lateral_assist.fade_start_s, 2.0);
   EXPECT_EQ(setup.lateral_assist.fade_end_s, 8.0);
+  EXPECT_EQ(setup.lateral_assist.fade_floor, 0.0);  // fades to none by default
+  const Scenario floor = load_scenario(write_temp("fade_floor.toml", text + "lateral_assist_fade_floor = 0.25\n"));
+  EXPECT_EQ(episode_setup(floor, nw::model::WorldOptions{}, "fade_floor.toml").lateral_assist.fade_floor, 0.25);
+  expect_rejected("fade_floor_range.toml", text + "lateral_assist_fade_floor = 1.5\n",
+                  "options.lateral_assist_fade_floor", "[0, 1]");
   expect_rejected("fade_order.toml",
                   "[options]\nduration_s = 12\nlateral_assist_fade_start_s = 5\nlateral_assist_fade_end_s = 4\n",
                   "options.lateral_assist_fade_end_s", "not after");

@@ -119,6 +119,14 @@ TEST(LateralAssist, FadeFactorFallsLinearlyFromItsStartToItsEnd) {
   EXPECT_EQ(p.fade_factor(9.0), 0.0);
   p.fade_end_s = 2.0;  // an empty fade is no fade
   EXPECT_EQ(p.fade_factor(9.0), 1.0);
+  // a floor: from 1 down to the kept fraction, then constant
+  p.fade_end_s = 8.0, p.fade_floor = 0.2;
+  EXPECT_EQ(p.fade_factor(2.0), 1.0);
+  EXPECT_NEAR(p.fade_factor(5.0), 0.6, 1e-12);
+  EXPECT_EQ(p.fade_factor(8.0), 0.2);
+  EXPECT_EQ(p.fade_factor(50.0), 0.2);
+  p.gravity_fraction = 0.5, p.enabled = true;
+  EXPECT_NEAR(p.gravity_fraction_at(50.0), 0.1, 1e-12);
 }
 
 TEST(LateralAssist, FadedAssistNoLongerHoldsTheWaist) {
