@@ -367,13 +367,13 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     ObjectiveConfig& o = c.objective;
     o.type = type == "walk" ? ObjectiveType::walk : type == "stand" ? ObjectiveType::stand : ObjectiveType::analytic_sphere;
     if (o.type == ObjectiveType::analytic_sphere) {
-      r.allow(*t, "objective.", {"type", "trials", "centre", "noise", "fail_threshold", "delay_s"});
+      r.allow(*t, "objective.", {"type", "trials", "training_seeds", "centre", "noise", "fail_threshold", "delay_s"});
       if (auto v = r.number(*t, "objective.", "centre", 0, 1)) o.centre = *v;
       if (auto v = r.number(*t, "objective.", "noise", 0, 1e6)) o.noise = *v;
       if (auto v = r.number(*t, "objective.", "fail_threshold", -1e300, 1e300)) o.fail_threshold = *v;
       if (auto v = r.number(*t, "objective.", "delay_s", 0, 10)) o.delay_s = *v;
     } else if (o.type == ObjectiveType::walk) {
-      r.allow(*t, "objective.", {"type", "trials", "assist_weight", "torso_weight", "torso_pitch_ref",
+      r.allow(*t, "objective.", {"type", "trials", "training_seeds", "assist_weight", "torso_weight", "torso_pitch_ref",
                                  "torso_roll_weight", "collision_weight", "heading_weight", "orbit_weight",
                                  "v_refs"});
       if (auto v = r.number(*t, "objective.", "assist_weight", 0, 1e5)) o.assist_weight = *v;
@@ -388,9 +388,11 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
         o.v_refs = axis_values(r, *n, "objective.v_refs", kVRefMin, kVRefMax);
       }
     } else {
-      r.allow(*t, "objective.", {"type", "trials"});
+      r.allow(*t, "objective.", {"type", "trials", "training_seeds"});
     }
     if (auto v = r.integer(*t, "objective.", "trials", 1, 1000)) o.trials = static_cast<std::size_t>(*v);
+    if (t->contains("training_seeds"))
+      o.fixed_seeds = r.choice(*t, "objective.", "training_seeds", {"fresh", "fixed"}, "") == "fixed";
     if (!o.v_refs.empty() && o.trials % o.v_refs.size() != 0)
       r.fail("objective.trials", fmt::format("{} is not a multiple of the {} speeds in objective.v_refs (every speed "
                                              "gets the same number of trials)",
@@ -460,6 +462,9 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
         o.pso.reevaluate = static_cast<std::size_t>(*v);
       if (o.pso.init_radius > 0 && !o.start_from_base)
         r.fail("optimizer.init_radius", "needs start_from_base = true (the swarm is drawn around the base)");
+      if (o.pso.reevaluate > 0 && c.objective.fixed_seeds)
+        r.fail("optimizer.reevaluate", "re-draws the personal bests on fresh seeds; with objective.training_seeds = "
+                                       "\"fixed\" every draw of a point is the same (use one or the other)");
       std::string err;
       if (!o.pso.is_valid(&err)) r.fail("optimizer", err);
     } else {

@@ -75,6 +75,11 @@ struct OptimizerConfig {
 struct ObjectiveConfig {
   ObjectiveType type = ObjectiveType::walk;
   std::size_t trials = 1;  // episodes per candidate, costs averaged
+  // Training seeds: fresh (false, the default) = every evaluation draws new episode seeds
+  // (episode_seed); fixed (true) = every candidate of every iteration runs the same `trials`
+  // episodes (fixed_training_seed), a sample-average objective that is deterministic in the
+  // candidate, to be checked on held-out episodes with `campaign validate`.
+  bool fixed_seeds = false;
   // walk only: penalties added to the walk cost (docs/campaigns.md), all 0 by default
   double assist_weight = 0;     // x EpisodeResult::assist_effort (mean assist wrench, normalised)
   double torso_weight = 0;      // x |mean torso pitch - torso_pitch_ref| [1/rad]

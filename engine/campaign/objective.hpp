@@ -62,6 +62,10 @@ std::uint64_t optimizer_seed(std::uint64_t job_seed);
 // numbers), from a stream that no training episode uses: mix(mix(job, kValidationStream), t).
 inline constexpr std::uint64_t kValidationStream = 0x76616c6964617465ull;  // "validate"
 std::uint64_t validation_seed(std::uint64_t job_seed, std::size_t trial);
+// Training trial t with objective.training_seeds = "fixed": the same for every candidate of every
+// iteration, from a third stream: mix(mix(job, kFixedTrainingStream), t).
+inline constexpr std::uint64_t kFixedTrainingStream = 0x6669786564747261ull;  // "fixedtra"
+std::uint64_t fixed_training_seed(std::uint64_t job_seed, std::size_t trial);
 
 // Evaluates candidates of one job on a farm. Immutable after construction; thread-safe.
 class JobEvaluator {

@@ -221,6 +221,11 @@ TEST(CampaignConfig, ErrorsNameFileKeyAndRange) {
                       {"key 'scenario'", "missing table"});
   expect_config_error(replace(kRealStand, "torque_noise = true", "stop_at_fall = false"), {"stop_at_fall"});
   expect_config_error(replace(kAnalytic, "noise = 0.001", "noise = nan"), {"objective.noise", "NaN"});
+  expect_config_error(replace(kAnalytic, "trials = 2", "trials = 2\ntraining_seeds = \"same\""),
+                      {"objective.training_seeds", "'same' is not allowed", "fixed", "fresh"});
+  expect_config_error(replace(replace(kAnalytic, "trials = 2", "trials = 2\ntraining_seeds = \"fixed\""),
+                              "iterations = 6", "iterations = 6\nreevaluate = 2"),
+                      {"optimizer.reevaluate", "training_seeds"});
   expect_config_error(replace(kAnalytic, "base = \"stand\"", "base = \"no_such.toml\""),
                       {"controller.base", "no such controller file"});
   expect_config_error(replace(kAnalyticNlopt, "budget = 65", "budget = 0"), {"optimizer.budget", "[1, 1000000000]"});
@@ -272,6 +277,30 @@ TEST(CampaignObjective, SeedsAreDerivedAndDistinct) {
   EXPECT_EQ(seen.size(), 48u);
   EXPECT_EQ(episode_seed(js, 1, 2, 0), mix_seed(mix_seed(mix_seed(js, 1), 2), 0));
   EXPECT_NE(optimizer_seed(js), optimizer_seed(job_seed(5, 4)));
+}
+
+// objective.training_seeds = "fixed": every candidate of every iteration runs the same trials (a
+// deterministic sample-average objective), from a stream apart from the fresh and validation seeds.
+TEST(CampaignObjective, FixedTrainingSeedsAreTheSameForEveryCandidateAndIteration) {
+  const std::uint64_t js = job_seed(5, 0);
+  EXPECT_EQ(fixed_training_seed(js, 2), mix_seed(mix_seed(js, kFixedTrainingStream), 2));
+  EXPECT_NE(fixed_training_seed(js, 0), fixed_training_seed(js, 1));
+  EXPECT_NE(fixed_training_seed(js, 0), validation_seed(js, 0));
+  auto costs = [](const std::string& text) {
+    const CampaignConfig c = parse_campaign_config(text, "c.toml", root_dir().string());
+    const JobEvaluator ev(c, c.jobs[0]);
+    Farm farm(2);
+    const optim::Point x{0.5, 0.5};
+    return std::array<double, 3>{ev.evaluate(farm, {x}, 0, 0)[0].cost, ev.evaluate(farm, {x, x}, 3, 4)[1].cost,
+                                 ev.validate(farm, {x}, 0, 2)[0].cost};
+  };
+  const auto fresh = costs(kAnalytic);
+  const auto fixed = costs(replace(kAnalytic, "trials = 2", "trials = 2\ntraining_seeds = \"fixed\""));
+  EXPECT_NE(fresh[0], fresh[1]);  // the noise term is drawn from the seeds
+  EXPECT_EQ(fixed[0], fixed[1]);  // the same point costs the same at any iteration and particle
+  EXPECT_NE(fixed[0], fixed[2]);  // and its training episodes are not the validation episodes
+  EXPECT_EQ(fixed[2], fresh[2]);
+  EXPECT_EQ(costs(replace(kAnalytic, "trials = 2", "trials = 2\ntraining_seeds = \"fresh\""))[1], fresh[1]);
 }
 
 TEST(CampaignObjective, WalkAndStandFormulas) {
