@@ -134,6 +134,10 @@ void validate_options(const ScenarioOptions& o, const std::string& source, const
   check_range(source, key("lateral_assist_fade_start_s"), o.lateral_assist_fade_start_s, 0.0, dur, " s");
   check_range(source, key("lateral_assist_fade_end_s"), o.lateral_assist_fade_end_s, 0.0, dur, " s");
   check_range(source, key("lateral_assist_fade_floor"), o.lateral_assist_fade_floor, 0.0, 1.0, "");
+  if (o.lateral_assist_fade_floor > 0 && o.lateral_assist_fade_end_s <= o.lateral_assist_fade_start_s)
+    fail(source, key("lateral_assist_fade_floor"),
+         "is the end of a fade, but there is none (set " + key("lateral_assist_fade_end_s") + " after " +
+             key("lateral_assist_fade_start_s") + ")");
   if (o.lateral_assist_fade_end_s > 0 && o.lateral_assist_fade_end_s <= o.lateral_assist_fade_start_s)
     fail(source, key("lateral_assist_fade_end_s"),
          fmt::format("fade end {} s is not after its start {} s ({})", o.lateral_assist_fade_end_s,

@@ -315,6 +315,8 @@ TEST(ScenarioLoad, LateralAssistFade) {
   EXPECT_EQ(episode_setup(floor, nw::model::WorldOptions{}, "fade_floor.toml").lateral_assist.fade_floor, 0.25);
   expect_rejected("fade_floor_range.toml", text + "lateral_assist_fade_floor = 1.5\n",
                   "options.lateral_assist_fade_floor", "[0, 1]");
+  expect_rejected("fade_floor_alone.toml", "[options]\nduration_s = 12\nlateral_assist_fade_floor = 0.2\n",
+                  "options.lateral_assist_fade_floor", "there is none");
   expect_rejected("fade_order.toml",
                   "[options]\nduration_s = 12\nlateral_assist_fade_start_s = 5\nlateral_assist_fade_end_s = 4\n",
                   "options.lateral_assist_fade_end_s", "not after");
