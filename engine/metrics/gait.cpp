@@ -17,6 +17,17 @@ size_t stance_middle(const std::vector<uint8_t>& contact, size_t i) {
   while (j < contact.size() && contact[j]) ++j;
   return i + (j - 1 - i) / 2;
 }
+
+// step_strikes from the foot's events
+std::vector<size_t> steps_of(const std::vector<double>& t, const FootEvents& ev, double min_swing_s) {
+  std::vector<size_t> out;
+  for (size_t i : ev.strikes) {
+    const auto it = std::lower_bound(ev.lift_offs.begin(), ev.lift_offs.end(), i);
+    const double lift_t = it == ev.lift_offs.begin() ? t.front() : t[*(it - 1)];
+    if (t[i] - lift_t >= min_swing_s) out.push_back(i);
+  }
+  return out;
+}
 }  // namespace
 
 std::vector<uint8_t> contact_from_force(const std::vector<double>& fz, double threshold_N) {
@@ -50,15 +61,7 @@ std::vector<uint8_t> debounce(const std::vector<double>& t, const std::vector<ui
 std::vector<size_t> step_strikes(const std::vector<double>& t, const std::vector<uint8_t>& contact,
                                  double min_swing_s) {
   if (t.size() != contact.size()) throw std::invalid_argument("step_strikes: sizes differ");
-  std::vector<size_t> out;
-  if (t.empty()) return out;
-  const FootEvents ev = foot_events(contact);
-  for (size_t i : ev.strikes) {
-    const auto it = std::lower_bound(ev.lift_offs.begin(), ev.lift_offs.end(), i);
-    const double lift_t = it == ev.lift_offs.begin() ? t.front() : t[*(it - 1)];
-    if (t[i] - lift_t >= min_swing_s) out.push_back(i);
-  }
-  return out;
+  return steps_of(t, foot_events(contact), min_swing_s);
 }
 
 FootEvents foot_events(const std::vector<uint8_t>& c) {
@@ -98,8 +101,8 @@ LegGait leg_gait(const std::vector<double>& t, const std::vector<uint8_t>& conta
   if (t.size() != contact.size() || t.size() != foot_pos.size())
     throw std::invalid_argument("leg_gait: sizes differ");
   LegGait g;
-  const std::vector<size_t> steps = step_strikes(t, contact, min_swing_s);
   const FootEvents ev = foot_events(contact);
+  const std::vector<size_t> steps = steps_of(t, ev, min_swing_s);
   auto in_window = [&](size_t i) { return t[i] >= t_from_s && t[i] <= t_to_s; };
   // first lift-off after sample i, or none
   auto toe_off = [&](size_t i) {
