@@ -59,9 +59,8 @@ struct LateralReport {
 };
 
 // Touch-downs are the steps of `contacts` (debounced, see report_contacts; step_strikes with
-// min_swing_s); the COM's
-// velocity is the central difference of the neighbouring samples; the lateral axis follows the
-// waist yaw (trace.yaw).
+// min_swing_s); the COM's velocity is the central difference of the neighbouring samples; the
+// lateral axis follows the waist yaw (trace.yaw).
 LateralReport lateral_report(const GaitTrace& trace, const std::array<std::vector<uint8_t>, 2>& contacts,
                              const LateralOptions& options = {});
 
