@@ -194,6 +194,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     }
     res.orbit_touchdowns = orbit.touchdowns();
     res.mean_orbit_speed_error_mps = orbit.mean_abs_speed_error_mps();
+    res.mean_step_time_s = orbit.mean_step_time_s();
     if (res.steps > 0) {
       const double n = static_cast<double>(res.steps);
       res.mean_assist_force_N = sum_f / n;

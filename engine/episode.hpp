@@ -85,6 +85,9 @@ struct EpisodeResult {
   // the mean |COM speed towards the new foot - the LIP orbit's| (NaN without a touch-down).
   std::size_t orbit_touchdowns = 0;
   double mean_orbit_speed_error_mps = 0;
+  // Mean step time over the same touch-downs (the other foot's last step to this one; NaN
+  // without one): the cadence, 1 / steps per second.
+  double mean_step_time_s = 0;
   long steps = 0;
   double controller_s = 0;            // wall time spent in the controller's update()
   std::uint64_t trajectory_hash = 0;  // FNV-1a over the state after every step

@@ -90,6 +90,11 @@ struct ObjectiveConfig {
   // x mean |COM speed towards the new foot - the LIP orbit's| at the touch-downs
   // (EpisodeResult::mean_orbit_speed_error_mps; 1 m/s when none was measured) [s/m]
   double orbit_weight = 0;
+  // x max(0, mean step time - step_time_max) (EpisodeResult::mean_step_time_s; 1 s when none was
+  // timed) [1/s]: a cadence floor. Each step is a LIP phase over which lateral errors grow as
+  // exp(omega T); slow, long steps leave foot placement little to correct with.
+  double step_time_weight = 0;
+  double step_time_max = 0.5;  // [s]
   // walk only: target speeds the trials cycle through (trial t at v_refs[t % n]; trials a multiple
   // of n), the authors' fitness averaged over a grid of speeds for optimizing the speed laws.
   // Empty: every trial at the job's v_ref (scenario or grid axis).

@@ -113,6 +113,8 @@ void LateralOrbitMeter::step(double t, const std::array<bool, 2>& contact,
     if (!strike) continue;
     const auto other = static_cast<std::size_t>(1 - k);
     if (last_strike_t_[other] > kNever && t >= o_.from_s) {
+      sum_step_t_ += t - last_strike_t_[other];
+      ++n_steps_;
       const LateralState ls = lateral_state(foot[ks], com, com_vel, yaw, o_.ankle_height_m, o_.gravity, compensation);
       if (std::isfinite(ls.omega)) {
         sum_err_ += std::abs(ls.speed_toward - lip_orbit_speed(std::abs(ls.offset), ls.omega, t - last_strike_t_[other]));
@@ -125,6 +127,10 @@ void LateralOrbitMeter::step(double t, const std::array<bool, 2>& contact,
 
 double LateralOrbitMeter::mean_abs_speed_error_mps() const {
   return n_ > 0 ? sum_err_ / static_cast<double>(n_) : std::numeric_limits<double>::quiet_NaN();
+}
+
+double LateralOrbitMeter::mean_step_time_s() const {
+  return n_steps_ > 0 ? sum_step_t_ / static_cast<double>(n_steps_) : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace nw::engine::metrics

@@ -94,6 +94,10 @@ class LateralOrbitMeter {
   }
   std::size_t touchdowns() const { return n_; }
   double mean_abs_speed_error_mps() const;  // NaN without a measured touch-down
+  // Step time: from the other foot's last step to this one, over the same touch-downs (after
+  // from_s, the other foot having stepped once), whether or not the orbit error was measurable.
+  std::size_t steps_timed() const { return n_steps_; }
+  double mean_step_time_s() const;  // NaN without a timed step
 
  private:
   Options o_;
@@ -102,6 +106,8 @@ class LateralOrbitMeter {
   std::array<double, 2> last_strike_t_{kNever, kNever};  // kNever until the foot's first strike
   std::size_t n_ = 0;
   double sum_err_ = 0.0;
+  std::size_t n_steps_ = 0;
+  double sum_step_t_ = 0.0;
 };
 
 }  // namespace nw::engine::metrics

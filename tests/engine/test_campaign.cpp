@@ -340,6 +340,18 @@ TEST(CampaignObjective, WalkAndStandFormulas) {
   r.orbit_touchdowns = 0;
   r.mean_orbit_speed_error_mps = std::numeric_limits<double>::quiet_NaN();
   EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), walk_cost(r, 0.2, 10.0) + 20.0 + 10.0 + 1.0 + 8.0 + 3.0 + 200.0);
+  // The cadence floor: weight x the mean step time's excess over step_time_max; quicker steps
+  // cost nothing; no timed step counts 1 s.
+  pen.orbit_weight = 0;
+  const double base = walk_cost(r, 0.2, 10.0, pen);
+  pen.step_time_weight = 1000;
+  pen.step_time_max = 0.5;
+  r.mean_step_time_s = 0.75;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 250.0);
+  r.mean_step_time_s = 0.45;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base);
+  r.mean_step_time_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 500.0);
   r.time_s = 2.0;
   EXPECT_DOUBLE_EQ(stand_cost(r, 0.01, 2.0), 1.0);
   r.time_s = 1.0;
@@ -909,4 +921,18 @@ TEST(CampaignConfig, OrbitWeightIsAWalkPenaltyWithItsRange) {
   expect_config_error(replace(walk, "orbit_weight = 300", "orbit_weight = -1"), {"objective.orbit_weight", "-1"});
   expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\norbit_weight = 3"),
                       {"objective.orbit_weight", "unknown key"});
+}
+
+TEST(CampaignConfig, StepTimeFloorIsAWalkPenaltyWithItsRanges) {
+  const std::string walk =
+      replace(kRealStand, "type = \"stand\"", "type = \"walk\"\nstep_time_weight = 800\nstep_time_max = 0.45");
+  const CampaignConfig c = parse_campaign_config(walk, "c.toml", ".");
+  EXPECT_EQ(c.objective.step_time_weight, 800.0);
+  EXPECT_EQ(c.objective.step_time_max, 0.45);
+  EXPECT_EQ(parse_campaign_config(replace(walk, "step_time_max = 0.45", ""), "c.toml", ".").objective.step_time_max, 0.5);
+  expect_config_error(replace(walk, "step_time_max = 0.45", "step_time_max = 0.05"),
+                      {"objective.step_time_max", "0.05", "[0.1, 2]"});
+  expect_config_error(replace(walk, "step_time_weight = 800", "step_time_weight = nan"), {"objective.step_time_weight"});
+  expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\nstep_time_weight = 3"),
+                      {"objective.step_time_weight", "unknown key"});
 }

@@ -661,6 +661,10 @@ TEST(MetricsLateral, OnlineMeterFindsNoErrorOnTheOrbitAndTheSlowSwaysDeficit) {
   EXPECT_GE(exact.touchdowns(), 8u);  // 0.5 s to 4 s at 0.4 s per step
   EXPECT_LT(exact.mean_abs_speed_error_mps(), 1e-3);
   EXPECT_NEAR(compensated.mean_abs_speed_error_mps(), lip_orbit_speed(d, w, T) - lip_orbit_speed(d, 0.5 * w, T), 1e-3);
+  // The same touch-downs time the steps: 0.4 s each (to the 1 ms of the contact sampling).
+  EXPECT_EQ(exact.steps_timed(), exact.touchdowns());
+  EXPECT_NEAR(exact.mean_step_time_s(), T, 1e-3);
   // no touch-down, no measure
   EXPECT_TRUE(std::isnan(LateralOrbitMeter{}.mean_abs_speed_error_mps()));
+  EXPECT_TRUE(std::isnan(LateralOrbitMeter{}.mean_step_time_s()));
 }
