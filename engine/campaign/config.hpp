@@ -82,6 +82,9 @@ struct ObjectiveConfig {
   bool fixed_seeds = false;
   // walk only: penalties added to the walk cost (docs/campaigns.md), all 0 by default
   double assist_weight = 0;     // x EpisodeResult::assist_effort (mean assist wrench, normalised)
+  // x EpisodeResult::mean_assist_roll_Nm alone [1/(N m)]: charges the roll spring's help, so that a
+  // gait trained under it learns to hold its own roll (assist as needed by price, not by a band)
+  double assist_roll_weight = 0;
   double torso_weight = 0;      // x |mean torso pitch - torso_pitch_ref| [1/rad]
   double torso_pitch_ref = 0;   // [rad]
   double torso_roll_weight = 0; // x mean |torso roll| [1/rad]

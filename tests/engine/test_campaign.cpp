@@ -352,6 +352,11 @@ TEST(CampaignObjective, WalkAndStandFormulas) {
   EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base);
   r.mean_step_time_s = std::numeric_limits<double>::quiet_NaN();
   EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 500.0);
+  // The roll spring's help alone: weight x its mean |torque|.
+  pen.step_time_weight = 0;
+  r.mean_assist_roll_Nm = 6.5;
+  pen.assist_roll_weight = 40;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 260.0);
   r.time_s = 2.0;
   EXPECT_DOUBLE_EQ(stand_cost(r, 0.01, 2.0), 1.0);
   r.time_s = 1.0;
@@ -923,7 +928,7 @@ TEST(CampaignConfig, OrbitWeightIsAWalkPenaltyWithItsRange) {
                       {"objective.orbit_weight", "unknown key"});
 }
 
-TEST(CampaignConfig, StepTimeFloorIsAWalkPenaltyWithItsRanges) {
+TEST(CampaignConfig, StepTimeFloorAndRollAssistChargeAreWalkPenaltiesWithRanges) {
   const std::string walk =
       replace(kRealStand, "type = \"stand\"", "type = \"walk\"\nstep_time_weight = 800\nstep_time_max = 0.45");
   const CampaignConfig c = parse_campaign_config(walk, "c.toml", ".");
@@ -935,4 +940,9 @@ TEST(CampaignConfig, StepTimeFloorIsAWalkPenaltyWithItsRanges) {
   expect_config_error(replace(walk, "step_time_weight = 800", "step_time_weight = nan"), {"objective.step_time_weight"});
   expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\nstep_time_weight = 3"),
                       {"objective.step_time_weight", "unknown key"});
+  EXPECT_EQ(parse_campaign_config(replace(walk, "step_time_weight = 800", "assist_roll_weight = 40"), "c.toml", ".")
+                .objective.assist_roll_weight,
+            40.0);
+  expect_config_error(replace(walk, "step_time_weight = 800", "assist_roll_weight = -2"),
+                      {"objective.assist_roll_weight", "-2"});
 }
