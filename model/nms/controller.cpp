@@ -439,6 +439,25 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
   tel_.blend = blend;
   const double ramp = p_.start.ramp_duration > 0 ? std::clamp((t - t0_) / p_.start.ramp_duration, 0.0, 1.0) : 1.0;
   const auto& g = stand_gains_;
+  // Diagnostic ideal hip roll torques (NmsParams::IdealHipRoll), replacing HAB/HAD's.
+  std::array<double, 2> ideal_tau{};
+  const auto& ih = p_.ideal_hip_roll;
+  if (ih.on() && tel_.walking) {
+    const double level = ih.kp_stance * d.pelvis_roll + ih.kd_stance * d.pelvis_roll_rate;
+    for (int i = 0; i < 2; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (i == gait_.supporting) {
+        ideal_tau[k] = level;
+        continue;
+      }
+      const bool abs = p_.lateral.swing_absolute;
+      const double q = abs ? d.hip_roll[k] + d.pelvis_roll : d.hip_roll[k];
+      const double qd = abs ? d.hip_roll_rate[k] + d.pelvis_roll_rate : d.hip_roll_rate[k];
+      const double swing = ih.kp_swing * (tel_.lateral.hip_roll_ref[k] - q) - ih.kd_swing * qd;
+      const double load = std::clamp(d.load[k], 0.0, 1.0);
+      ideal_tau[k] = load * level + (1.0 - load) * swing;
+    }
+  }
   for (int j = 0; j < kNumJoints; ++j) {
     const auto k = static_cast<std::size_t>(j);
     const double raw = soft_limit_torque(p_.soft[k], s.q[k], s.qd[k], p_.soft_omega_th);
@@ -449,6 +468,7 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
     if (torque_joint(j, p_.lateral_torque_mode, p_.ankle_roll_servo)) {
       out.mode[k] = JointMode::Torque;
       double tq = tau_m[k] + soft_f_[k];
+      if (ih.on() && (j == RHipLat || j == LHipLat)) tq = ideal_tau[j == RHipLat ? 0 : 1] + soft_f_[k];
       if (j <= LAnkSag && blend < 1.0) {
         double target = q0_[k];
         if (j == RHipLat || j == LHipLat) target += ramp * sway_;

@@ -78,6 +78,17 @@ struct NmsParams {
   /// Variant: the two ankle roll joints position-servoed at 0 (as in the authors' code, spec 11.3)
   /// while the hip roll/yaw stay muscle-driven; EVE/INV then do not act. false = muscle-driven.
   bool ankle_roll_servo = false;
+  /// Diagnostic variant (not the paper; docs/walking.md, session 9): the hip roll joints get ideal
+  /// torques instead of HAB/HAD's. The supporting leg levels the pelvis (tau = kp_stance p +
+  /// kd_stance p', p the pelvis roll), the other leg tracks the foot-placement rule's reference
+  /// (tau = kp_swing (ref - q) - kd_swing q', in absolute leg roll with lat.swing_absolute), blended
+  /// by its foot load into the stance law. Asks whether a gait can be balanced laterally by a
+  /// lateral layer free of muscle limits and dynamics. kp_stance = 0 (the default) = off.
+  struct IdealHipRoll {
+    double kp_stance = 0, kd_stance = 0;  ///< [N m/rad], [N m s/rad]
+    double kp_swing = 0, kd_swing = 0;    ///< [N m/rad], [N m s/rad]
+    bool on() const { return kp_stance > 0; }
+  } ideal_hip_roll;
   ArmParams arm;
   double shoulder_roll_ref = 0.09, shoulder_yaw_ref = 0.14;  ///< position refs (R: -, L: +) [rad]
   std::array<double, 3> waist_ref{};                          ///< roll, pitch, yaw [rad]

@@ -152,6 +152,10 @@ void visit(NmsParams& p, F&& f) {
   auto& l = p.lateral;
   flag("lat.torque_mode", p.lateral_torque_mode, "variant: 1 = 3D muscle rules in torque mode, 0 = leg roll/yaw servoed at 0");
   flag("lat.ankle_roll_servo", p.ankle_roll_servo, "variant: 1 = ankle roll joints position-servoed at 0 (authors' code), 0 = EVE/INV muscles");
+  num("lat.ideal.kp_stance", p.ideal_hip_roll.kp_stance, 0.0, 5000.0, "diagnostic: ideal stance hip roll torque per rad of pelvis roll (0 = off, HAB/HAD) [N m/rad]");
+  num("lat.ideal.kd_stance", p.ideal_hip_roll.kd_stance, 0.0, 500.0, "diagnostic: ideal stance hip roll damping [N m s/rad]");
+  num("lat.ideal.kp_swing", p.ideal_hip_roll.kp_swing, 0.0, 5000.0, "diagnostic: ideal swing hip roll tracking [N m/rad]");
+  num("lat.ideal.kd_swing", p.ideal_hip_roll.kd_swing, 0.0, 500.0, "diagnostic: ideal swing hip roll damping [N m s/rad]");
   num("lat.kp_psi", l.kp_psi, 0.0, 50.0, "torso lean PD, proportional [1/rad]");
   num("lat.kd_psi", l.kd_psi, 0.0, 10.0, "torso lean PD, derivative [s/rad]");
   num("lat.psi_ref", l.psi_ref, -0.2, 0.3, "torso lean reference Psi_ref [rad]");

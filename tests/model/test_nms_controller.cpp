@@ -253,3 +253,48 @@ TEST(NmsController, AnkleRollServoPutsOnlyTheAnkleRollsInPositionMode) {
   }
   for (int j : {RHipLat, LHipLat, RHipYaw, LHipYaw, RAnkSag}) EXPECT_EQ(out.mode[j], JointMode::Torque) << j;
 }
+
+TEST(NmsController, IdealHipRollLevelsThePelvisOnTheSupportingLegAndTracksThePlacementOnTheOther) {
+  // The diagnostic ideal hip roll layer replaces HAB/HAD's torques: on the supporting leg
+  // kp_stance x pelvis roll (the IMU rolled by 0.04 rad, no rate), on an unloaded other leg
+  // kp_swing x (the placement rule's reference - the joint angle) (encoders still, no rate).
+  Synthetic g;
+  g.p.ideal_hip_roll = {200.0, 10.0, 120.0, 6.0};
+  g.p.lateral.kp_lambda = 3.0;  // a visible placement reference
+  const double roll = 0.04;
+  int checked_stance = 0, checked_swing = 0;
+  std::array<int, 2> unloaded_for{};
+  g.p.start.stand_duration = 0.2;
+  nms::NmsController c(coman(), g.p);
+  SensorData s;
+  s.q = stance_pose();
+  s.imu_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(roll, Vec3::UnitX()));
+  c.reset(s);
+  ActuatorCommand out{};
+  for (int k = 0; k <= 4000; ++k) {
+    s.t = k * 0.001;
+    const double ph = std::fmod(s.t - 0.5 + 10 * g.T, g.T);
+    const std::array<bool, 2> up{s.t >= 0.5 && ph < 0.3, s.t >= 0.5 && ph >= 0.4 && ph < 0.7};
+    for (int i = 0; i < 2; ++i) {
+      s.ft[static_cast<std::size_t>(i)].force = Vec3(0, 0, up[static_cast<std::size_t>(i)] ? 0.0 : 140.0);
+      unloaded_for[static_cast<std::size_t>(i)] = up[static_cast<std::size_t>(i)] ? unloaded_for[static_cast<std::size_t>(i)] + 1 : 0;
+    }
+    c.update(s, Command{0.65, 0.0}, out);
+    const nms::NmsTelemetry& t = c.telemetry();
+    if (!t.walking || t.blend < 1.0 || s.t < 1.0) continue;
+    for (int i = 0; i < 2; ++i) {
+      const auto k2 = static_cast<std::size_t>(i);
+      const int j = i == 0 ? RHipLat : LHipLat;
+      const double tau = out.tau_ref[static_cast<std::size_t>(j)] - t.tau_soft[static_cast<std::size_t>(j)];
+      if (i == t.gait.supporting) {
+        ASSERT_NEAR(tau, 200.0 * roll, 1e-6) << "t = " << s.t;
+        ++checked_stance;
+      } else if (unloaded_for[k2] > 80) {  // the load is a 50-tick running mean
+        ASSERT_NEAR(tau, 120.0 * (t.lateral.hip_roll_ref[k2] - s.q[static_cast<std::size_t>(j)]), 1e-6) << "t = " << s.t;
+        if (std::abs(t.lateral.hip_roll_ref[k2]) > 1e-3) ++checked_swing;
+      }
+    }
+  }
+  EXPECT_GT(checked_stance, 1000);
+  EXPECT_GT(checked_swing, 300);
+}
