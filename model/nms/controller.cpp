@@ -439,10 +439,11 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
   tel_.blend = blend;
   const double ramp = p_.start.ramp_duration > 0 ? std::clamp((t - t0_) / p_.start.ramp_duration, 0.0, 1.0) : 1.0;
   const auto& g = stand_gains_;
-  // Diagnostic ideal hip roll torques (NmsParams::IdealHipRoll), replacing HAB/HAD's.
-  std::array<double, 2> ideal_tau{};
+  // Diagnostic ideal hip roll torques (NmsParams::IdealHipRoll) in place of HAB/HAD's (also in the
+  // telemetry's tau_muscle, so that recordings show what was applied; torque mode only).
   const auto& ih = p_.ideal_hip_roll;
-  if (ih.on() && tel_.walking) {
+  if (ih.on()) {
+    std::array<double, 2> ideal_tau{};
     const double level = ih.kp_stance * d.pelvis_roll + ih.kd_stance * d.pelvis_roll_rate;
     for (int i = 0; i < 2; ++i) {
       const auto k = static_cast<std::size_t>(i);
@@ -457,6 +458,8 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
       const double load = std::clamp(d.load[k], 0.0, 1.0);
       ideal_tau[k] = load * level + (1.0 - load) * swing;
     }
+    tau_m[RHipLat] = tel_.walking ? ideal_tau[0] : 0.0;
+    tau_m[LHipLat] = tel_.walking ? ideal_tau[1] : 0.0;
   }
   for (int j = 0; j < kNumJoints; ++j) {
     const auto k = static_cast<std::size_t>(j);
@@ -468,7 +471,6 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
     if (torque_joint(j, p_.lateral_torque_mode, p_.ankle_roll_servo)) {
       out.mode[k] = JointMode::Torque;
       double tq = tau_m[k] + soft_f_[k];
-      if (ih.on() && (j == RHipLat || j == LHipLat)) tq = ideal_tau[j == RHipLat ? 0 : 1] + soft_f_[k];
       if (j <= LAnkSag && blend < 1.0) {
         double target = q0_[k];
         if (j == RHipLat || j == LHipLat) target += ramp * sway_;
