@@ -451,10 +451,8 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
         ideal_tau[k] = level;
         continue;
       }
-      const bool abs = p_.lateral.swing_absolute;
-      const double q = abs ? d.hip_roll[k] + d.pelvis_roll : d.hip_roll[k];
-      const double qd = abs ? d.hip_roll_rate[k] + d.pelvis_roll_rate : d.hip_roll_rate[k];
-      const double swing = ih.kp_swing * (tel_.lateral.hip_roll_ref[k] - q) - ih.kd_swing * qd;
+      const LegRoll leg = swing_leg_roll(d, k, p_.lateral.swing_absolute);
+      const double swing = ih.kp_swing * (tel_.lateral.hip_roll_ref[k] - leg.q) - ih.kd_swing * leg.qd;
       const double load = std::clamp(d.load[k], 0.0, 1.0);
       ideal_tau[k] = load * level + (1.0 - load) * swing;
     }

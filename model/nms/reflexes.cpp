@@ -91,11 +91,9 @@ LateralDemand lateral_demands(const LateralParams& p, const LateralRefs& r, cons
       // Adduction is a positive roll on the right leg, a negative one on the left.
       ref = i == 0 ? std::min(ref, p.swing_max_adduction) : std::max(ref, -p.swing_max_adduction);
       dem.hip_roll_ref[k] = ref;
-      // Joint rule (paper) or absolute leg roll (variant): both roll joints turn about the pelvis's
-      // x axis, so the leg's absolute roll is the joint angle plus the pelvis roll.
-      const double q = p.swing_absolute ? d.hip_roll[k] + d.pelvis_roll : d.hip_roll[k];
-      const double qd = p.swing_absolute ? d.hip_roll_rate[k] + d.pelvis_roll_rate : d.hip_roll_rate[k];
-      dem.hip_roll[k] = p.kp_h * (ref - q) - p.kd_h * qd;
+      // Joint rule (paper) or absolute leg roll (variant).
+      const LegRoll leg = swing_leg_roll(d, k, p.swing_absolute);
+      dem.hip_roll[k] = p.kp_h * (ref - leg.q) - p.kd_h * leg.qd;
       dem.ankle_roll[k] = p.kp_wa * (0.0 - d.foot_roll[k]) - p.kd_wa * d.foot_roll_rate[k];
     }
     // Both hip yaw joints turn about the pelvis's z axis, so a foot's yaw is the pelvis yaw plus its

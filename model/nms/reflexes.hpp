@@ -103,6 +103,16 @@ struct LateralDemand {
 /// supporting: the supporting leg (0 right, 1 left). The supporting leg gets the torso-lean PD
 /// weighted by its load, the other leg the COM-based foot placement; ankles: stance joint roll
 /// to 0, swing foot roll to 0; hip yaw: PD to the Eq. 3 reference.
+/// The roll of leg k that the swing rule tracks, and its rate: the hip roll joint, or with
+/// `absolute` the leg's absolute roll (joint + pelvis roll: both turn about the pelvis's x axis).
+struct LegRoll {
+  double q = 0, qd = 0;
+};
+inline LegRoll swing_leg_roll(const SensoryInputs& d, std::size_t k, bool absolute) {
+  return absolute ? LegRoll{d.hip_roll[k] + d.pelvis_roll, d.hip_roll_rate[k] + d.pelvis_roll_rate}
+                  : LegRoll{d.hip_roll[k], d.hip_roll_rate[k]};
+}
+
 LateralDemand lateral_demands(const LateralParams& p, const LateralRefs& r, const SensoryInputs& d,
                               int supporting);
 
