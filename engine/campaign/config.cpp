@@ -373,11 +373,12 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       if (auto v = r.number(*t, "objective.", "fail_threshold", -1e300, 1e300)) o.fail_threshold = *v;
       if (auto v = r.number(*t, "objective.", "delay_s", 0, 10)) o.delay_s = *v;
     } else if (o.type == ObjectiveType::walk) {
-      r.allow(*t, "objective.", {"type", "trials", "training_seeds", "assist_weight", "assist_roll_weight", "torso_weight", "torso_pitch_ref",
+      r.allow(*t, "objective.", {"type", "trials", "training_seeds", "assist_weight", "assist_roll_weight", "assist_yaw_weight", "torso_weight", "torso_pitch_ref",
                                  "torso_roll_weight", "collision_weight", "heading_weight", "orbit_weight",
                                  "step_time_weight", "step_time_max", "v_refs"});
       if (auto v = r.number(*t, "objective.", "assist_weight", 0, 1e5)) o.assist_weight = *v;
       if (auto v = r.number(*t, "objective.", "assist_roll_weight", 0, 1e4)) o.assist_roll_weight = *v;
+      if (auto v = r.number(*t, "objective.", "assist_yaw_weight", 0, 1e4)) o.assist_yaw_weight = *v;
       if (auto v = r.number(*t, "objective.", "torso_weight", 0, 1e5)) o.torso_weight = *v;
       if (auto v = r.number(*t, "objective.", "torso_pitch_ref", -0.5, 0.5)) o.torso_pitch_ref = *v;
       if (auto v = r.number(*t, "objective.", "torso_roll_weight", 0, 1e5)) o.torso_roll_weight = *v;

@@ -85,6 +85,9 @@ struct ObjectiveConfig {
   // x EpisodeResult::mean_assist_roll_Nm alone [1/(N m)]: charges the roll spring's help, so that a
   // gait trained under it learns to hold its own roll (assist as needed by price, not by a band)
   double assist_roll_weight = 0;
+  // x EpisodeResult::mean_assist_yaw_Nm alone [1/(N m)]: the yaw spring's torque, i.e. the yaw
+  // moment the gait asks of it (yaw has no gravitational instability; docs/walking.md, "Session 10")
+  double assist_yaw_weight = 0;
   double torso_weight = 0;      // x |mean torso pitch - torso_pitch_ref| [1/rad]
   double torso_pitch_ref = 0;   // [rad]
   double torso_roll_weight = 0; // x mean |torso roll| [1/rad]

@@ -34,6 +34,7 @@ double walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const 
   double c = walk_cost(r, v_ref, duration_s);
   c += o.assist_weight * r.assist_effort;
   c += o.assist_roll_weight * r.mean_assist_roll_Nm;
+  c += o.assist_yaw_weight * r.mean_assist_yaw_Nm;
   c += o.torso_weight * std::abs(r.mean_torso_pitch_rad - o.torso_pitch_ref);
   c += o.torso_roll_weight * r.mean_abs_torso_roll_rad;
   if (r.time_s > 0) c += o.collision_weight * r.leg_collisions / r.time_s;

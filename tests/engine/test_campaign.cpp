@@ -357,6 +357,12 @@ TEST(CampaignObjective, WalkAndStandFormulas) {
   r.mean_assist_roll_Nm = 6.5;
   pen.assist_roll_weight = 40;
   EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 260.0);
+  // The yaw spring's torque alone, likewise.
+  r.mean_assist_yaw_Nm = 5.0;
+  pen.assist_yaw_weight = 30;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 260.0 + 150.0);
+  pen.assist_roll_weight = pen.assist_yaw_weight = 0;
+  r.mean_assist_roll_Nm = r.mean_assist_yaw_Nm = 0;
   r.time_s = 2.0;
   EXPECT_DOUBLE_EQ(stand_cost(r, 0.01, 2.0), 1.0);
   r.time_s = 1.0;
@@ -928,7 +934,7 @@ TEST(CampaignConfig, OrbitWeightIsAWalkPenaltyWithItsRange) {
                       {"objective.orbit_weight", "unknown key"});
 }
 
-TEST(CampaignConfig, StepTimeFloorAndRollAssistChargeAreWalkPenaltiesWithRanges) {
+TEST(CampaignConfig, StepTimeFloorAndSpringChargesAreWalkPenaltiesWithRanges) {
   const std::string walk =
       replace(kRealStand, "type = \"stand\"", "type = \"walk\"\nstep_time_weight = 800\nstep_time_max = 0.45");
   const CampaignConfig c = parse_campaign_config(walk, "c.toml", ".");
@@ -945,4 +951,11 @@ TEST(CampaignConfig, StepTimeFloorAndRollAssistChargeAreWalkPenaltiesWithRanges)
             40.0);
   expect_config_error(replace(walk, "step_time_weight = 800", "assist_roll_weight = -2"),
                       {"objective.assist_roll_weight", "-2"});
+  EXPECT_EQ(parse_campaign_config(replace(walk, "step_time_weight = 800", "assist_yaw_weight = 30"), "c.toml", ".")
+                .objective.assist_yaw_weight,
+            30.0);
+  expect_config_error(replace(walk, "step_time_weight = 800", "assist_yaw_weight = 2e4"),
+                      {"objective.assist_yaw_weight", "20000", "[0, 10000]"});
+  expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\nassist_yaw_weight = 3"),
+                      {"objective.assist_yaw_weight", "unknown key"});
 }
