@@ -140,6 +140,10 @@ void NmsController::reset(const SensorData& s) {
   for (int k = 0; k < sim_count_; ++k) batch_.set_state(k, ms_[static_cast<std::size_t>(sim_index_[k])]);
   soft_f_.fill(0.0);
   prev_ = Prev{};
+  {
+    Eigen::Quaterniond qw = s.imu_orientation;
+    yaw0_ = std::isfinite(qw.w()) && qw.norm() > 1e-9 ? yaw_of(qw.normalized().toRotationMatrix()) : 0.0;
+  }
   // CPG state: all zero until WALK (spec 6.1: inputs stay 0 before the main state leaves UPRIGHT).
   std::fill(cpg_state_.net.x.begin(), cpg_state_.net.x.end(), 0.0);
   std::fill(cpg_state_.net.v.begin(), cpg_state_.net.v.end(), 0.0);
@@ -200,6 +204,7 @@ void NmsController::sense(const SensorData& s, double dt) {
   const double pelvis_roll = roll_of(R(kWaistBody));
   x.pelvis_roll_rate = rate(pelvis_roll, prev_.pelvis_roll, x.pelvis_roll_rate);
   x.pelvis_roll = pelvis_roll;
+  x.pelvis_yaw = std::remainder(yaw - yaw0_, 2.0 * M_PI);
   for (int i = 0; i < 2; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const int fb = i == 0 ? kRFootBody : kLFootBody;

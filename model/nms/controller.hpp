@@ -164,6 +164,7 @@ class NmsController final : public Controller {
   double t_prev_ = 0, t0_ = 0;
   std::array<double, kNumJoints> q0_{};
   double sway_ = 0;  // final hip/ankle roll sway of the standing phase [rad]
+  double yaw0_ = 0;  // IMU yaw of the waist at reset: the heading that lat.swing_yaw_heading holds [rad]
   std::array<double, 2> sole_height_{};  // waist origin above each sole point [m]
   std::array<double, 2> foot_pitch_{};
   bool pending_virtual_strike_ = false;

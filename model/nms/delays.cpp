@@ -64,6 +64,7 @@ void for_each_signal(S& s, F&& f) {
   f(s.trunk_roll_rate, kLateral);
   f(s.pelvis_roll, kLateral);
   f(s.pelvis_roll_rate, kLateral);
+  f(s.pelvis_yaw, kLateral);
 }
 
 int ticks_of(const DelayTicks& d, int cls) {

@@ -53,6 +53,7 @@ struct SensoryInputs {
   // Lateral/transverse signals (delay `lateral`, 0 by default).
   double trunk_roll = 0, trunk_roll_rate = 0;
   double pelvis_roll = 0, pelvis_roll_rate = 0;     ///< absolute roll of the waist (pelvis) link
+  double pelvis_yaw = 0;  ///< IMU yaw of the waist relative to its yaw at the controller's reset [rad]
   std::array<double, 2> com_lat{}, com_lat_rate{};  ///< lateral COM relative to each foot [m], [m/s]
   std::array<double, 2> hip_roll{}, hip_roll_rate{}, hip_yaw{}, hip_yaw_rate{};
   std::array<double, 2> ankle_roll{}, ankle_roll_rate{}, foot_roll{}, foot_roll_rate{};

@@ -171,6 +171,7 @@ void visit(NmsParams& p, F&& f) {
   flag("lat.swing_absolute", l.swing_absolute, "variant: 1 = swing hip tracks the absolute leg roll (joint + pelvis), 0 = the joint angle");
   num("lat.swing_max_adduction", l.swing_max_adduction, 0.0, 10.0, "cap on the swing hip's adduction reference [rad] (10 = none)");
   num("lat.swing_yaw_follow", l.swing_yaw_follow, 0.0, 1.5, "swing hip yaw reference += this x stance hip yaw (1 = feet parallel; 0 = paper)");
+  num("lat.swing_yaw_heading", l.swing_yaw_heading, 0.0, 1.5, "swing hip yaw reference -= this x pelvis yaw from the start heading (1 = swing foot lands on the heading; 0 = paper)");
   flag("lat.foot_frame", l.foot_frame, "variant: 1 = lateral COM measured along each foot's yaw, 0 = along the pelvis yaw");
   num("yaw.kp", l.kp_yaw, 0.0, 1000.0, "hip transverse PD, proportional (paper: 500) [1/rad]");
   num("yaw.kd", l.kd_yaw, 0.0, 100.0, "hip transverse PD, derivative (paper: 20) [s/rad]");

@@ -98,7 +98,9 @@ LateralDemand lateral_demands(const LateralParams& p, const LateralRefs& r, cons
     }
     // Both hip yaw joints turn about the pelvis's z axis, so a foot's yaw is the pelvis yaw plus its
     // hip yaw angle: following the stance hip's angle keeps the swing foot parallel to the stance foot.
-    const double follow = i == st ? 0.0 : p.swing_yaw_follow * d.hip_yaw[static_cast<std::size_t>(st)];
+    const double follow = i == st ? 0.0
+                                  : p.swing_yaw_follow * d.hip_yaw[static_cast<std::size_t>(st)] -
+                                        p.swing_yaw_heading * d.pelvis_yaw;
     dem.hip_yaw[k] = p.kp_yaw * (r.yaw[k] + follow - d.hip_yaw[k]) - p.kd_yaw * d.hip_yaw_rate[k];
   }
   return dem;

@@ -83,6 +83,11 @@ struct LateralParams {
   /// (1 = the swing foot lands parallel to the stance foot, from the encoders alone), so a pelvis
   /// rotation over the stance foot no longer turns the next step. 0 = the paper's rule.
   double swing_yaw_follow = 0.0;
+  /// Variant: the swing hip's yaw reference -= this x the pelvis yaw from the IMU (relative to the
+  /// heading at the controller's reset), so the swing foot lands turned back towards that heading
+  /// (1 = aligned with it) and the next stance's hip yaw PD turns the pelvis back over it. A heading
+  /// hold for straight walking (it resists turning commands). 0 = the paper's rule.
+  double swing_yaw_heading = 0.0;
 };
 
 /// Per-tick references coming from the turning pathway (turning.hpp).

@@ -298,3 +298,41 @@ TEST(NmsController, IdealHipRollLevelsThePelvisOnTheSupportingLegAndTracksThePla
   EXPECT_GT(checked_stance, 1000);
   EXPECT_GT(checked_swing, 300);
 }
+
+TEST(NmsController, PelvisYawIsMeasuredFromTheHeadingAtResetAndTurnsOnlyTheSwingHip) {
+  // The robot is reset facing 0.5 rad and then turned to 0.6 rad: the sensed pelvis yaw is 0.1 rad
+  // (relative to the heading at reset, not absolute). With lat.swing_yaw_heading = 1 the unloaded
+  // leg's hip yaw demand moves by -kp_yaw x 0.1 against the paper's rule; the supporting leg's does not.
+  auto run = [](double k, std::array<double, 2>& swing_demand, std::array<double, 2>& stance_demand, double& yaw) {
+    nms::NmsParams p;
+    p.start.stand_duration = 0.2;
+    p.lateral.swing_yaw_heading = k;
+    nms::NmsController c(coman(), p);
+    SensorData s;
+    s.q = stance_pose();
+    s.imu_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Vec3::UnitZ()));
+    c.reset(s);
+    s.imu_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Vec3::UnitZ()));
+    ActuatorCommand out{};
+    for (int n = 0; n <= 1500; ++n) {
+      s.t = n * 0.001;
+      const bool right_up = s.t >= 0.5;  // right leg unloaded from 0.5 s on, left supports
+      s.ft[0].force = Vec3(0, 0, right_up ? 0.0 : 140.0);
+      s.ft[1].force = Vec3(0, 0, 140.0);
+      c.update(s, Command{0.65, 0.0}, out);
+    }
+    const nms::NmsTelemetry& t = c.telemetry();
+    yaw = t.sensed.pelvis_yaw;
+    swing_demand[0] = t.lateral.hip_yaw[0];
+    stance_demand[0] = t.lateral.hip_yaw[1];
+    return t.gait.supporting;
+  };
+  std::array<double, 2> sw0{}, st0{}, sw1{}, st1{};
+  double yaw0 = 0, yaw1 = 0;
+  ASSERT_EQ(run(0.0, sw0, st0, yaw0), 1);
+  ASSERT_EQ(run(1.0, sw1, st1, yaw1), 1);
+  EXPECT_NEAR(yaw0, 0.1, 1e-9);
+  EXPECT_NEAR(yaw1, 0.1, 1e-9);
+  EXPECT_NEAR(sw1[0] - sw0[0], -nms::LateralParams{}.kp_yaw * 0.1, 1e-9);
+  EXPECT_EQ(st1[0], st0[0]);
+}

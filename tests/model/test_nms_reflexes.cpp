@@ -303,3 +303,24 @@ TEST(NmsReflexes, SwingYawFollowsTheStanceHip) {
   const auto left = nms::lateral_demands(p, r, d, 1);
   EXPECT_NEAR(left.hip_yaw[0], p.kp_yaw * (0.02 + 0.01 - 0.06), 1e-12);
 }
+
+// Variant lat.swing_yaw_heading: the swing hip's yaw reference turns the swing foot back towards the
+// start heading by the factor times the pelvis yaw; the stance leg's rule is unchanged.
+TEST(NmsReflexes, SwingYawTurnsTheSwingFootBackToTheHeading) {
+  nms::LateralParams p;
+  nms::LateralRefs r;
+  r.yaw = {0.02, -0.01};
+  nms::SensoryInputs d;
+  d.hip_yaw = {0.06, 0.01};
+  d.pelvis_yaw = 0.1;  // the pelvis has turned 0.1 rad left of the start heading
+  const auto plain = nms::lateral_demands(p, r, d, 0);
+  p.swing_yaw_heading = 1.0;
+  const auto held = nms::lateral_demands(p, r, d, 0);
+  EXPECT_EQ(held.hip_yaw[0], plain.hip_yaw[0]);
+  // Right stance, left swing: reference -0.01 - 0.1, so the foot's yaw (pelvis + hip) ends near 0.
+  EXPECT_NEAR(held.hip_yaw[1], p.kp_yaw * (-0.01 - 0.1 - 0.01), 1e-12);
+  p.swing_yaw_heading = 0.5;
+  const auto left = nms::lateral_demands(p, r, d, 1);
+  EXPECT_NEAR(left.hip_yaw[0], p.kp_yaw * (0.02 - 0.05 - 0.06), 1e-12);
+  EXPECT_EQ(left.hip_yaw[1], nms::lateral_demands(nms::LateralParams{}, r, d, 1).hip_yaw[1]);
+}
