@@ -303,7 +303,7 @@ TEST(NmsController, PelvisYawIsMeasuredFromTheHeadingAtResetAndTurnsOnlyTheSwing
   // The robot is reset facing 0.5 rad and then turned to 0.6 rad: the sensed pelvis yaw is 0.1 rad
   // (relative to the heading at reset, not absolute). With lat.swing_yaw_heading = 1 the unloaded
   // leg's hip yaw demand moves by -kp_yaw x 0.1 against the paper's rule; the supporting leg's does not.
-  auto run = [](double k, std::array<double, 2>& swing_demand, std::array<double, 2>& stance_demand, double& yaw) {
+  auto run = [](double k, double& swing_demand, double& stance_demand, double& yaw) {
     nms::NmsParams p;
     p.start.stand_duration = 0.2;
     p.lateral.swing_yaw_heading = k;
@@ -323,16 +323,15 @@ TEST(NmsController, PelvisYawIsMeasuredFromTheHeadingAtResetAndTurnsOnlyTheSwing
     }
     const nms::NmsTelemetry& t = c.telemetry();
     yaw = t.sensed.pelvis_yaw;
-    swing_demand[0] = t.lateral.hip_yaw[0];
-    stance_demand[0] = t.lateral.hip_yaw[1];
+    swing_demand = t.lateral.hip_yaw[0];
+    stance_demand = t.lateral.hip_yaw[1];
     return t.gait.supporting;
   };
-  std::array<double, 2> sw0{}, st0{}, sw1{}, st1{};
-  double yaw0 = 0, yaw1 = 0;
+  double sw0 = 0, st0 = 0, sw1 = 0, st1 = 0, yaw0 = 0, yaw1 = 0;
   ASSERT_EQ(run(0.0, sw0, st0, yaw0), 1);
   ASSERT_EQ(run(1.0, sw1, st1, yaw1), 1);
   EXPECT_NEAR(yaw0, 0.1, 1e-9);
   EXPECT_NEAR(yaw1, 0.1, 1e-9);
-  EXPECT_NEAR(sw1[0] - sw0[0], -nms::LateralParams{}.kp_yaw * 0.1, 1e-9);
-  EXPECT_EQ(st1[0], st0[0]);
+  EXPECT_NEAR(sw1 - sw0, -nms::LateralParams{}.kp_yaw * 0.1, 1e-9);
+  EXPECT_EQ(st1, st0);
 }
