@@ -14,10 +14,11 @@ all: build
 deps:
 	@bash scripts/install-deps.sh $(DEB_PACKAGES)
 
-$(BUILD)/CMakeCache.txt:
+# Order-only on deps so that `make -j` never configures before the packages are installed.
+$(BUILD)/CMakeCache.txt: | deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
 
-configure: deps $(BUILD)/CMakeCache.txt
+configure: $(BUILD)/CMakeCache.txt
 
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
