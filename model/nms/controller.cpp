@@ -38,6 +38,14 @@ bool torque_joint(int j, bool lateral_torque, bool ankle_roll_servo) {
   return j == RShSag || j == LShSag || j == RElbj || j == LElbj;
 }
 
+// The IMU orientation as a rotation; a non-finite or degenerate quaternion reads as the identity.
+Mat3 imu_rotation(const SensorData& s) {
+  const Eigen::Quaterniond& qw = s.imu_orientation;
+  const double n = qw.norm();
+  if (!std::isfinite(n) || n < 1e-9) return Mat3::Identity();
+  return qw.normalized().toRotationMatrix();
+}
+
 }  // namespace
 
 double soft_limit_torque(const SoftLimit& s, double q, double qd, double w) {
@@ -140,10 +148,7 @@ void NmsController::reset(const SensorData& s) {
   for (int k = 0; k < sim_count_; ++k) batch_.set_state(k, ms_[static_cast<std::size_t>(sim_index_[k])]);
   soft_f_.fill(0.0);
   prev_ = Prev{};
-  {
-    Eigen::Quaterniond qw = s.imu_orientation;
-    yaw0_ = std::isfinite(qw.w()) && qw.norm() > 1e-9 ? yaw_of(qw.normalized().toRotationMatrix()) : 0.0;
-  }
+  yaw0_ = yaw_of(imu_rotation(s));
   // CPG state: all zero until WALK (spec 6.1: inputs stay 0 before the main state leaves UPRIGHT).
   std::fill(cpg_state_.net.x.begin(), cpg_state_.net.x.end(), 0.0);
   std::fill(cpg_state_.net.v.begin(), cpg_state_.net.v.end(), 0.0);
@@ -177,11 +182,9 @@ void NmsController::reset(const SensorData& s) {
 void NmsController::sense(const SensorData& s, double dt) {
   // Forward kinematics on the encoders and the IMU orientation (root at the origin).
   std::array<LinkPose, kNumBodies> pose;
-  Eigen::Quaterniond qw = s.imu_orientation;
-  if (!std::isfinite(qw.w()) || qw.norm() < 1e-9) qw = Eigen::Quaterniond::Identity();
   std::array<double, kNumJoints> q;
   for (std::size_t j = 0; j < q.size(); ++j) q[j] = finite_or(s.q[j], 0.0);
-  forward_kinematics(model_, q, qw.normalized().toRotationMatrix(), Vec3::Zero(), pose);
+  forward_kinematics(model_, q, imu_rotation(s), Vec3::Zero(), pose);
   auto R = [&](int b) -> const Mat3& { return pose[static_cast<std::size_t>(b)].R; };
   auto P = [&](int b) -> const Vec3& { return pose[static_cast<std::size_t>(b)].p; };
   Vec3 com = Vec3::Zero();
@@ -456,8 +459,8 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
         ideal_tau[k] = level;
         continue;
       }
-      const LegRoll leg = swing_leg_roll(d, k, p_.lateral.swing_absolute);
-      const double swing = ih.kp_swing * (tel_.lateral.hip_roll_ref[k] - leg.q) - ih.kd_swing * leg.qd;
+      const LegRoll sl = swing_leg_roll(d, k, p_.lateral.swing_absolute);
+      const double swing = ih.kp_swing * (tel_.lateral.hip_roll_ref[k] - sl.q) - ih.kd_swing * sl.qd;
       const double load = std::clamp(d.load[k], 0.0, 1.0);
       ideal_tau[k] = load * level + (1.0 - load) * swing;
     }

@@ -6,8 +6,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <set>
+#include <vector>
 
 #include "model/nms/controller.hpp"
 #include "model/robot.hpp"
@@ -334,4 +336,40 @@ TEST(NmsController, PelvisYawIsMeasuredFromTheHeadingAtResetAndTurnsOnlyTheSwing
   EXPECT_NEAR(yaw1, 0.1, 1e-9);
   EXPECT_NEAR(sw1 - sw0, -nms::LateralParams{}.kp_yaw * 0.1, 1e-9);
   EXPECT_EQ(st1, st0);
+}
+
+TEST(NmsController, NonFiniteOrDegenerateImuReadsAsUprightAndFacingZero) {
+  // A NaN in any quaternion component (not only w) or a zero quaternion is read as the identity,
+  // at reset and at every update: the commands equal those of an upright IMU and stay finite.
+  auto run = [](const Eigen::Quaterniond& q) {
+    nms::NmsParams p;
+    p.start.stand_duration = 0.2;
+    nms::NmsController c(coman(), p);
+    SensorData s;
+    s.q = stance_pose();
+    s.imu_orientation = q;
+    c.reset(s);
+    ActuatorCommand out{};
+    std::vector<double> taus;
+    for (int n = 0; n <= 600; ++n) {
+      s.t = n * 0.001;
+      for (auto& f : s.ft) f.force = Vec3(0, 0, 140.0);
+      c.update(s, Command{0.65, 0.0}, out);
+    }
+    for (double v : out.tau_ref) taus.push_back(v);
+    for (double v : out.q_ref) taus.push_back(v);
+    taus.push_back(c.telemetry().sensed.pelvis_yaw);
+    return taus;
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> upright = run(Eigen::Quaterniond::Identity());
+  for (const Eigen::Quaterniond& bad : {Eigen::Quaterniond(1.0, nan, 0.0, 0.0), Eigen::Quaterniond(nan, 0.0, 0.0, 0.0),
+                                        Eigen::Quaterniond(0.0, 0.0, 0.0, 0.0)}) {
+    const std::vector<double> got = run(bad);
+    ASSERT_EQ(got.size(), upright.size());
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      ASSERT_TRUE(std::isfinite(got[i])) << i;
+      EXPECT_EQ(got[i], upright[i]) << i;
+    }
+  }
 }
