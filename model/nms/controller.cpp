@@ -467,6 +467,15 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
     tau_m[RHipLat] = tel_.walking ? ideal_tau[0] : 0.0;
     tau_m[LHipLat] = tel_.walking ? ideal_tau[1] : 0.0;
   }
+  // The ankle roll centre-of-pressure guard (NmsParams::AnkleRollCopGuard; also in the telemetry's
+  // tau_muscle, like the ideal hip roll layer).
+  if (const auto& ag = p_.ankle_roll_guard; ag.on()) {
+    for (int i = 0; i < 2; ++i) {
+      const auto j = static_cast<std::size_t>(i == 0 ? RAnkLat : LAnkLat);
+      const double cap = ag.cop_limit * tel_.load[static_cast<std::size_t>(i)] * model_.foot.half_width + ag.free_torque;
+      tau_m[j] = std::clamp(tau_m[j], -cap, cap);
+    }
+  }
   for (int j = 0; j < kNumJoints; ++j) {
     const auto k = static_cast<std::size_t>(j);
     const double raw = soft_limit_torque(p_.soft[k], s.q[k], s.qd[k], p_.soft_omega_th);

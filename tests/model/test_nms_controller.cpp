@@ -373,3 +373,59 @@ TEST(NmsController, NonFiniteOrDegenerateImuReadsAsUprightAndFacingZero) {
     }
   }
 }
+
+TEST(NmsController, AnkleRollCopGuardCapsOnlyTheAnkleRollTorquesByTheMeasuredFootLoad) {
+  // Two controllers on the same synthetic stream (the IMU rolled 0.05 rad so that the stance
+  // ankle rule pushes, strong EVE/INV): with lat.ankle_roll_cop_limit = 0.3 every ankle roll torque
+  // is the unguarded one clamped to +-(0.3 x F_z x half-width + free torque), F_z the sensed
+  // force's world-vertical part, at every tick, and every other joint's command is unchanged.
+  // Ticks where the clamp binds must occur, on loaded and on unloaded feet.
+  nms::NmsParams p;
+  p.start.stand_duration = 0.2;
+  p.lateral.kp_sa = 40.0;
+  p.muscles.fmax_scale[nms::kEVE] = 4.0;
+  p.muscles.fmax_scale[nms::kINV] = 4.0;
+  nms::NmsParams pg = p;
+  pg.ankle_roll_guard.cop_limit = 0.3;
+  pg.ankle_roll_guard.free_torque = 0.3;
+  nms::NmsController a(coman(), p), b(coman(), pg);
+  SensorData s;
+  s.q = stance_pose();
+  s.imu_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Vec3::UnitX()));
+  a.reset(s);
+  b.reset(s);
+  ActuatorCommand oa{}, ob{};
+  const double hw = coman().foot.half_width;
+  int bound_loaded = 0, bound_unloaded = 0;
+  double max_loaded = 0;
+  for (int k = 0; k <= 3000; ++k) {
+    s.t = k * 0.001;
+    const double ph = std::fmod(s.t - 0.5 + 8.0, 0.8);
+    const std::array<double, 2> fz{s.t >= 0.5 && ph < 0.3 ? 0.0 : 140.0, s.t >= 0.5 && ph >= 0.4 && ph < 0.7 ? 0.0 : 140.0};
+    for (std::size_t i = 0; i < 2; ++i) s.ft[i].force = Vec3(0, 0, fz[i]);
+    a.update(s, Command{0.65, 0.0}, oa);
+    b.update(s, Command{0.65, 0.0}, ob);
+    for (int j = 0; j < kNumJoints; ++j) {
+      const auto u = static_cast<std::size_t>(j);
+      ASSERT_EQ(oa.mode[u], ob.mode[u]);
+      if (j != RAnkLat && j != LAnkLat) {
+        ASSERT_EQ(oa.tau_ref[u], ob.tau_ref[u]) << j << " t = " << s.t;
+        ASSERT_EQ(oa.q_ref[u], ob.q_ref[u]) << j;
+        continue;
+      }
+      const std::size_t i = j == RAnkLat ? 0 : 1;
+      const double soft = a.telemetry().tau_soft[u];
+      ASSERT_EQ(soft, b.telemetry().tau_soft[u]);
+      const double load = b.telemetry().load[i];  // the sensed force's world-vertical part
+      ASSERT_NEAR(load, fz[i], 0.005 * 140.0);
+      const double cap = 0.3 * load * hw + 0.3;
+      const double muscle = oa.tau_ref[u] - soft;
+      if (!b.telemetry().walking || b.telemetry().blend < 1.0) continue;  // the start's PD blend
+      ASSERT_NEAR(ob.tau_ref[u] - soft, std::clamp(muscle, -cap, cap), 1e-9) << j << " t = " << s.t;
+      if (std::abs(muscle) > cap + 1e-6) ++(fz[i] > 0 ? bound_loaded : bound_unloaded);
+      if (fz[i] > 0) max_loaded = std::max(max_loaded, std::abs(muscle));
+    }
+  }
+  EXPECT_GT(bound_loaded, 50) << max_loaded;
+  EXPECT_GT(bound_unloaded, 50);
+}
