@@ -467,13 +467,23 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
     tau_m[RHipLat] = tel_.walking ? ideal_tau[0] : 0.0;
     tau_m[LHipLat] = tel_.walking ? ideal_tau[1] : 0.0;
   }
-  // The ankle roll centre-of-pressure guard (NmsParams::AnkleRollCopGuard; also in the telemetry's
-  // tau_muscle, like the ideal hip roll layer).
-  if (const auto& ag = p_.ankle_roll_guard; ag.on()) {
+  // The foot's centre-of-pressure guard (NmsParams::FootCopGuard; also in the telemetry's
+  // tau_muscle, like the ideal hip roll layer). Plantarflexion is the positive ankle pitch torque.
+  if (const auto& fg = p_.foot_guard; fg.roll_limit > 0 || fg.pitch_limit > 0) {
+    const auto& f = model_.foot;
     for (int i = 0; i < 2; ++i) {
-      const auto j = static_cast<std::size_t>(i == 0 ? RAnkLat : LAnkLat);
-      const double cap = ag.cop_limit * tel_.load[static_cast<std::size_t>(i)] * model_.foot.half_width + ag.free_torque;
-      tau_m[j] = std::clamp(tau_m[j], -cap, cap);
+      const double fz = tel_.load[static_cast<std::size_t>(i)];
+      if (fg.roll_limit > 0) {
+        const auto j = static_cast<std::size_t>(i == 0 ? RAnkLat : LAnkLat);
+        const double cap = fg.roll_limit * fz * f.half_width + fg.roll_free;
+        tau_m[j] = std::clamp(tau_m[j], -cap, cap);
+      }
+      if (fg.pitch_limit > 0) {
+        const auto j = static_cast<std::size_t>(i == 0 ? RAnkSag : LAnkSag);
+        const double up = fg.pitch_limit * fz * f.x_front + fg.pitch_free;
+        const double down = fg.pitch_limit * fz * std::abs(f.x_back) + fg.pitch_free;
+        tau_m[j] = std::clamp(tau_m[j], -down, up);
+      }
     }
   }
   for (int j = 0; j < kNumJoints; ++j) {

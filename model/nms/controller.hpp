@@ -78,17 +78,19 @@ struct NmsParams {
   /// Variant: the two ankle roll joints position-servoed at 0 (as in the authors' code, spec 11.3)
   /// while the hip roll/yaw stay muscle-driven; EVE/INV then do not act. false = muscle-driven.
   bool ankle_roll_servo = false;
-  /// Variant (not the paper; docs/walking.md, session 11): the ankle roll muscle torque capped at
-  /// what a flat sole can bear, |tau| <= cop_limit x F_z x sole half-width + free_torque, with F_z
-  /// the foot's measured vertical force (F/T sensor). cop_limit = 1 puts the centre of pressure at
-  /// most at the sole's edge, so the stance ankle strategy cannot tip the foot onto its edge (where
-  /// its heel is up, onto one corner, which then pivots freely in yaw). free_torque lets an
-  /// unloaded foot still be held. cop_limit = 0 (the default) = off.
-  struct AnkleRollCopGuard {
-    double cop_limit = 0;    ///< [-]
-    double free_torque = 1;  ///< [N m]
-    bool on() const { return cop_limit > 0; }
-  } ankle_roll_guard;
+  /// Variant (not the paper; docs/walking.md, session 11): the ankle muscle torques capped at what a
+  /// flat sole can bear, from the foot's measured vertical force F_z (the ankle F/T sensor):
+  ///   roll:  |tau| <= roll_limit x F_z x half-width + roll_free,
+  ///   pitch: plantarflexion (tau > 0) <= pitch_limit x F_z x x_front + pitch_free,
+  ///          dorsiflexion <= pitch_limit x F_z x |x_back| + pitch_free.
+  /// A limit of 1 lets the centre of pressure reach the sole's edge and no further, so the ankle
+  /// cannot tip the box sole onto an edge (in roll) or lift its heel (in pitch); on a toe edge with
+  /// the heel up, a rolled foot stands on one corner, which has no friction torque and pivots in yaw.
+  /// The free torques hold an unloaded foot. A limit of 0 (the default) turns that axis off.
+  struct FootCopGuard {
+    double roll_limit = 0, roll_free = 1;    ///< [-], [N m]
+    double pitch_limit = 0, pitch_free = 3;  ///< [-], [N m]
+  } foot_guard;
   /// Diagnostic variant (not the paper; docs/walking.md, session 9): the hip roll joints get ideal
   /// torques instead of HAB/HAD's. The supporting leg levels the pelvis (tau = kp_stance p +
   /// kd_stance p', p the pelvis roll), the other leg tracks the foot-placement rule's reference

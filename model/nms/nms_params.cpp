@@ -152,8 +152,10 @@ void visit(NmsParams& p, F&& f) {
   auto& l = p.lateral;
   flag("lat.torque_mode", p.lateral_torque_mode, "variant: 1 = 3D muscle rules in torque mode, 0 = leg roll/yaw servoed at 0");
   flag("lat.ankle_roll_servo", p.ankle_roll_servo, "variant: 1 = ankle roll joints position-servoed at 0 (authors' code), 0 = EVE/INV muscles");
-  num("lat.ankle_roll_cop_limit", p.ankle_roll_guard.cop_limit, 0.0, 2.0, "ankle roll muscle torque capped at this x foot F_z x sole half-width (1 = centre of pressure at the edge; 0 = off)");
-  num("lat.ankle_roll_free_torque", p.ankle_roll_guard.free_torque, 0.0, 20.0, "allowance added to that cap, holding an unloaded foot [N m]");
+  num("foot.roll_cop_limit", p.foot_guard.roll_limit, 0.0, 2.0, "ankle roll muscle torque capped at this x foot F_z x sole half-width (1 = centre of pressure at the edge; 0 = off)");
+  num("foot.roll_free_torque", p.foot_guard.roll_free, 0.0, 20.0, "allowance added to the roll cap, holding an unloaded foot [N m]");
+  num("foot.pitch_cop_limit", p.foot_guard.pitch_limit, 0.0, 2.0, "ankle pitch muscle torque capped at this x foot F_z x the toe (heel) distance from the ankle (1 = heel stays down; 0 = off)");
+  num("foot.pitch_free_torque", p.foot_guard.pitch_free, 0.0, 30.0, "allowance added to the pitch cap, holding an unloaded foot [N m]");
   num("lat.ideal.kp_stance", p.ideal_hip_roll.kp_stance, 0.0, 5000.0, "diagnostic: ideal stance hip roll torque per rad of pelvis roll (0 = off, HAB/HAD) [N m/rad]");
   num("lat.ideal.kd_stance", p.ideal_hip_roll.kd_stance, 0.0, 500.0, "diagnostic: ideal stance hip roll damping [N m s/rad]");
   num("lat.ideal.kp_swing", p.ideal_hip_roll.kp_swing, 0.0, 5000.0, "diagnostic: ideal swing hip roll tracking [N m/rad]");

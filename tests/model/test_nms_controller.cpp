@@ -374,20 +374,23 @@ TEST(NmsController, NonFiniteOrDegenerateImuReadsAsUprightAndFacingZero) {
   }
 }
 
-TEST(NmsController, AnkleRollCopGuardCapsOnlyTheAnkleRollTorquesByTheMeasuredFootLoad) {
+TEST(NmsController, FootCopGuardCapsOnlyTheAnkleTorquesByTheMeasuredFootLoad) {
   // Two controllers on the same synthetic stream (the IMU rolled 0.05 rad so that the stance
-  // ankle rule pushes, strong EVE/INV): with lat.ankle_roll_cop_limit = 0.3 every ankle roll torque
-  // is the unguarded one clamped to +-(0.3 x F_z x half-width + free torque), F_z the sensed
-  // force's world-vertical part, at every tick, and every other joint's command is unchanged.
-  // Ticks where the clamp binds must occur, on loaded and on unloaded feet.
+  // ankle rule pushes, strong EVE/INV): with foot.roll_cop_limit = 0.3 every ankle roll torque is the
+  // unguarded one clamped to +-(0.3 x F_z x half-width + free), and with foot.pitch_cop_limit = 0.2
+  // every ankle pitch torque is clamped to [-(0.2 x F_z x |x_back| + free), 0.2 x F_z x x_front +
+  // free], F_z the sensed force's world-vertical part, at every tick; every other joint's command
+  // is unchanged. Ticks where the clamps bind must occur, on loaded and on unloaded feet.
   nms::NmsParams p;
   p.start.stand_duration = 0.2;
   p.lateral.kp_sa = 40.0;
   p.muscles.fmax_scale[nms::kEVE] = 4.0;
   p.muscles.fmax_scale[nms::kINV] = 4.0;
   nms::NmsParams pg = p;
-  pg.ankle_roll_guard.cop_limit = 0.3;
-  pg.ankle_roll_guard.free_torque = 0.3;
+  pg.foot_guard.roll_limit = 0.3;
+  pg.foot_guard.roll_free = 0.3;
+  pg.foot_guard.pitch_limit = 0.2;
+  pg.foot_guard.pitch_free = 0.5;
   nms::NmsController a(coman(), p), b(coman(), pg);
   SensorData s;
   s.q = stance_pose();
@@ -395,9 +398,8 @@ TEST(NmsController, AnkleRollCopGuardCapsOnlyTheAnkleRollTorquesByTheMeasuredFoo
   a.reset(s);
   b.reset(s);
   ActuatorCommand oa{}, ob{};
-  const double hw = coman().foot.half_width;
-  int bound_loaded = 0, bound_unloaded = 0;
-  double max_loaded = 0;
+  const FootSpec& foot = coman().foot;
+  int roll_loaded = 0, roll_unloaded = 0, pitch_loaded = 0, pitch_unloaded = 0;
   for (int k = 0; k <= 3000; ++k) {
     s.t = k * 0.001;
     const double ph = std::fmod(s.t - 0.5 + 8.0, 0.8);
@@ -408,24 +410,30 @@ TEST(NmsController, AnkleRollCopGuardCapsOnlyTheAnkleRollTorquesByTheMeasuredFoo
     for (int j = 0; j < kNumJoints; ++j) {
       const auto u = static_cast<std::size_t>(j);
       ASSERT_EQ(oa.mode[u], ob.mode[u]);
-      if (j != RAnkLat && j != LAnkLat) {
+      const bool roll = j == RAnkLat || j == LAnkLat, pitch = j == RAnkSag || j == LAnkSag;
+      if (!roll && !pitch) {
         ASSERT_EQ(oa.tau_ref[u], ob.tau_ref[u]) << j << " t = " << s.t;
         ASSERT_EQ(oa.q_ref[u], ob.q_ref[u]) << j;
         continue;
       }
-      const std::size_t i = j == RAnkLat ? 0 : 1;
+      const std::size_t i = j == RAnkLat || j == RAnkSag ? 0 : 1;
       const double soft = a.telemetry().tau_soft[u];
       ASSERT_EQ(soft, b.telemetry().tau_soft[u]);
-      const double load = b.telemetry().load[i];  // the sensed force's world-vertical part
+      const double load = b.telemetry().load[i];
       ASSERT_NEAR(load, fz[i], 0.005 * 140.0);
-      const double cap = 0.3 * load * hw + 0.3;
+      const double hi = roll ? 0.3 * load * foot.half_width + 0.3 : 0.2 * load * foot.x_front + 0.5;
+      const double lo = roll ? -hi : -(0.2 * load * std::abs(foot.x_back) + 0.5);
       const double muscle = oa.tau_ref[u] - soft;
       if (!b.telemetry().walking || b.telemetry().blend < 1.0) continue;  // the start's PD blend
-      ASSERT_NEAR(ob.tau_ref[u] - soft, std::clamp(muscle, -cap, cap), 1e-9) << j << " t = " << s.t;
-      if (std::abs(muscle) > cap + 1e-6) ++(fz[i] > 0 ? bound_loaded : bound_unloaded);
-      if (fz[i] > 0) max_loaded = std::max(max_loaded, std::abs(muscle));
+      ASSERT_NEAR(ob.tau_ref[u] - soft, std::clamp(muscle, lo, hi), 1e-9) << j << " t = " << s.t;
+      if (muscle > hi + 1e-6 || muscle < lo - 1e-6) {
+        if (roll) ++(fz[i] > 0 ? roll_loaded : roll_unloaded);
+        else ++(fz[i] > 0 ? pitch_loaded : pitch_unloaded);
+      }
     }
   }
-  EXPECT_GT(bound_loaded, 50) << max_loaded;
-  EXPECT_GT(bound_unloaded, 50);
+  EXPECT_GT(roll_loaded, 50);
+  EXPECT_GT(roll_unloaded, 50);
+  EXPECT_GT(pitch_loaded, 50);
+  EXPECT_GT(pitch_unloaded, 50);
 }
