@@ -92,12 +92,19 @@ std::string solver_name(const WorldOptions& o) {
   return "dWorldQuickStep-" + std::to_string(o.quickstep_iterations);
 }
 
-dSurfaceParameters contact_surface(const ContactSpec& cs, double h) {
+dSurfaceParameters contact_surface(const ContactSpec& cs, double h, double spin_friction_m) {
   dSurfaceParameters s{};
   s.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
   s.mu = cs.friction;
   s.soft_erp = h * cs.stiffness / (h * cs.stiffness + cs.damping);
   s.soft_cfm = 1.0 / (h * cs.stiffness + cs.damping);
+  if (spin_friction_m > 0) {
+    // Axis-dependent mode, or ODE applies rho to all three axes; mu2 = mu keeps the sliding friction.
+    s.mode |= dContactRolling | dContactAxisDep;
+    s.mu2 = s.mu;
+    s.rho = s.rho2 = 0.0;  // no rolling resistance about the tangent axes
+    s.rhoN = spin_friction_m;
+  }
   return s;
 }
 
@@ -317,7 +324,7 @@ void World::near_callback(void* data, dGeomID a, dGeomID b) {
   dContactGeom cg[4];
   const int maxc = std::min(4, self->model_.contact.max_points_per_foot);
   const int n = dCollide(a, b, maxc, cg, sizeof(dContactGeom));
-  const dSurfaceParameters surface = contact_surface(self->model_.contact, self->opt_.dt);
+  const dSurfaceParameters surface = contact_surface(self->model_.contact, self->opt_.dt, self->opt_.spin_friction_m);
   for (int i = 0; i < n && self->n_slots_ < static_cast<int>(self->slots_.size()); ++i) {
     dContact c{};
     c.geom = cg[i];

@@ -38,13 +38,18 @@ struct WorldOptions {
   double sor_w = 1.3;
   double gravity = -9.81;
   bool physical_leg_collisions = false;  // leg-leg contacts are always detected and counted
+  // Spinning (torsional) friction of each foot-ground contact point [m]: up to this x the point's
+  // normal force resists the foot's rotation about the contact normal (ODE's rhoN, dContactRolling;
+  // MuJoCo's torsional friction coefficient). 0 = none (ODE's default; a point has no torsional grip).
+  double spin_friction_m = 0.0;
 };
 
 std::string solver_name(const WorldOptions& o);
 
 // The compliant ground contact: a linear spring-damper per contact point (stiffness, damping) realised
-// with ODE's soft ERP/CFM for step dt, and pyramid Coulomb friction.
-dSurfaceParameters contact_surface(const ContactSpec& c, double dt);
+// with ODE's soft ERP/CFM for step dt, pyramid Coulomb friction, and (spin_friction_m > 0) spinning
+// friction: up to spin_friction_m x the normal force against rotation about the contact normal.
+dSurfaceParameters contact_surface(const ContactSpec& c, double dt, double spin_friction_m = 0.0);
 
 // A terrain made of a flat ground plane and optional boxes (steps, obstacles) and holes.
 struct TerrainBox {

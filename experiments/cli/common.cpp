@@ -12,6 +12,10 @@ void PhysicsFlags::add(CLI::App& app) {
                  "leg-leg contacts: counted (no force, as in the authors' simulator) or physical (solid)")
       ->check(CLI::IsMember({"counted", "physical"}))
       ->capture_default_str();
+  app.add_option("--spin-friction", spin_friction_m,
+                 "spinning friction of each foot-ground contact point [m] (torque <= this x normal force; 0 = none)")
+      ->check(finite_range(0.0, 0.05))
+      ->capture_default_str();
 }
 
 model::WorldOptions PhysicsFlags::options() const {
@@ -20,6 +24,7 @@ model::WorldOptions PhysicsFlags::options() const {
   o.solver = solver == "worldstep" ? model::Solver::WorldStep : model::Solver::QuickStep;
   o.quickstep_iterations = iterations;
   o.physical_leg_collisions = leg_collisions == "physical";
+  o.spin_friction_m = spin_friction_m;
   return o;
 }
 }  // namespace nw::cli

@@ -37,6 +37,7 @@ struct PhysicsFlags {
   std::string solver = "quickstep";
   int iterations = 10;
   std::string leg_collisions = "counted";
+  double spin_friction_m = 0.0;
   void add(CLI::App& app);
   model::WorldOptions options() const;
 };

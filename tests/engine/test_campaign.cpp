@@ -598,6 +598,15 @@ TEST(CampaignConfig, LegCollisionModeIsAPhysicsOption) {
                       {"physics.leg_collisions", "'solid' is not allowed", "physical"});
 }
 
+TEST(CampaignConfig, SpinFrictionIsARangeCheckedPhysicsOption) {
+  EXPECT_EQ(parse_campaign_config(kAnalytic, "c.toml", ".").physics.spin_friction_m, 0.0);
+  const std::string on = std::string(kAnalytic) + "\n[physics]\nspin_friction_m = 0.01\n";
+  EXPECT_EQ(parse_campaign_config(on, "c.toml", ".").physics.spin_friction_m, 0.01);
+  expect_config_error(std::string(kAnalytic) + "\n[physics]\nspin_friction_m = 0.2\n",
+                      {"physics.spin_friction_m", "0.2"});
+  expect_config_error(std::string(kAnalytic) + "\n[physics]\nspin_friction_m = nan\n", {"physics.spin_friction_m"});
+}
+
 TEST(CampaignConfig, InlineScenarioTakesTheAssistDeadBands) {
   const std::string text = replace(kRealStand, "torque_noise = true",
                                    "torque_noise = true\nlateral_assist = true\nlateral_assist_band_m = 0.03\n"

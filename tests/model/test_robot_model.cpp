@@ -123,6 +123,54 @@ TEST(OdeWorld, DroppedBoxRestsAtTheExpectedHeight) {
   dWorldDestroy(world);
 }
 
+// A sphere touches the ground in one point, which has no torsional grip of its own: a yaw torque
+// spins it unless the contact has spinning friction, which then holds it below rhoN x m g and gives
+// way above (the known answer: m g = 19.62 N, rhoN = 0.01 m, so the limit is 0.196 N m).
+TEST(OdeWorld, SpinningFrictionHoldsAPointContactBelowRhoNTimesTheLoad) {
+  ode_thread_init();
+  ContactSpec cs;
+  const double dt = 0.001, mass = 2.0, radius = 0.05;
+  auto spin_rate = [&](double spin_friction, double torque) {
+    dWorldID world = dWorldCreate();
+    dWorldSetGravity(world, 0, 0, -9.81);
+    dSpaceID space = dSimpleSpaceCreate(nullptr);
+    dGeomID plane = dCreatePlane(space, 0, 0, 1, 0);
+    dBodyID body = dBodyCreate(world);
+    dMass mm;
+    dMassSetSphereTotal(&mm, mass, radius);
+    dBodySetMass(body, &mm);
+    dBodySetPosition(body, 0, 0, radius);
+    dGeomID ball = dCreateSphere(nullptr, radius);
+    dGeomSetBody(ball, body);
+    dJointGroupID group = dJointGroupCreate(0);
+    const dSurfaceParameters surface = contact_surface(cs, dt, spin_friction);
+    for (int k = 0; k < 1000; ++k) {
+      dContactGeom cg[1];
+      if (dCollide(ball, plane, 1, cg, sizeof(dContactGeom)) == 1) {
+        dContact c{};
+        c.geom = cg[0];
+        c.surface = surface;
+        dJointAttach(dJointCreateContact(world, group, &c), body, nullptr);
+      }
+      if (k >= 200) dBodyAddTorque(body, 0, 0, torque);  // after settling
+      dWorldStep(world, dt);
+      dJointGroupEmpty(group);
+    }
+    const double rate = dBodyGetAngularVel(body)[2];
+    dGeomDestroy(ball);
+    dJointGroupDestroy(group);
+    dSpaceDestroy(space);
+    dWorldDestroy(world);
+    return rate;
+  };
+  const double limit = 0.01 * mass * 9.81;
+  EXPECT_GT(spin_rate(0.0, 0.5 * limit), 1.0);          // no spinning friction: spins up
+  EXPECT_LT(std::abs(spin_rate(0.01, 0.8 * limit)), 1e-3);  // held
+  const double slip = spin_rate(0.01, 1.5 * limit);      // gives way, at the excess torque's rate
+  const double inertia = 0.4 * mass * radius * radius;
+  EXPECT_NEAR(slip, 0.8 * (1.5 - 1.0) * limit / inertia, 0.1 * 0.8 * 0.5 * limit / inertia);
+}
+
 TEST(OdeWorld, ThreadLocalSolverGenerator) {
   ode_thread_init();
   ode_seed_thread_rng(12345);
