@@ -83,28 +83,24 @@ TEST(OdeWorld, MassAndPoseMatchTheModel) {
   EXPECT_NEAR(std::atan2(poses[kWaistBody].R(1, 0), poses[kWaistBody].R(0, 0)), 0.3, 1e-9);
 }
 
-// A single box dropped on the ground settles where its weight balances the contact springs:
-// 4 corner contacts of stiffness k each, so it sinks m g / (4 k) below its geometric rest height.
-TEST(OdeWorld, DroppedBoxRestsAtTheExpectedHeight) {
-  ode_thread_init();
-  ContactSpec cs;
-  const double dt = 0.001, mass = 2.0, hz = 0.04;
+// One free body above a ground plane in a bare ODE world (call ode_thread_init() first), its ground
+// contacts built from the given surface every step (at most `points` of them).
+struct BodyOnGround {
   dWorldID world = dWorldCreate();
-  dWorldSetGravity(world, 0, 0, -9.81);
   dSpaceID space = dSimpleSpaceCreate(nullptr);
   dGeomID plane = dCreatePlane(space, 0, 0, 1, 0);
   dBodyID body = dBodyCreate(world);
-  dMass mm;
-  dMassSetBoxTotal(&mm, mass, 0.2, 0.1, hz);
-  dBodySetMass(body, &mm);
-  dBodySetPosition(body, 0, 0, 0.5 * hz + 0.05);
-  dGeomID box = dCreateBox(nullptr, 0.2, 0.1, hz);
-  dGeomSetBody(box, body);
+  dGeomID geom;
   dJointGroupID group = dJointGroupCreate(0);
-  const dSurfaceParameters surface = contact_surface(cs, dt);
-  for (int k = 0; k < 3000; ++k) {
+  BodyOnGround(const dMass& m, dGeomID g, double z) : geom(g) {
+    dWorldSetGravity(world, 0, 0, -9.81);
+    dBodySetMass(body, &m);
+    dBodySetPosition(body, 0, 0, z);
+    dGeomSetBody(geom, body);
+  }
+  void step(const dSurfaceParameters& surface, int points, double dt) {
     dContactGeom cg[4];
-    const int n = dCollide(box, plane, 4, cg, sizeof(dContactGeom));
+    const int n = dCollide(geom, plane, points, cg, sizeof(dContactGeom));
     for (int i = 0; i < n; ++i) {
       dContact c{};
       c.geom = cg[i];
@@ -114,13 +110,30 @@ TEST(OdeWorld, DroppedBoxRestsAtTheExpectedHeight) {
     dWorldStep(world, dt);
     dJointGroupEmpty(group);
   }
+  ~BodyOnGround() {
+    dGeomDestroy(geom);
+    dJointGroupDestroy(group);
+    dSpaceDestroy(space);
+    dWorldDestroy(world);
+  }
+  BodyOnGround(const BodyOnGround&) = delete;
+  BodyOnGround& operator=(const BodyOnGround&) = delete;
+};
+
+// A single box dropped on the ground settles where its weight balances the contact springs:
+// 4 corner contacts of stiffness k each, so it sinks m g / (4 k) below its geometric rest height.
+TEST(OdeWorld, DroppedBoxRestsAtTheExpectedHeight) {
+  ode_thread_init();
+  ContactSpec cs;
+  const double dt = 0.001, mass = 2.0, hz = 0.04;
+  dMass mm;
+  dMassSetBoxTotal(&mm, mass, 0.2, 0.1, hz);
+  BodyOnGround g(mm, dCreateBox(nullptr, 0.2, 0.1, hz), 0.5 * hz + 0.05);
+  const dSurfaceParameters surface = contact_surface(cs, dt);
+  for (int k = 0; k < 3000; ++k) g.step(surface, 4, dt);
   const double expected = 0.5 * hz - mass * 9.81 / (4 * cs.stiffness);
-  EXPECT_NEAR(dBodyGetPosition(body)[2], expected, 1e-6);
-  EXPECT_LT(std::abs(dBodyGetLinearVel(body)[2]), 1e-6);
-  dGeomDestroy(box);
-  dJointGroupDestroy(group);
-  dSpaceDestroy(space);
-  dWorldDestroy(world);
+  EXPECT_NEAR(dBodyGetPosition(g.body)[2], expected, 1e-6);
+  EXPECT_LT(std::abs(dBodyGetLinearVel(g.body)[2]), 1e-6);
 }
 
 // A sphere touches the ground in one point, which has no torsional grip of its own: a yaw torque
@@ -131,42 +144,20 @@ TEST(OdeWorld, SpinningFrictionHoldsAPointContactBelowRhoNTimesTheLoad) {
   ContactSpec cs;
   const double dt = 0.001, mass = 2.0, radius = 0.05;
   auto spin_rate = [&](double spin_friction, double torque) {
-    dWorldID world = dWorldCreate();
-    dWorldSetGravity(world, 0, 0, -9.81);
-    dSpaceID space = dSimpleSpaceCreate(nullptr);
-    dGeomID plane = dCreatePlane(space, 0, 0, 1, 0);
-    dBodyID body = dBodyCreate(world);
     dMass mm;
     dMassSetSphereTotal(&mm, mass, radius);
-    dBodySetMass(body, &mm);
-    dBodySetPosition(body, 0, 0, radius);
-    dGeomID ball = dCreateSphere(nullptr, radius);
-    dGeomSetBody(ball, body);
-    dJointGroupID group = dJointGroupCreate(0);
+    BodyOnGround g(mm, dCreateSphere(nullptr, radius), radius);
     const dSurfaceParameters surface = contact_surface(cs, dt, spin_friction);
     for (int k = 0; k < 1000; ++k) {
-      dContactGeom cg[1];
-      if (dCollide(ball, plane, 1, cg, sizeof(dContactGeom)) == 1) {
-        dContact c{};
-        c.geom = cg[0];
-        c.surface = surface;
-        dJointAttach(dJointCreateContact(world, group, &c), body, nullptr);
-      }
-      if (k >= 200) dBodyAddTorque(body, 0, 0, torque);  // after settling
-      dWorldStep(world, dt);
-      dJointGroupEmpty(group);
+      if (k >= 200) dBodyAddTorque(g.body, 0, 0, torque);  // after settling
+      g.step(surface, 1, dt);
     }
-    const double rate = dBodyGetAngularVel(body)[2];
-    dGeomDestroy(ball);
-    dJointGroupDestroy(group);
-    dSpaceDestroy(space);
-    dWorldDestroy(world);
-    return rate;
+    return dBodyGetAngularVel(g.body)[2];
   };
   const double limit = 0.01 * mass * 9.81;
-  EXPECT_GT(spin_rate(0.0, 0.5 * limit), 1.0);          // no spinning friction: spins up
+  EXPECT_GT(spin_rate(0.0, 0.5 * limit), 1.0);              // no spinning friction: spins up
   EXPECT_LT(std::abs(spin_rate(0.01, 0.8 * limit)), 1e-3);  // held
-  const double slip = spin_rate(0.01, 1.5 * limit);      // gives way, at the excess torque's rate
+  const double slip = spin_rate(0.01, 1.5 * limit);         // gives way, at the excess torque's rate
   const double inertia = 0.4 * mass * radius * radius;
   EXPECT_NEAR(slip, 0.8 * (1.5 - 1.0) * limit / inertia, 0.1 * 0.8 * 0.5 * limit / inertia);
 }
