@@ -86,6 +86,17 @@ TEST(Cli, LegCollisionModeIsAPhysicsFlag) {
   EXPECT_NE(bad.out.find("solid"), std::string::npos) << bad.out;
 }
 
+TEST(Cli, SpinFrictionIsAPhysicsFlagThatChangesTheEpisode) {
+  const auto off = json_of(run("walk --controller stand --duration 1 --seed 3 --json"));
+  EXPECT_EQ(off["spin_friction_m"], 0.0);
+  const auto on = json_of(run("walk --controller stand --duration 1 --seed 3 --spin-friction 0.01 --json"));
+  EXPECT_EQ(on["spin_friction_m"], 0.01);
+  EXPECT_NE(on["trajectory_hash"], off["trajectory_hash"]);  // the contact rows change the solve
+  const CmdResult bad = run("walk --spin-friction 0.2");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.out.find("spin-friction"), std::string::npos) << bad.out;
+}
+
 TEST(Cli, LimpFalls) {
   const auto j = json_of(run("walk --controller limp --duration 5 --json"));
   EXPECT_EQ(j["fell"], true);
