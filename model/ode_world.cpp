@@ -109,7 +109,7 @@ dSurfaceParameters contact_surface(const ContactSpec& cs, double h, double spin_
 }
 
 World::World(const RobotModel& model, const WorldOptions& opt, const TerrainSpec& terrain)
-    : model_(model), opt_(opt) {
+    : model_(model), opt_(opt), ground_surface_(contact_surface(model.contact, opt.dt, opt.spin_friction_m)) {
   ode_thread_init();
   world_ = dWorldCreate();
   threading_ = dThreadingAllocateSelfThreadedImplementation();
@@ -324,7 +324,7 @@ void World::near_callback(void* data, dGeomID a, dGeomID b) {
   dContactGeom cg[4];
   const int maxc = std::min(4, self->model_.contact.max_points_per_foot);
   const int n = dCollide(a, b, maxc, cg, sizeof(dContactGeom));
-  const dSurfaceParameters surface = contact_surface(self->model_.contact, self->opt_.dt, self->opt_.spin_friction_m);
+  const dSurfaceParameters& surface = self->ground_surface_;
   for (int i = 0; i < n && self->n_slots_ < static_cast<int>(self->slots_.size()); ++i) {
     dContact c{};
     c.geom = cg[i];

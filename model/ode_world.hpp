@@ -140,6 +140,7 @@ class World {
 
   const RobotModel& model_;
   WorldOptions opt_;
+  dSurfaceParameters ground_surface_{};  // contact_surface() for this world's options, built once
   dThreadingImplementationID threading_ = nullptr;
   dWorldID world_ = nullptr;
   dSpaceID terrain_space_ = nullptr;
