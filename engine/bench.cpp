@@ -128,9 +128,35 @@ std::vector<SolverStudyRow> solver_study(const std::vector<model::WorldOptions>&
     row.waist_rms_mm = 1e3 * std::sqrt(ew / std::max<size_t>(1, n));
     row.joint_rms_mrad = 1e3 * std::sqrt(eq / std::max<size_t>(1, n * model::kNumJoints));
     row.grf_rms_N = std::sqrt(ef / std::max<size_t>(1, n));
+    row.yaw_creep_rad = yaw_under_couple(c, kStudyYawMoment, 1.0);
     rows.push_back(row);
   }
   return rows;
+}
+
+double yaw_under_couple(const model::WorldOptions& opt, double moment, double seconds) {
+  model::ode_thread_init();
+  model::World w(model::coman(), opt);
+  const auto q0 = model::stance_pose();
+  w.set_pose(q0);
+  const long settle = std::lround(0.3 / opt.dt), steps = settle + std::lround(seconds / opt.dt);
+  auto yaw = [&] {
+    const model::Mat3 R = w.body_rotation(model::kWaistBody);
+    return std::atan2(R(1, 0), R(0, 0));
+  };
+  double yaw0 = 0;
+  const double half_gap = 0.1, force = moment / (2 * half_gap);
+  for (long k = 0; k < steps; ++k) {
+    for (int j = 0; j < model::kNumJoints; ++j)
+      w.set_joint_velocity_drive(j, 20.0 * (q0[static_cast<std::size_t>(j)] - w.joint_angle(j)), 3000.0);
+    if (k == settle) yaw0 = yaw();
+    if (k >= settle) {  // +F x at y = -a and -F x at y = +a: a moment of +2 a F about z
+      w.add_force_at_link_point(model::kWaistBody, model::Vec3(force, 0, 0), model::Vec3(0, -half_gap, 0));
+      w.add_force_at_link_point(model::kWaistBody, model::Vec3(-force, 0, 0), model::Vec3(0, half_gap, 0));
+    }
+    w.step();
+  }
+  return yaw() - yaw0;
 }
 
 double peak_rss_mb() {

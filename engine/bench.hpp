@@ -27,8 +27,19 @@ struct SolverStudyRow {
   double joint_rms_mrad = 0; // joint angle error (all 23)
   double grf_rms_N = 0;      // total vertical ground reaction error
   bool fell = false;
+  double yaw_creep_rad = 0;  // yaw_under_couple(options, kStudyYawMoment, 1 s): friction convergence
 };
+// The study's yaw moment: 10 N m, about 40 % of what the standing robot's feet can bear.
+inline constexpr double kStudyYawMoment = 10.0;
 std::vector<SolverStudyRow> solver_study(const std::vector<model::WorldOptions>& candidates, double duration_s = 5.0);
+
+// Friction convergence: the robot standing on its flat feet, every joint held at the stance pose by a
+// stiff implicit servo (no controller, no actuator model), with a pure yaw moment [N m] on the waist
+// (a couple of horizontal forces 0.2 m apart) from 0.3 s on. Returns the waist's yaw change [rad]
+// after `seconds` of the moment. The feet's corner points lie 5-15 cm from the turning centre, so
+// Coulomb friction can bear about mu m g x 0.1 m = 24 N m: below that an exact solver holds the
+// robot (contact compliance only), above it the robot turns. docs/physics.md, "Friction in walking".
+double yaw_under_couple(const model::WorldOptions& opt, double moment, double seconds);
 
 // Peak resident set size of this process [MB].
 double peak_rss_mb();

@@ -114,7 +114,7 @@ void add_bench_command(CLI::App& app) {
   b->add_option("--threads", f->threads, "farm threads for --farm (0 = all hardware threads)")->check(CLI::Range(0, 1024));
   b->add_option("--campaign", f->campaign, "campaign config run by --farm (in a temporary folder)")->capture_default_str();
   b->add_flag("--solver-study", f->study,
-              "accuracy versus cost of QuickStep iterations and dt against a dWorldStep 0.25 ms reference");
+              "accuracy versus cost of QuickStep iterations and dt against a dWorldStep 0.25 ms reference, and the yaw creep under a 10 N m couple");
   f->physics.add(*b);
   b->callback([f] {
     std::unique_ptr<model::ControllerSpec> spec;
@@ -153,14 +153,17 @@ void add_bench_command(CLI::App& app) {
                         {"waist_rms_mm", r.waist_rms_mm},
                         {"joint_rms_mrad", r.joint_rms_mrad},
                         {"grf_rms_N", r.grf_rms_N},
+                        {"yaw_creep_rad", r.yaw_creep_rad},
                         {"fell", r.fell}});
         if (!f->json)
           std::cout << model::solver_name(r.options) << " dt " << r.options.dt << ": " << r.step_us << " us/step, RTF "
                     << r.rtf << ", waist " << r.waist_rms_mm << " mm, joints " << r.joint_rms_mrad << " mrad, GRF "
-                    << r.grf_rms_N << " N" << (r.fell ? " FELL" : "") << "\n";
+                    << r.grf_rms_N << " N, yaw creep " << r.yaw_creep_rad << " rad" << (r.fell ? " FELL" : "") << "\n";
       }
       if (f->json)
-        std::cout << nlohmann::json{{"reference", "dWorldStep dt 0.00025 s"}, {"motion", "squat 0.25 rad + sway 0.06 rad at 0.5 Hz, 5 s"}, {"rows", rows}}.dump(2) << "\n";
+        std::cout << nlohmann::json{{"reference", "dWorldStep dt 0.00025 s"}, {"motion", "squat 0.25 rad + sway 0.06 rad at 0.5 Hz, 5 s"},
+                                    {"yaw_creep", "waist yaw after 1 s of a 10 N m yaw couple on the robot standing with its joints held"},
+                                    {"rows", rows}}.dump(2) << "\n";
       return;
     }
     const model::WorldOptions opt = f->physics.options();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <thread>
 
+#include "engine/bench.hpp"
 #include "engine/episode.hpp"
 #include "model/stand_controller.hpp"
 
@@ -169,4 +170,18 @@ TEST(Sensors, StandingReadings) {
   EXPECT_LT(gyro.norm(), 0.01);
   EXPECT_NEAR(accel.z(), 9.81, 0.1);
   EXPECT_LT(std::hypot(accel.x(), accel.y()), 0.2);
+}
+
+// Friction convergence, a known answer (docs/physics.md, "Friction in walking"): the standing robot
+// under a pure yaw moment on the waist, joints held. Coulomb friction at the feet's corner points
+// can bear about mu m g x 0.1 m = 24 N m. dWorldStep (exact LCP) holds 15 N m to contact compliance
+// (measured 0.13 mrad in 1 s) and gives way at 40 N m (1.07 rad); QuickStep's unconverged friction
+// creeps at any moment (10 iterations: 0.075 rad in 1 s at 10 N m; `bench --solver-study`).
+TEST(Physics, ExactSolverHoldsAStandingRobotBelowTheFeetsFrictionAndLetsGoAbove) {
+  nw::model::WorldOptions o;
+  o.solver = nw::model::Solver::WorldStep;
+  const double held = nw::engine::yaw_under_couple(o, 15.0, 1.0);
+  EXPECT_LT(std::abs(held), 1e-3);
+  EXPECT_GT(nw::engine::yaw_under_couple(o, 40.0, 1.0), 0.3);  // turns the way it is pushed
+  EXPECT_LT(nw::engine::yaw_under_couple(o, -40.0, 1.0), -0.3);
 }
