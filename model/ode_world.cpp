@@ -92,6 +92,8 @@ std::string solver_name(const WorldOptions& o) {
   return "dWorldQuickStep-" + std::to_string(o.quickstep_iterations);
 }
 
+std::string friction_name(Friction f) { return f == Friction::Anchored ? "anchored" : "solver"; }
+
 dSurfaceParameters contact_surface(const ContactSpec& cs, double h, double spin_friction_m) {
   dSurfaceParameters s{};
   s.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
@@ -110,6 +112,11 @@ dSurfaceParameters contact_surface(const ContactSpec& cs, double h, double spin_
 
 World::World(const RobotModel& model, const WorldOptions& opt, const TerrainSpec& terrain)
     : model_(model), opt_(opt), ground_surface_(contact_surface(model.contact, opt.dt, opt.spin_friction_m)) {
+  if (opt_.friction == Friction::Anchored) {
+    if (opt_.spin_friction_m > 0) throw std::invalid_argument("anchored friction: spin_friction_m must be 0");
+    ground_surface_.mode = dContactSoftERP | dContactSoftCFM;  // normal rows only; the friction is ours
+    ground_surface_.mu = 0;
+  }
   ode_thread_init();
   world_ = dWorldCreate();
   threading_ = dThreadingAllocateSelfThreadedImplementation();
@@ -287,6 +294,7 @@ void World::set_pose(const std::array<double, kNumJoints>& q, double heading, do
     dBodySetTorque(bodies_[b], 0, 0, 0);
   }
   feet_ = {};
+  corners_ = {};
 }
 
 void World::add_force_at_link_point(int b, const Vec3& f, const Vec3& p_link) {
@@ -333,7 +341,9 @@ void World::near_callback(void* data, dGeomID a, dGeomID b) {
     dJointAttach(cj, dGeomGetBody(c.geom.g1), dGeomGetBody(c.geom.g2));
     ContactSlot& slot = self->slots_[self->n_slots_++];
     slot.pos = v3(cg[i].pos);
+    slot.normal = v3(cg[i].normal);
     slot.side = side;
+    slot.corner = -1;
     dJointSetFeedback(cj, &slot.fb);
   }
 }
@@ -372,8 +382,67 @@ void World::collide_feet() {
   }
 }
 
+Vec3 World::sole_corner_in_link(int k) const {
+  const FootSpec& f = model_.foot;
+  return Vec3(k < 2 ? f.x_back : f.x_front, (k % 2 == 0 ? -1 : 1) * f.half_width, -f.sole_depth);
+}
+
+// Stick-slip friction at the sole corners, in the spirit of the authors' contact model
+// (nms_walk_spec.md 13.2): a corner that touches down is anchored where it touched; while it stays
+// in contact a spring-damper pulls it back to its anchor in the contact plane, capped at mu x its
+// (filtered) normal force; when the spring alone exceeds the cap the corner slides and the anchor is
+// dragged along.
+void World::apply_anchored_friction() {
+  const ContactSpec& cs = model_.contact;
+  for (int side = 0; side < 2; ++side) {
+    const int body = side == 0 ? kRFootBody : kLFootBody;
+    const LinkPose lp = link_pose(body);
+    for (int k = 0; k < 4; ++k) {
+      Corner& c = corners_[side][k];
+      const Vec3 p = lp.p + lp.R * sole_corner_in_link(k);
+      Vec3 n = Vec3::Zero();
+      for (int i = 0; i < n_slots_; ++i) {
+        ContactSlot& sl = slots_[i];
+        if (sl.side != side || sl.corner >= 0 || (sl.pos - p).norm() > kCornerRadius) continue;
+        sl.corner = k;
+        n += sl.normal;
+      }
+      c.force = Vec3::Zero();
+      if (n.squaredNorm() == 0) {  // lifted off
+        c.stuck = false;
+        c.normal = 0;
+        continue;
+      }
+      n.normalize();
+      if (!c.stuck) {
+        c.stuck = c.fresh = true;
+        c.anchor = p;
+      }
+      dVector3 v;
+      dBodyGetPointVel(bodies_[body], p.x(), p.y(), p.z(), v);
+      const Vec3 vt = v3(v) - v3(v).dot(n) * n;
+      const Vec3 d = (p - c.anchor) - (p - c.anchor).dot(n) * n;
+      // Stick or slip is decided on the spring alone (the stretch, as in the authors' model): the
+      // damper sees QuickStep's step-to-step velocity jitter, and letting it move the anchor would
+      // ratchet the corner along. The total is then capped.
+      const double cap = cs.friction * c.normal;
+      Vec3 spring = -cs.anchor_stiffness * d;
+      if (spring.norm() > cap) {  // sliding: the anchor dragged so that the spring sits at the cap
+        spring *= cap / spring.norm();
+        c.anchor = p + spring / cs.anchor_stiffness;
+      }
+      Vec3 f = spring - cs.anchor_damping * vt;
+      if (f.norm() > cap) f *= cap / f.norm();
+      c.force = f;
+      c.pos = p;
+      dBodyAddForceAtPos(bodies_[body], f.x(), f.y(), f.z(), p.x(), p.y(), p.z());
+    }
+  }
+}
+
 void World::step() {
   collide_feet();
+  if (opt_.friction == Friction::Anchored) apply_anchored_friction();
   if (opt_.solver == Solver::WorldStep) {
     dWorldStep(world_, opt_.dt);
   } else {
@@ -403,6 +472,19 @@ void World::step() {
       fz_sum += fz;
       cop_acc += fz * s.pos;
     }
+    if (opt_.friction == Friction::Anchored)
+      for (int k = 0; k < 4; ++k) {
+        Corner& c = corners_[side][k];
+        fc.force += c.force;
+        fc.torque += (c.pos - ps).cross(c.force);
+        double normal = 0;
+        for (int i = 0; i < n_slots_; ++i)
+          if (slots_[i].side == side && slots_[i].corner == k)
+            normal += std::max(0.0, v3(slots_[i].fb.f1).dot(slots_[i].normal));
+        if (!c.stuck) continue;
+        c.normal = c.fresh ? normal : c.normal + opt_.dt / (kNormalFilterTau + opt_.dt) * (normal - c.normal);
+        c.fresh = false;
+      }
     fc.in_contact = fc.points > 0;
     fc.cop = fz_sum > 1e-9 ? Vec3(cop_acc / fz_sum) : ps;
   }

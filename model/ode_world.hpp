@@ -30,6 +30,10 @@ void ode_seed_thread_rng(std::uint64_t seed);
 std::uint64_t ode_thread_rng_state();
 
 enum class Solver { QuickStep, WorldStep };
+// Foot-ground friction: in ODE's constraint solver (pyramid Coulomb rows; QuickStep does not converge
+// them under load, docs/physics.md "Friction in walking"), or anchored: explicit stick-slip springs at
+// the sole corners (ContactSpec::anchor_*), with frictionless contact rows for the normal force only.
+enum class Friction { Solver, Anchored };
 
 struct WorldOptions {
   double dt = 0.001;                // physics step [s]
@@ -42,7 +46,9 @@ struct WorldOptions {
   // normal force resists the foot's rotation about the contact normal (ODE's rhoN, dContactRolling;
   // MuJoCo's torsional friction coefficient). 0 = none (ODE's default; a point has no torsional grip).
   double spin_friction_m = 0.0;
+  Friction friction = Friction::Solver;  // Anchored: spin_friction_m must be 0
 };
+std::string friction_name(Friction f);  // "solver" or "anchored"
 
 std::string solver_name(const WorldOptions& o);
 
@@ -159,8 +165,29 @@ class World {
   struct ContactSlot {
     dJointFeedback fb;
     Vec3 pos;
+    Vec3 normal;  // into the foot
     int side;
+    int corner;   // the sole corner within kCornerRadius of it, or -1
   };
+  // Anchored friction state per foot and sole corner (back-right, back-left, front-right, front-left).
+  struct Corner {
+    bool stuck = false;
+    Vec3 anchor = Vec3::Zero();
+    Vec3 force = Vec3::Zero();  // tangential force applied in the last step (on the foot)
+    Vec3 pos = Vec3::Zero();    // where it was applied
+    bool fresh = false;         // touched down in the last step
+    double normal = 0;          // normal force at this corner, low-passed (kNormalFilterTau) [N]
+  };
+  // The friction cap is mu x the corner's normal force through a first-order filter (as the authors'
+  // contact model reads its state signals: 10 ms; nms_walk_spec.md 13.2), started at the first
+  // measured value when the corner lands: the filter bridges QuickStep's step-to-step dips of the
+  // normal force, which would drop a corner's cap to zero now and then and let its anchor ratchet
+  // (measured: 6 mm of creep in 0.5 s under half of mu m g without it).
+  static constexpr double kNormalFilterTau = 0.01;  // [s]
+  static constexpr double kCornerRadius = 0.02;  // a contact point this close to a sole corner is that corner's [m]
+  std::array<std::array<Corner, 4>, 2> corners_{};
+  Vec3 sole_corner_in_link(int k) const;
+  void apply_anchored_friction();
   std::array<ContactSlot, 2 * kMaxFootContacts> slots_{};
   int n_slots_ = 0;
   int collide_side_ = 0;

@@ -108,6 +108,12 @@ struct ContactSpec {
   double damping = 1.5e3;    // per contact point [N s/m]
   double friction = 0.8;     // Coulomb coefficient (pyramid, dContactApprox1)
   int max_points_per_foot = 4;
+  // Anchored friction (WorldOptions::friction = Friction::Anchored): a tangential spring-damper from
+  // each loaded sole corner to where it touched down, capped at friction x its normal force. The
+  // four corners together match the translational stiffness of the authors' 20-point stiction grid
+  // (nms_walk_spec.md 13.2: 20 x 8.2e3 N/m); the damping is linear (theirs scales with the stretch).
+  double anchor_stiffness = 4.1e4;  // per sole corner [N/m]
+  double anchor_damping = 200.0;    // per sole corner [N s/m]
 };
 
 // The immutable robot description. Build one with `coman()`.

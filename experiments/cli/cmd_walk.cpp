@@ -173,6 +173,7 @@ void run_walk(const WalkFlags& f) {
   j["solver"] = model::solver_name(setup.robot.world);
   j["leg_collision_mode"] = setup.robot.world.physical_leg_collisions ? "physical" : "counted";
   j["spin_friction_m"] = setup.robot.world.spin_friction_m;
+  j["friction"] = model::friction_name(setup.robot.world.friction);
   j["torque_noise"] = setup.robot.torque_noise;
   j["trajectory_hash"] = fmt::format("{:016x}", r.trajectory_hash);
   j["wall_s"] = wall;

@@ -16,6 +16,11 @@ void PhysicsFlags::add(CLI::App& app) {
                  "spinning friction of each foot-ground contact point [m] (torque <= this x normal force; 0 = none)")
       ->check(finite_range(0.0, 0.05))
       ->capture_default_str();
+  app.add_option("--friction", friction,
+                 "foot-ground friction: solver (ODE's friction rows) or anchored (stick-slip springs at the sole corners; "
+                 "docs/physics.md)")
+      ->check(CLI::IsMember({"solver", "anchored"}))
+      ->capture_default_str();
 }
 
 model::WorldOptions PhysicsFlags::options() const {
@@ -25,6 +30,9 @@ model::WorldOptions PhysicsFlags::options() const {
   o.quickstep_iterations = iterations;
   o.physical_leg_collisions = leg_collisions == "physical";
   o.spin_friction_m = spin_friction_m;
+  o.friction = friction == "anchored" ? model::Friction::Anchored : model::Friction::Solver;
+  if (o.friction == model::Friction::Anchored && o.spin_friction_m > 0)
+    throw CLI::ValidationError("--friction", "anchored friction has no --spin-friction (use 0)");
   return o;
 }
 }  // namespace nw::cli

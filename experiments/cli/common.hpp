@@ -38,6 +38,7 @@ struct PhysicsFlags {
   int iterations = 10;
   std::string leg_collisions = "counted";
   double spin_friction_m = 0.0;
+  std::string friction = "solver";
   void add(CLI::App& app);
   model::WorldOptions options() const;
 };

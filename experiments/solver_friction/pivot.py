@@ -31,6 +31,9 @@ SETTINGS = [
     ("quickstep-200", ["--iterations", "200"]),
     ("quickstep-10 spin 0.01", ["--iterations", "10", "--spin-friction", "0.01"]),
     ("worldstep", ["--solver", "worldstep"]),
+    ("quickstep-10 anchored", ["--iterations", "10", "--friction", "anchored"]),
+    ("quickstep-20 anchored", ["--iterations", "20", "--friction", "anchored"]),
+    ("worldstep anchored", ["--solver", "worldstep", "--friction", "anchored"]),
 ]
 
 

@@ -97,6 +97,21 @@ TEST(Cli, SpinFrictionIsAPhysicsFlagThatChangesTheEpisode) {
   EXPECT_NE(bad.out.find("spin-friction"), std::string::npos) << bad.out;
 }
 
+TEST(Cli, FrictionIsAPhysicsFlagThatChangesTheEpisode) {
+  const auto off = json_of(run("walk --controller stand --duration 1 --seed 3 --json"));
+  EXPECT_EQ(off["friction"], "solver");
+  const auto on = json_of(run("walk --controller stand --duration 1 --seed 3 --friction anchored --json"));
+  EXPECT_EQ(on["friction"], "anchored");
+  EXPECT_EQ(on["fell"], false);
+  EXPECT_NE(on["trajectory_hash"], off["trajectory_hash"]);
+  const CmdResult bad = run("walk --friction sticky");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.out.find("friction"), std::string::npos) << bad.out;
+  const CmdResult both = run("walk --friction anchored --spin-friction 0.01");
+  EXPECT_NE(both.code, 0);
+  EXPECT_NE(both.out.find("spin-friction"), std::string::npos) << both.out;
+}
+
 TEST(Cli, LimpFalls) {
   const auto j = json_of(run("walk --controller limp --duration 5 --json"));
   EXPECT_EQ(j["fell"], true);

@@ -607,6 +607,15 @@ TEST(CampaignConfig, SpinFrictionIsARangeCheckedPhysicsOption) {
   expect_config_error(std::string(kAnalytic) + "\n[physics]\nspin_friction_m = nan\n", {"physics.spin_friction_m"});
 }
 
+TEST(CampaignConfig, FrictionIsAChoiceAndAnchoredFrictionHasNoSpinFriction) {
+  EXPECT_EQ(parse_campaign_config(kAnalytic, "c.toml", ".").physics.friction, nw::model::Friction::Solver);
+  const std::string on = std::string(kAnalytic) + "\n[physics]\nfriction = \"anchored\"\n";
+  EXPECT_EQ(parse_campaign_config(on, "c.toml", ".").physics.friction, nw::model::Friction::Anchored);
+  expect_config_error(std::string(kAnalytic) + "\n[physics]\nfriction = \"sticky\"\n", {"physics.friction", "sticky"});
+  expect_config_error(std::string(kAnalytic) + "\n[physics]\nfriction = \"anchored\"\nspin_friction_m = 0.01\n",
+                      {"physics.friction", "spin_friction_m"});
+}
+
 TEST(CampaignConfig, InlineScenarioTakesTheAssistDeadBands) {
   const std::string text = replace(kRealStand, "torque_noise = true",
                                    "torque_noise = true\nlateral_assist = true\nlateral_assist_band_m = 0.03\n"

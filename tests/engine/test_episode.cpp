@@ -185,3 +185,60 @@ TEST(Physics, ExactSolverHoldsAStandingRobotBelowTheFeetsFrictionAndLetsGoAbove)
   EXPECT_GT(nw::engine::yaw_under_couple(o, 40.0, 1.0), 0.3);  // turns the way it is pushed
   EXPECT_LT(nw::engine::yaw_under_couple(o, -40.0, 1.0), -0.3);
 }
+
+// Anchored friction (stick-slip springs at the sole corners): the same couple is held by the
+// anchors' stiffness instead of creeping, under QuickStep-10 too, and a moment beyond the feet's
+// friction turns the robot. The static twist is about M / (k sum r^2) over the eight corners
+// (4.1e4 N/m each, at 9.5 cm fore-aft and 2.8 or 11.8 cm sideways from the centre: 1.9 mrad at
+// 10 N m); QuickStep-10's unconverged joints add their own twist (measured 18.6 mrad in all).
+TEST(Physics, AnchoredFrictionHoldsAYawMomentWithoutCreepAndGivesWayBeyondTheFeetsFriction) {
+  nw::model::WorldOptions o;
+  o.friction = nw::model::Friction::Anchored;
+  const double half = nw::engine::yaw_under_couple(o, 10.0, 0.5), full = nw::engine::yaw_under_couple(o, 10.0, 1.0);
+  EXPECT_LT(std::abs(full - half), 2e-3);  // no creep (the solver's friction: 0.075 rad in 1 s)
+  EXPECT_LT(std::abs(full), 0.03);
+  EXPECT_GT(nw::engine::yaw_under_couple(o, 40.0, 1.0), 0.3);
+  o.solver = nw::model::Solver::WorldStep;
+  const double k_sum_r2 = 4.1e4 * 4 * (2 * 0.095 * 0.095 + 0.028 * 0.028 + 0.118 * 0.118);
+  EXPECT_NEAR(nw::engine::yaw_under_couple(o, 10.0, 1.0), 10.0 / k_sum_r2, 0.3 * 10.0 / k_sum_r2);
+}
+
+// A horizontal push at the whole-body COM of the standing robot, joints held, on a floor of friction
+// 0.1 (at 0.8 the friction's moment about the COM would tip the robot before it slid): below
+// mu m g the anchors hold the feet (stretch F / (8 k) = 0.05 mm at half of mu m g); above it the
+// robot slides with the acceleration (F - mu m g) / m. Under dWorldStep and QuickStep-10.
+TEST(Physics, AnchoredFrictionHoldsAPushBelowMuMgAndSlidesAtTheCoulombRateAbove) {
+  nw::model::RobotModel m = nw::model::coman();
+  m.contact.friction = 0.1;
+  auto slide = [&](double fraction, double seconds, nw::model::Solver solver = nw::model::Solver::QuickStep) {
+    nw::model::WorldOptions o;
+    o.friction = nw::model::Friction::Anchored;
+    o.solver = solver;
+    nw::model::World w(m, o);
+    const auto q0 = nw::model::stance_pose();
+    w.set_pose(q0);
+    const double f = fraction * m.contact.friction * w.total_mass() * 9.81;
+    const long settle = 300, steps = settle + std::lround(seconds / o.dt);
+    double x0 = 0;
+    for (long k = 0; k < steps; ++k) {
+      for (int j = 0; j < nw::model::kNumJoints; ++j)
+        w.set_joint_velocity_drive(j, 20.0 * (q0[static_cast<std::size_t>(j)] - w.joint_angle(j)), 3000.0);
+      if (k == settle) x0 = w.link_pose(nw::model::kRFootBody).p.x();
+      if (k >= settle) {
+        const nw::model::LinkPose lp = w.link_pose(nw::model::kWaistBody);
+        w.add_force_at_link_point(nw::model::kWaistBody, nw::model::Vec3(f, 0, 0), lp.R.transpose() * (w.com() - lp.p));
+      }
+      w.step();
+    }
+    return w.link_pose(nw::model::kRFootBody).p.x() - x0;
+  };
+  const auto ws = nw::model::Solver::WorldStep;
+  EXPECT_LT(std::abs(slide(0.5, 0.5, ws)), 5e-4);  // measured 0.12 mm
+  // QuickStep-10's unconverged joints let the pushed robot lean (its COM moves 2.5 cm), the feet rock,
+  // a corner that lifts loses its anchor, and the feet creep: measured 4.9 mm in 0.5 s (none unpushed).
+  EXPECT_LT(std::abs(slide(0.5, 0.5)), 0.01);
+  EXPECT_LT(std::abs(slide(0.0, 0.5)), 5e-4);
+  const double t = 0.5, expected = 0.5 * (2.0 - 1.0) * m.contact.friction * 9.81 * t * t;  // 0.123 m
+  EXPECT_NEAR(slide(2.0, t, ws), expected, 0.15 * expected);  // measured 0.127 m
+  EXPECT_NEAR(slide(2.0, t), expected, 0.15 * expected);
+}
