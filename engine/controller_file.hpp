@@ -10,6 +10,10 @@
 //   state = "walking"         # `walk` when neither --start nor a scenario names one: "stance"
 //   lateral_mps = 0.3         # (default) or "walking" (mid-stride), lateral base velocity [-1, 1] m/s
 //   hip_roll_rad = 0.0        # and hip roll shift [-0.3, 0.3] rad of the walking start
+//   [physics]                 # optional: the physics the controller was optimized in (a campaign's
+//   solver = "worldstep"      # [physics], written by its export), used by `walk` for every physics
+//   friction = "solver"       # flag not given: dt_s, solver, quickstep_iterations, leg_collisions,
+//                             # spin_friction_m, friction (the campaign's keys and ranges)
 //
 // Loading rejects unknown keys, unknown parameter names, non-numbers, NaN and out-of-range values,
 // naming the file, the key and the allowed range.
@@ -23,6 +27,7 @@
 #include <vector>
 
 #include "model/controller.hpp"
+#include "model/ode_world.hpp"
 #include "model/params.hpp"
 
 namespace nw::engine {
@@ -40,11 +45,19 @@ struct ControllerStart {
   bool operator==(const ControllerStart&) const = default;
 };
 
+// The physics a controller file declares ([physics]): the gaits found in one ODE setting may not
+// walk in another (docs/physics.md, "Friction in walking"), so the setting belongs with them.
+struct ControllerPhysics {
+  bool declared = false;
+  model::WorldOptions world;  // meaningful when declared
+};
+
 struct ControllerConfig {
   std::string type;
   std::string description;
-  model::ParamSet params;  // the type's registered parameters with their current values
-  ControllerStart start;   // [start]; the default (stance) is not written
+  model::ParamSet params;     // the type's registered parameters with their current values
+  ControllerStart start;      // [start]; the default (stance) is not written
+  ControllerPhysics physics;  // [physics]; written only when declared
 };
 
 // A controller type known to the engine: its registered parameters and a factory.

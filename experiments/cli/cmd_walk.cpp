@@ -94,12 +94,16 @@ ResolvedStart resolve_start(const WalkFlags& f, const engine::ControllerStart& d
   return {sc ? sc->options.start_state : wanted, std::nullopt};
 }
 
+const model::WorldOptions* physics_of(const engine::ControllerPhysics& p) { return p.declared ? &p.world : nullptr; }
+
 void run_walk(const WalkFlags& f) {
   std::unique_ptr<model::ControllerSpec> spec;
   engine::ControllerStart declared;
+  engine::ControllerPhysics declared_physics;
   try {
     const engine::ControllerConfig cfg = walk_controller_config(f);
     declared = cfg.start;
+    declared_physics = cfg.physics;
     spec = engine::make_controller(cfg);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -111,7 +115,7 @@ void run_walk(const WalkFlags& f) {
   if (!f.scenario.empty()) {
     try {
       const engine::Scenario sc = engine::load_scenario(f.scenario);
-      setup = engine::episode_setup(sc, f.physics.options(), f.scenario);
+      setup = engine::episode_setup(sc, f.physics.options(physics_of(declared_physics)), f.scenario);
       scenario_name = sc.name;
       start = resolve_start(f, declared, &sc);
     } catch (const std::exception& e) {
@@ -124,7 +128,7 @@ void run_walk(const WalkFlags& f) {
   } else {
     start = resolve_start(f, declared, nullptr);
     setup.duration_s = f.duration;
-    setup.robot.world = f.physics.options();
+    setup.robot.world = f.physics.options(physics_of(declared_physics));
     setup.robot.torque_noise = !f.no_noise;
     setup.stop_at_fall = !f.keep_going;
     const model::Command c{f.v_ref, f.h_ref};

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -39,8 +40,11 @@ struct PhysicsFlags {
   std::string leg_collisions = "counted";
   double spin_friction_m = 0.0;
   std::string friction = "solver";
+  std::vector<CLI::Option*> given;  // set by add(): dt, solver, iterations, leg_collisions, spin, friction
   void add(CLI::App& app);
-  model::WorldOptions options() const;
+  // The flags' options; with `declared` (a controller file's [physics]), its values for every flag
+  // not given on the command line.
+  model::WorldOptions options(const model::WorldOptions* declared = nullptr) const;
 };
 
 }  // namespace nw::cli

@@ -249,6 +249,24 @@ TEST(Cli, RecordWritesTheNmsControllersProbes) {
   EXPECT_GT(std::stod(cell(last, ie)), 0.0);  // metabolic energy accumulated over 0.3 s
 }
 
+TEST(Cli, WalkUsesTheControllerFilesDeclaredPhysicsUnlessAFlagSaysOtherwise) {
+  const auto d = tmpdir();
+  const std::string file = (d / "c.toml").string();
+  std::ofstream(file) << "[controller]\ntype = \"stand\"\n[physics]\nsolver = \"worldstep\"\nleg_collisions = \"physical\"\n";
+  const std::string base = "walk --controller " + file + " --duration 0.2 --json --seed 2";
+  const auto declared = json_of(run(base));
+  EXPECT_EQ(declared["solver"], "dWorldStep");
+  EXPECT_EQ(declared["leg_collision_mode"], "physical");
+  const auto flags = json_of(run("walk --controller stand --duration 0.2 --json --seed 2 --solver worldstep --leg-collisions physical"));
+  EXPECT_EQ(declared["trajectory_hash"], flags["trajectory_hash"]);
+  const auto over = json_of(run(base + " --solver quickstep"));  // a flag wins; the rest stays declared
+  EXPECT_EQ(over["solver"], "dWorldQuickStep-10");
+  EXPECT_EQ(over["leg_collision_mode"], "physical");
+  const auto plain = json_of(run("walk --controller stand --duration 0.2 --json --seed 2"));
+  EXPECT_EQ(plain["solver"], "dWorldQuickStep-10");
+  EXPECT_EQ(plain["leg_collision_mode"], "counted");
+}
+
 TEST(Cli, WalkUsesTheControllerFilesDeclaredStart) {
   // A controller file with [start] state = "walking": `walk` without --start starts mid-stride with
   // the declared lateral speed; --start stance and an explicit --start-lateral-speed override it.

@@ -551,6 +551,13 @@ TEST(CampaignRun, RealStandEpisodesOneAndTwoThreadsIdentical) {
   // the best controller runs with `walk`
   const ControllerConfig c = load_controller_config((d / "t1" / "best" / "job_1.toml").string());
   EXPECT_GE(c.params.get("gain_scale"), 0.02);
+  // ... in the physics it was found in, which the best file declares
+  const CampaignConfig parsed = parse_campaign_config(kRealStand, "c.toml", ".");
+  ASSERT_TRUE(c.physics.declared);
+  EXPECT_EQ(c.physics.world.solver, parsed.physics.solver);
+  EXPECT_EQ(c.physics.world.quickstep_iterations, parsed.physics.quickstep_iterations);
+  EXPECT_EQ(c.physics.world.dt, parsed.physics.dt);
+  EXPECT_EQ(c.physics.world.physical_leg_collisions, parsed.physics.physical_leg_collisions);
 }
 
 // Stops after k checkpoints (as a kill would), resumes, and compares with the uninterrupted run.

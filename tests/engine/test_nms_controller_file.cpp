@@ -81,3 +81,36 @@ TEST(NmsControllerFile, StartTableIsValidatedAndRoundTrips) {
   const std::string unknown = error_of(head + "[start]\nspeed = 0.5\n");
   EXPECT_NE(unknown.find("start.speed"), std::string::npos) << unknown;
 }
+
+// [physics]: the physics a controller was optimized in; validated, round-tripped, absent unless given.
+TEST(NmsControllerFile, PhysicsTableIsValidatedAndRoundTrips) {
+  const std::string head = "[controller]\ntype = \"nms\"\n";
+  const auto none = ng::parse_controller_config(head, "a.toml");
+  EXPECT_FALSE(none.physics.declared);
+  EXPECT_EQ(ng::to_toml(none).find("[physics]"), std::string::npos);
+  const auto cfg = ng::parse_controller_config(
+      head + "[physics]\nsolver = \"worldstep\"\nleg_collisions = \"physical\"\nfriction = \"anchored\"\n", "b.toml");
+  ASSERT_TRUE(cfg.physics.declared);
+  EXPECT_EQ(cfg.physics.world.solver, nw::model::Solver::WorldStep);
+  EXPECT_TRUE(cfg.physics.world.physical_leg_collisions);
+  EXPECT_EQ(cfg.physics.world.friction, nw::model::Friction::Anchored);
+  EXPECT_EQ(cfg.physics.world.dt, 0.001);  // keys not given keep the defaults
+  EXPECT_EQ(cfg.physics.world.quickstep_iterations, 10);
+  const auto again = ng::parse_controller_config(ng::to_toml(cfg), "roundtrip");
+  ASSERT_TRUE(again.physics.declared);
+  EXPECT_EQ(again.physics.world.solver, nw::model::Solver::WorldStep);
+  EXPECT_EQ(again.physics.world.friction, nw::model::Friction::Anchored);
+  EXPECT_TRUE(again.physics.world.physical_leg_collisions);
+  EXPECT_EQ(ng::to_toml(again), ng::to_toml(cfg));
+  const std::string bad_solver = error_of(head + "[physics]\nsolver = \"euler\"\n");
+  EXPECT_NE(bad_solver.find("physics.solver"), std::string::npos) << bad_solver;
+  const std::string bad_range = error_of(head + "[physics]\nquickstep_iterations = 0\n");
+  EXPECT_NE(bad_range.find("physics.quickstep_iterations"), std::string::npos) << bad_range;
+  EXPECT_NE(bad_range.find("[1, 1000]"), std::string::npos) << bad_range;
+  const std::string nan = error_of(head + "[physics]\ndt_s = nan\n");
+  EXPECT_NE(nan.find("physics.dt_s"), std::string::npos) << nan;
+  const std::string unknown = error_of(head + "[physics]\ngravity = 1.0\n");
+  EXPECT_NE(unknown.find("physics.gravity"), std::string::npos) << unknown;
+  const std::string both = error_of(head + "[physics]\nfriction = \"anchored\"\nspin_friction_m = 0.01\n");
+  EXPECT_NE(both.find("physics.friction"), std::string::npos) << both;
+}
