@@ -100,6 +100,7 @@ ControllerConfig JobEvaluator::controller_for(const optim::Point& x01) const {
   std::map<std::string, double> values;
   for (std::size_t i = 0; i < names.size(); ++i) values[names[i]] = phys[i];
   apply_params(c, values, cfg_.source + " [free]");
+  c.physics = {true, cfg_.physics};  // the physics it is evaluated in, declared by every file written from it
   return c;
 }
 

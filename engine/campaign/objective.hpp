@@ -82,7 +82,7 @@ class JobEvaluator {
                                          std::size_t trials) const;
 
   std::uint64_t seed() const { return job_seed_; }
-  // the job's controller config with a candidate's free parameters applied
+  // the job's controller config with a candidate's free parameters applied, declaring the campaign's [physics]
   ControllerConfig controller_for(const optim::Point& x01) const;
 
  private:

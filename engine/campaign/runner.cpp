@@ -705,7 +705,6 @@ void export_campaign(const std::string& dir, const ResumeOptions& ro, std::ostre
       ControllerConfig c = ev.controller_for(st.best_x);
       c.description = fmt::format("campaign {} job {}: best cost {} after {} evaluations", cfg.name, st.job,
                                   num(st.best_cost), st.evaluations);
-      c.physics = {true, cfg.physics};  // the physics it was found in
       save_controller_config((fs::path(dir) / "best" / fmt::format("job_{}.toml", st.job)).string(), c);
     }
   }
