@@ -869,6 +869,7 @@ TEST(CampaignValidate, RanksPersonalBestsOnCommonSeedsWhateverTheThreads) {
   EXPECT_EQ(csv.rows[0][csv.column("validation_rank")], "0");
   const ControllerConfig best = load_controller_config((d / "v1" / "job_2_best.toml").string());
   EXPECT_EQ(best.params.get("gain_scale"), std::stod(csv.rows[0][csv.column("gain_scale")]));
+  EXPECT_TRUE(best.physics.declared);  // with the physics it was validated in
   const auto js = nlohmann::json::parse(read_file(d / "v1" / "validation.json"));
   EXPECT_EQ(js["trials"], 4);
   EXPECT_EQ(js["jobs"][2]["best_source"], one[2].candidates[0].trained.source);
