@@ -33,6 +33,8 @@ enum class Solver { QuickStep, WorldStep };
 // Foot-ground friction: in ODE's constraint solver (pyramid Coulomb rows; QuickStep does not converge
 // them under load, docs/physics.md "Friction in walking"), or anchored: explicit stick-slip springs at
 // the sole corners (ContactSpec::anchor_*), with frictionless contact rows for the normal force only.
+// Anchored friction acts where a contact point lies within 2 cm of a sole corner, as every contact of
+// a box sole on a plane does; a contact elsewhere (a foot across a terrain box's edge) gets none.
 enum class Friction { Solver, Anchored };
 
 struct WorldOptions {
