@@ -3,23 +3,22 @@
 namespace nw::cli {
 
 void PhysicsFlags::add(CLI::App& app) {
-  given.clear();
-  given.push_back(app.add_option("--dt", dt, "physics step [s]")->check(finite_range(1e-5, 0.005))->capture_default_str());
-  given.push_back(app.add_option("--solver", solver, "ODE solver: quickstep or worldstep")
+  dt_opt = (app.add_option("--dt", dt, "physics step [s]")->check(finite_range(1e-5, 0.005))->capture_default_str());
+  solver_opt = (app.add_option("--solver", solver, "ODE solver: quickstep or worldstep")
                       ->check(CLI::IsMember({"quickstep", "worldstep"}))
                       ->capture_default_str());
-  given.push_back(
+  iterations_opt = (
       app.add_option("--iterations", iterations, "QuickStep iterations")->check(CLI::Range(1, 1000))->capture_default_str());
-  given.push_back(app.add_option("--leg-collisions", leg_collisions,
+  leg_opt = (app.add_option("--leg-collisions", leg_collisions,
                                  "leg-leg contacts: counted (no force, as in the authors' simulator) or physical (solid)")
                       ->check(CLI::IsMember({"counted", "physical"}))
                       ->capture_default_str());
-  given.push_back(
+  spin_opt = (
       app.add_option("--spin-friction", spin_friction_m,
                      "spinning friction of each foot-ground contact point [m] (torque <= this x normal force; 0 = none)")
           ->check(finite_range(0.0, 0.05))
           ->capture_default_str());
-  given.push_back(app.add_option("--friction", friction,
+  friction_opt = (app.add_option("--friction", friction,
                                  "foot-ground friction: solver (ODE's friction rows) or anchored (stick-slip springs at "
                                  "the sole corners; docs/physics.md)")
                       ->check(CLI::IsMember({"solver", "anchored"}))
@@ -28,13 +27,13 @@ void PhysicsFlags::add(CLI::App& app) {
 
 model::WorldOptions PhysicsFlags::options(const model::WorldOptions* declared) const {
   model::WorldOptions o = declared ? *declared : model::WorldOptions{};
-  auto set = [&](std::size_t i) { return !declared || given.size() <= i || given[i]->count() > 0; };
-  if (set(0)) o.dt = dt;
-  if (set(1)) o.solver = solver == "worldstep" ? model::Solver::WorldStep : model::Solver::QuickStep;
-  if (set(2)) o.quickstep_iterations = iterations;
-  if (set(3)) o.physical_leg_collisions = leg_collisions == "physical";
-  if (set(4)) o.spin_friction_m = spin_friction_m;
-  if (set(5)) o.friction = friction == "anchored" ? model::Friction::Anchored : model::Friction::Solver;
+  auto set = [&](const CLI::Option* flag) { return !declared || !flag || flag->count() > 0; };
+  if (set(dt_opt)) o.dt = dt;
+  if (set(solver_opt)) o.solver = solver == "worldstep" ? model::Solver::WorldStep : model::Solver::QuickStep;
+  if (set(iterations_opt)) o.quickstep_iterations = iterations;
+  if (set(leg_opt)) o.physical_leg_collisions = leg_collisions == "physical";
+  if (set(spin_opt)) o.spin_friction_m = spin_friction_m;
+  if (set(friction_opt)) o.friction = friction == "anchored" ? model::Friction::Anchored : model::Friction::Solver;
   if (o.friction == model::Friction::Anchored && o.spin_friction_m > 0)
     throw CLI::ValidationError("--friction", "anchored friction has no --spin-friction (use 0)");
   return o;

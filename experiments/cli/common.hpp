@@ -40,7 +40,9 @@ struct PhysicsFlags {
   std::string leg_collisions = "counted";
   double spin_friction_m = 0.0;
   std::string friction = "solver";
-  std::vector<CLI::Option*> given;  // set by add(): dt, solver, iterations, leg_collisions, spin, friction
+  // set by add(): a flag given on the command line overrides a controller file's declared physics
+  CLI::Option *dt_opt = nullptr, *solver_opt = nullptr, *iterations_opt = nullptr, *leg_opt = nullptr,
+              *spin_opt = nullptr, *friction_opt = nullptr;
   void add(CLI::App& app);
   // The flags' options; with `declared` (a controller file's [physics]), its values for every flag
   // not given on the command line.
