@@ -180,7 +180,7 @@ void apply_params(ControllerConfig& cfg, const std::map<std::string, double>& va
 
 ControllerConfig load_controller_config(const std::string& name_or_path) {
   for (const auto& t : controller_types())
-    if (t.name == name_or_path) return ControllerConfig{t.name, t.doc, t.registry()};
+    if (t.name == name_or_path) return ControllerConfig{t.name, t.doc, t.registry(), {}, {}};
   const std::string& file = name_or_path;
   if (!std::filesystem::is_regular_file(file)) {
     std::set<std::string> names;

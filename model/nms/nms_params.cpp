@@ -177,6 +177,7 @@ void visit(NmsParams& p, F&& f) {
   num("lat.swing_yaw_follow", l.swing_yaw_follow, 0.0, 1.5, "swing hip yaw reference += this x stance hip yaw (1 = feet parallel; 0 = paper)");
   num("lat.swing_yaw_heading", l.swing_yaw_heading, 0.0, 1.5, "swing hip yaw reference -= this x pelvis yaw from the start heading (1 = swing foot lands on the heading; 0 = paper)");
   flag("lat.foot_frame", l.foot_frame, "variant: 1 = lateral COM measured along each foot's yaw, 0 = along the pelvis yaw");
+  num("lat.stance_yaw_heading", l.stance_yaw_heading, 0.0, 3.0, "stance hip yaw reference += this x pelvis yaw from the start heading (turns the pelvis back over the stance foot; 0 = paper)");
   num("yaw.kp", l.kp_yaw, 0.0, 1000.0, "hip transverse PD, proportional (paper: 500) [1/rad]");
   num("yaw.kd", l.kd_yaw, 0.0, 100.0, "hip transverse PD, derivative (paper: 20) [s/rad]");
 

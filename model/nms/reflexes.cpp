@@ -99,10 +99,11 @@ LateralDemand lateral_demands(const LateralParams& p, const LateralRefs& r, cons
     // Both hip yaw joints turn about the pelvis's z axis, so a foot's yaw is the pelvis yaw plus its
     // hip yaw angle: following the stance hip's angle keeps the swing foot parallel to the stance foot,
     // and subtracting the pelvis yaw turns it back towards the start heading (two variants, 0 = paper).
-    const double swing_offset = i == st ? 0.0
-                                        : p.swing_yaw_follow * d.hip_yaw[static_cast<std::size_t>(st)] -
-                                              p.swing_yaw_heading * d.pelvis_yaw;
-    dem.hip_yaw[k] = p.kp_yaw * (r.yaw[k] + swing_offset - d.hip_yaw[k]) - p.kd_yaw * d.hip_yaw_rate[k];
+    // The supporting hip can instead turn the pelvis back towards the heading (a third variant).
+    const double offset = i == st ? p.stance_yaw_heading * d.pelvis_yaw
+                                  : p.swing_yaw_follow * d.hip_yaw[static_cast<std::size_t>(st)] -
+                                        p.swing_yaw_heading * d.pelvis_yaw;
+    dem.hip_yaw[k] = p.kp_yaw * (r.yaw[k] + offset - d.hip_yaw[k]) - p.kd_yaw * d.hip_yaw_rate[k];
   }
   return dem;
 }

@@ -88,6 +88,12 @@ struct LateralParams {
   /// (1 = aligned with it) and the next stance's hip yaw PD turns the pelvis back over it. A heading
   /// hold for straight walking (it resists turning commands). 0 = the paper's rule.
   double swing_yaw_heading = 0.0;
+  /// Variant: the supporting hip's yaw reference += this x the pelvis yaw from the IMU (relative to
+  /// the heading at reset), so the stance hip turns the pelvis back towards that heading whatever
+  /// the other joints of the stance leg do to it (with the foot held, a factor k leaves 1 / (1 + k) of
+  /// the pelvis's yaw from the foot's). A heading hold for straight walking, like swing_yaw_heading;
+  /// it resists turning commands. 0 = the paper's rule.
+  double stance_yaw_heading = 0.0;
 };
 
 /// Per-tick references coming from the turning pathway (turning.hpp).

@@ -324,3 +324,24 @@ TEST(NmsReflexes, SwingYawTurnsTheSwingFootBackToTheHeading) {
   EXPECT_NEAR(left.hip_yaw[0], p.kp_yaw * (0.02 - 0.05 - 0.06), 1e-12);
   EXPECT_EQ(left.hip_yaw[1], nms::lateral_demands(nms::LateralParams{}, r, d, 1).hip_yaw[1]);
 }
+
+// Variant lat.stance_yaw_heading: the supporting hip's yaw reference adds the factor times the pelvis
+// yaw, so a pelvis turned left (positive) is turned back by a positive (external) demand on the
+// stance hip; the swing leg's rule is unchanged.
+TEST(NmsReflexes, StanceYawTurnsThePelvisBackToTheHeading) {
+  nms::LateralParams p;
+  nms::LateralRefs r;
+  r.yaw = {0.02, -0.01};
+  nms::SensoryInputs d;
+  d.hip_yaw = {0.06, 0.01};
+  d.hip_yaw_rate = {0.3, -0.2};
+  d.pelvis_yaw = 0.1;
+  const auto plain = nms::lateral_demands(p, r, d, 0);
+  p.stance_yaw_heading = 2.0;
+  const auto held = nms::lateral_demands(p, r, d, 0);
+  EXPECT_NEAR(held.hip_yaw[0], p.kp_yaw * (0.02 + 0.2 - 0.06) - p.kd_yaw * 0.3, 1e-12);
+  EXPECT_EQ(held.hip_yaw[1], plain.hip_yaw[1]);
+  const auto left = nms::lateral_demands(p, r, d, 1);
+  EXPECT_NEAR(left.hip_yaw[1], p.kp_yaw * (-0.01 + 0.2 - 0.01) + p.kd_yaw * 0.2, 1e-12);
+  EXPECT_EQ(left.hip_yaw[0], nms::lateral_demands(nms::LateralParams{}, r, d, 1).hip_yaw[0]);
+}
