@@ -2,8 +2,6 @@
 
 #include <cmath>
 #include <optional>
-
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +11,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "engine/physics_table.hpp"
 #include "model/nms/controller.hpp"
 #include "model/stand_controller.hpp"
 
@@ -133,35 +132,12 @@ ControllerConfig parse_controller_config(const std::string& text, const std::str
   if (root.contains("physics")) {
     const auto* ph = root["physics"].as_table();
     if (!ph) fail(file, "physics", "expected a table");
-    reject_unknown(*ph, file, "physics.",
-                   {"dt_s", "solver", "quickstep_iterations", "leg_collisions", "spin_friction_m", "friction"});
-    model::WorldOptions& w = cfg.physics.world;
-    cfg.physics.declared = true;
-    auto number = [&](const char* key, double lo, double hi) -> std::optional<double> {
-      if (!ph->contains(key)) return std::nullopt;
-      const auto v = (*ph)[key].value<double>();
-      const std::string k = std::string("physics.") + key;
-      if (!v || !std::isfinite(*v)) fail(file, k, "not a finite number");
-      if (*v < lo || *v > hi) fail(file, k, fmt::format("{} outside the allowed range [{}, {}]", *v, lo, hi));
-      return *v;
-    };
-    auto choice = [&](const char* key, const char* a, const char* b) -> std::optional<bool> {  // true = b
-      if (!ph->contains(key)) return std::nullopt;
-      const auto v = (*ph)[key].value<std::string>();
-      if (!v || (*v != a && *v != b)) fail(file, std::string("physics.") + key, fmt::format("must be \"{}\" or \"{}\"", a, b));
-      return *v == b;
-    };
-    if (auto v = number("dt_s", 1e-5, 0.005)) w.dt = *v;
-    if (auto v = choice("solver", "quickstep", "worldstep")) w.solver = *v ? model::Solver::WorldStep : model::Solver::QuickStep;
-    if (auto v = number("quickstep_iterations", 1, 1000)) {
-      if (*v != std::floor(*v)) fail(file, "physics.quickstep_iterations", "must be an integer");
-      w.quickstep_iterations = static_cast<int>(*v);
+    try {
+      read_physics_table(*ph, cfg.physics.world);
+    } catch (const PhysicsTableError& e) {
+      fail(file, e.key, e.what());
     }
-    if (auto v = choice("leg_collisions", "counted", "physical")) w.physical_leg_collisions = *v;
-    if (auto v = number("spin_friction_m", 0.0, 0.05)) w.spin_friction_m = *v;
-    if (auto v = choice("friction", "solver", "anchored")) w.friction = *v ? model::Friction::Anchored : model::Friction::Solver;
-    if (w.friction == model::Friction::Anchored && w.spin_friction_m > 0)
-      fail(file, "physics.friction", "\"anchored\" has no spinning friction (physics.spin_friction_m must be 0)");
+    cfg.physics.declared = true;
   }
   return cfg;
 }
@@ -219,12 +195,8 @@ std::string to_toml(const ControllerConfig& cfg) {
     s += fmt::format("\n[start]\nstate = \"{}\"\nlateral_mps = {}\nhip_roll_rad = {}\n", cfg.start.state,
                      cfg.start.lateral_mps, cfg.start.hip_roll_rad);
   if (cfg.physics.declared) {
-    const model::WorldOptions& w = cfg.physics.world;
-    s += fmt::format(
-        "\n[physics]\ndt_s = {}\nsolver = \"{}\"\nquickstep_iterations = {}\nleg_collisions = \"{}\"\n"
-        "spin_friction_m = {}\nfriction = \"{}\"\n",
-        w.dt, w.solver == model::Solver::WorldStep ? "worldstep" : "quickstep", w.quickstep_iterations,
-        w.physical_leg_collisions ? "physical" : "counted", w.spin_friction_m, model::friction_name(w.friction));
+    s += '\n';
+    s += physics_table_toml(cfg.physics.world);
   }
   return s;
 }

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "engine/physics_table.hpp"
 #include "engine/scenario_toml.hpp"
 
 namespace nw::engine::campaign {
@@ -434,19 +435,10 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
 
   // [physics]
   if (const auto* t = r.table(root, "", "physics", false)) {
-    r.allow(*t, "physics.", {"dt_s", "solver", "quickstep_iterations", "leg_collisions", "spin_friction_m", "friction"});
-    if (auto v = r.number(*t, "physics.", "dt_s", 1e-5, 0.005)) c.physics.dt = *v;
-    const std::string s = r.choice(*t, "physics.", "solver", {"quickstep", "worldstep"}, "quickstep");
-    c.physics.solver = s == "worldstep" ? model::Solver::WorldStep : model::Solver::QuickStep;
-    if (auto v = r.integer(*t, "physics.", "quickstep_iterations", 1, 1000))
-      c.physics.quickstep_iterations = static_cast<int>(*v);
-    c.physics.physical_leg_collisions =
-        r.choice(*t, "physics.", "leg_collisions", {"counted", "physical"}, "counted") == "physical";
-    if (auto v = r.number(*t, "physics.", "spin_friction_m", 0.0, 0.05)) c.physics.spin_friction_m = *v;
-    if (r.choice(*t, "physics.", "friction", {"solver", "anchored"}, "solver") == "anchored") {
-      c.physics.friction = model::Friction::Anchored;
-      if (c.physics.spin_friction_m > 0)
-        r.fail("physics.friction", "\"anchored\" has no spinning friction (physics.spin_friction_m must be 0)");
+    try {
+      read_physics_table(*t, c.physics);
+    } catch (const PhysicsTableError& e) {
+      r.fail(e.key, e.what());
     }
   }
 

@@ -623,6 +623,45 @@ TEST(CampaignConfig, FrictionIsAChoiceAndAnchoredFrictionHasNoSpinFriction) {
                       {"physics.friction", "spin_friction_m"});
 }
 
+// One [physics] reader (engine/physics_table.hpp) serves campaign configs and controller files: the
+// same table gives the same options in both, and the same bad entry the same key and message.
+TEST(CampaignConfig, PhysicsTableReadsAlikeInCampaignConfigsAndControllerFiles) {
+  const std::string ctrl = "[controller]\ntype = \"nms\"\n";
+  const std::string good =
+      "\n[physics]\ndt_s = 0.0005\nsolver = \"worldstep\"\nquickstep_iterations = 20\nleg_collisions = \"physical\"\n";
+  const auto w = parse_campaign_config(std::string(kAnalytic) + good, "c.toml", ".").physics;
+  const auto f = nw::engine::parse_controller_config(ctrl + good, "f.toml").physics.world;
+  EXPECT_EQ(w.dt, 0.0005);
+  EXPECT_EQ(f.dt, w.dt);
+  EXPECT_EQ(f.solver, w.solver);
+  EXPECT_EQ(f.quickstep_iterations, 20);
+  EXPECT_EQ(f.quickstep_iterations, w.quickstep_iterations);
+  EXPECT_EQ(f.physical_leg_collisions, w.physical_leg_collisions);
+  for (const std::string bad : {"dt_s = 0.01", "dt_s = nan", "solver = \"euler\"", "quickstep_iterations = 2.5",
+                                "quickstep_iterations = 0", "gravity = 9.8", "friction = 1"}) {
+    std::string campaign_msg, file_msg;
+    try {
+      parse_campaign_config(std::string(kAnalytic) + "\n[physics]\n" + bad + "\n", "c.toml", ".");
+    } catch (const CampaignError& e) {
+      campaign_msg = e.what();
+    }
+    try {
+      nw::engine::parse_controller_config(ctrl + "[physics]\n" + bad + "\n", "f.toml");
+    } catch (const std::exception& e) {
+      file_msg = e.what();
+    }
+    ASSERT_FALSE(campaign_msg.empty()) << bad;
+    ASSERT_FALSE(file_msg.empty()) << bad;
+    const std::string key = "physics." + bad.substr(0, bad.find(' '));
+    EXPECT_NE(campaign_msg.find(key), std::string::npos) << campaign_msg;
+    EXPECT_NE(file_msg.find(key), std::string::npos) << file_msg;
+    // The explanation after the key is the shared reader's, word for word.
+    const std::string tail = campaign_msg.substr(campaign_msg.find(key) + key.size());
+    EXPECT_NE(file_msg.find(tail.substr(tail.find_first_not_of("':, "))), std::string::npos)
+        << campaign_msg << " | " << file_msg;
+  }
+}
+
 TEST(CampaignConfig, InlineScenarioTakesTheAssistDeadBands) {
   const std::string text = replace(kRealStand, "torque_noise = true",
                                    "torque_noise = true\nlateral_assist = true\nlateral_assist_band_m = 0.03\n"

@@ -1,0 +1,84 @@
+#include "engine/physics_table.hpp"
+
+#include <cmath>
+#include <set>
+
+#include <fmt/format.h>
+
+namespace nw::engine {
+
+namespace {
+
+const std::set<std::string>& keys() {
+  static const std::set<std::string> k{"dt_s", "solver", "quickstep_iterations", "leg_collisions", "spin_friction_m",
+                                       "friction"};
+  return k;
+}
+
+std::string join(const std::set<std::string>& s) {
+  std::string out;
+  for (const auto& x : s) out += (out.empty() ? "" : ", ") + x;
+  return out;
+}
+
+[[noreturn]] void fail(const std::string& key, const std::string& message) {
+  throw PhysicsTableError("physics." + key, message);
+}
+
+const toml::node* get(const toml::table& t, const char* key) { return t.get(key); }
+
+bool number(const toml::table& t, const char* key, double lo, double hi, double& out) {
+  const toml::node* n = get(t, key);
+  if (!n) return false;
+  if (!n->is_number()) fail(key, "expected a number");
+  const double v = n->value<double>().value();
+  if (std::isnan(v)) fail(key, "NaN is not allowed");
+  if (!(v >= lo && v <= hi)) fail(key, fmt::format("{} outside the allowed range [{}, {}]", v, lo, hi));
+  out = v;
+  return true;
+}
+
+// true = `second`; absent keys leave `out` alone.
+bool choice(const toml::table& t, const char* key, const char* first, const char* second, bool& out) {
+  const toml::node* n = get(t, key);
+  if (!n) return false;
+  const std::string allowed = fmt::format("(allowed: {}, {})", first, second);
+  if (!n->is_string()) fail(key, "expected a string " + allowed);
+  const std::string v = n->value<std::string>().value();
+  if (v != first && v != second) fail(key, "'" + v + "' is not allowed " + allowed);
+  out = v == second;
+  return true;
+}
+
+}  // namespace
+
+void read_physics_table(const toml::table& t, model::WorldOptions& w) {
+  for (const auto& [k, v] : t)
+    if (!keys().count(std::string(k.str())))
+      fail(std::string(k.str()), "unknown key (allowed: " + join(keys()) + ")");
+  number(t, "dt_s", 1e-5, 0.005, w.dt);
+  bool b = w.solver == model::Solver::WorldStep;
+  if (choice(t, "solver", "quickstep", "worldstep", b)) w.solver = b ? model::Solver::WorldStep : model::Solver::QuickStep;
+  if (const toml::node* n = get(t, "quickstep_iterations")) {
+    if (!n->is_integer()) fail("quickstep_iterations", "expected an integer");
+    const std::int64_t v = n->value<std::int64_t>().value();
+    if (v < 1 || v > 1000) fail("quickstep_iterations", fmt::format("{} outside the allowed range [1, 1000]", v));
+    w.quickstep_iterations = static_cast<int>(v);
+  }
+  choice(t, "leg_collisions", "counted", "physical", w.physical_leg_collisions);
+  number(t, "spin_friction_m", 0.0, 0.05, w.spin_friction_m);
+  b = w.friction == model::Friction::Anchored;
+  if (choice(t, "friction", "solver", "anchored", b)) w.friction = b ? model::Friction::Anchored : model::Friction::Solver;
+  if (w.friction == model::Friction::Anchored && w.spin_friction_m > 0)
+    fail("friction", "\"anchored\" has no spinning friction (physics.spin_friction_m must be 0)");
+}
+
+std::string physics_table_toml(const model::WorldOptions& w) {
+  return fmt::format(
+      "[physics]\ndt_s = {}\nsolver = \"{}\"\nquickstep_iterations = {}\nleg_collisions = \"{}\"\n"
+      "spin_friction_m = {}\nfriction = \"{}\"\n",
+      w.dt, w.solver == model::Solver::WorldStep ? "worldstep" : "quickstep", w.quickstep_iterations,
+      w.physical_leg_collisions ? "physical" : "counted", w.spin_friction_m, model::friction_name(w.friction));
+}
+
+}  // namespace nw::engine
