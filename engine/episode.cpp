@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "engine/metrics/lateral.hpp"
+#include "engine/metrics/scuff.hpp"
 #include "engine/recorder.hpp"
 
 namespace nw::engine {
@@ -25,6 +26,22 @@ void orbit_step(metrics::LateralOrbitMeter& orbit, const model::World& w, double
     c = {cm.x(), cm.y(), cm.z()}, cv = {cmv.x(), cmv.y(), cmv.z()};
   }
   orbit.step(t, contact, feet, c, cv, yaw, compensation);
+}
+
+// Feeds the scuff meter one physics step; the COM and feet only at a contact onset.
+void scuff_step(metrics::ScuffMeter& scuff, const model::World& w, double t, double yaw) {
+  const std::array<bool, 2> contact{w.foot_contact(0).in_contact, w.foot_contact(1).in_contact};
+  std::array<std::array<double, 2>, 2> feet{};
+  std::array<double, 2> c{};
+  if (scuff.onset_pending(t, contact)) {
+    for (int f = 0; f < 2; ++f) {
+      const model::Vec3 p = w.link_pose(f == 0 ? model::kRFootBody : model::kLFootBody).p;
+      feet[static_cast<size_t>(f)] = {p.x(), p.y()};
+    }
+    const model::Vec3 cm = w.com();
+    c = {cm.x(), cm.y()};
+  }
+  scuff.step(t, contact, feet, c, yaw);
 }
 
 constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
@@ -118,6 +135,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     metrics::LateralOrbitMeter::Options orbit_opt;
     orbit_opt.gravity = std::abs(setup.robot.world.gravity);
     metrics::LateralOrbitMeter orbit(orbit_opt);
+    metrics::ScuffMeter scuff;
     double sum_pitch = 0, sum_roll_abs = 0;       // torso angles after the first second
     long torso_n = 0;
     const double weight = std::max(1e-9, robot_model.total_mass() * std::abs(setup.robot.world.gravity));
@@ -177,6 +195,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
         ++torso_n;
       }
       orbit_step(orbit, w, res.time_s, yaw, setup.lateral_assist.gravity_fraction_at(res.time_s));
+      scuff_step(scuff, w, res.time_s, yaw);
       if (w.leg_collision() && !colliding) ++res.leg_collisions;
       colliding = w.leg_collision();
       if (setup.on_step) setup.on_step(robot);
@@ -193,6 +212,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
       if (res.fell && setup.stop_at_fall) break;
     }
     res.orbit_touchdowns = orbit.touchdowns();
+    res.scuffs = static_cast<int>(scuff.scuffs());
     res.mean_orbit_speed_error_mps = orbit.mean_abs_speed_error_mps();
     res.mean_step_time_s = orbit.mean_step_time_s();
     if (res.steps > 0) {

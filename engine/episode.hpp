@@ -73,6 +73,9 @@ struct EpisodeResult {
   double mean_speed_mps = 0;      // COM displacement along the initial heading / time
   double heading_change_rad = 0;  // unwrapped waist yaw change
   int leg_collisions = 0;         // leg-leg collision events (rising edges)
+  // Contact onsets (after 0.2 s, 20 ms or more in the air) with the foot more than 5 cm behind the
+  // COM along the heading: toes hitting the ground in early swing (engine/metrics/scuff.hpp).
+  int scuffs = 0;
   int pushes = 0;                 // pushes started during the episode
   // Lateral assist effort: mean |lateral force| / (m g) + mean (|roll torque| + |yaw torque|) /
   // (m g x 0.5 m), over the steps (0 without assist): how much the springs hold the robot.

@@ -101,6 +101,9 @@ struct ObjectiveConfig {
   // exp(omega T); slow, long steps leave foot placement little to correct with.
   double step_time_weight = 0;
   double step_time_max = 0.5;  // [s]
+  // x scuffs per simulated second (EpisodeResult::scuffs: feet touching down behind the COM, toes
+  // hitting the ground in early swing) [s]
+  double scuff_weight = 0;
   // walk only: target speeds the trials cycle through (trial t at v_refs[t % n]; trials a multiple
   // of n), the authors' fitness averaged over a grid of speeds for optimizing the speed laws.
   // Empty: every trial at the job's v_ref (scenario or grid axis).

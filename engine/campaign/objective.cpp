@@ -38,6 +38,7 @@ double walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const 
   c += o.torso_weight * std::abs(r.mean_torso_pitch_rad - o.torso_pitch_ref);
   c += o.torso_roll_weight * r.mean_abs_torso_roll_rad;
   if (r.time_s > 0) c += o.collision_weight * r.leg_collisions / r.time_s;
+  if (r.time_s > 0) c += o.scuff_weight * r.scuffs / r.time_s;
   if (r.time_s > 0 && std::isfinite(r.heading_change_rad)) c += o.heading_weight * std::abs(r.heading_change_rad) / r.time_s;
   if (o.orbit_weight > 0)
     c += o.orbit_weight * (r.orbit_touchdowns > 0 && std::isfinite(r.mean_orbit_speed_error_mps) ? r.mean_orbit_speed_error_mps : 1.0);

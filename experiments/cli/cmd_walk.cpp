@@ -149,6 +149,7 @@ void run_walk(const WalkFlags& f) {
   j["mean_speed_mps"] = r.mean_speed_mps;
   j["heading_change_rad"] = r.heading_change_rad;
   j["leg_collisions"] = r.leg_collisions;
+  j["scuffs"] = r.scuffs;
   j["mean_torso_pitch_rad"] = r.mean_torso_pitch_rad;
   j["mean_abs_torso_roll_rad"] = r.mean_abs_torso_roll_rad;
   j["orbit_touchdowns"] = r.orbit_touchdowns;

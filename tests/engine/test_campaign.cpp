@@ -363,6 +363,13 @@ TEST(CampaignObjective, WalkAndStandFormulas) {
   EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 260.0 + 150.0);
   pen.assist_roll_weight = pen.assist_yaw_weight = 0;
   r.mean_assist_roll_Nm = r.mean_assist_yaw_Nm = 0;
+  // Scuffs, as a rate like the collisions: 3 over 5 s at weight 50.
+  r.scuffs = 3;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base);
+  pen.scuff_weight = 50;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 30.0);
+  pen.scuff_weight = 0;
+  r.scuffs = 0;
   r.time_s = 2.0;
   EXPECT_DOUBLE_EQ(stand_cost(r, 0.01, 2.0), 1.0);
   r.time_s = 1.0;
@@ -1016,6 +1023,12 @@ TEST(CampaignConfig, StepTimeFloorAndSpringChargesAreWalkPenaltiesWithRanges) {
             40.0);
   expect_config_error(replace(walk, "step_time_weight = 800", "assist_roll_weight = -2"),
                       {"objective.assist_roll_weight", "-2"});
+  EXPECT_EQ(parse_campaign_config(replace(walk, "step_time_weight = 800", "scuff_weight = 200"), "c.toml", ".")
+                .objective.scuff_weight,
+            200.0);
+  expect_config_error(replace(walk, "step_time_weight = 800", "scuff_weight = -1"), {"objective.scuff_weight", "-1"});
+  expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\nscuff_weight = 3"),
+                      {"objective.scuff_weight", "unknown key"});
   EXPECT_EQ(parse_campaign_config(replace(walk, "step_time_weight = 800", "assist_yaw_weight = 30"), "c.toml", ".")
                 .objective.assist_yaw_weight,
             30.0);

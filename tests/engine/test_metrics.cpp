@@ -10,6 +10,7 @@
 
 #include "engine/metrics/curvature.hpp"
 #include "engine/metrics/gait.hpp"
+#include "engine/metrics/scuff.hpp"
 #include "engine/metrics/heading.hpp"
 #include "engine/metrics/plot.hpp"
 #include "engine/metrics/report.hpp"
@@ -667,4 +668,38 @@ TEST(MetricsLateral, OnlineMeterFindsNoErrorOnTheOrbitAndTheSlowSwaysDeficit) {
   // no touch-down, no measure
   EXPECT_TRUE(std::isnan(LateralOrbitMeter{}.mean_abs_speed_error_mps()));
   EXPECT_TRUE(std::isnan(LateralOrbitMeter{}.mean_step_time_s()));
+}
+
+// Scuffs (engine/metrics/scuff.hpp): a contact onset counts when the foot is more than 5 cm behind
+// the COM along the heading, after 0.2 s, and once per chatter (onsets within 20 ms of the foot's
+// last contact are the same touch); a step landing in front never counts.
+TEST(ScuffMeter, CountsOnsetsBehindTheComOncePerChatter) {
+  using nw::engine::metrics::ScuffMeter;
+  ScuffMeter m;
+  const double dt = 0.001;
+  const std::array<double, 2> com{1.0, 0.0};
+  // Heading 90 deg (walking along +y): "behind" is y below the COM's.
+  const double yaw = M_PI / 2;
+  auto feed = [&](double t0, double t1, std::array<bool, 2> c, double right_y) {
+    for (double t = t0; t < t1 - 1e-12; t += dt) m.step(t, c, {{{1.0, right_y}, {1.0, 0.0}}}, com, yaw);
+  };
+  feed(0.0, 0.1, {false, true}, -0.2);   // lifted at the start
+  feed(0.1, 0.15, {true, true}, -0.2);   // an onset behind, but before 0.2 s: the start settling
+  EXPECT_EQ(m.scuffs(), 0u);
+  feed(0.15, 0.3, {false, true}, -0.2);
+  feed(0.3, 0.31, {true, true}, -0.2);   // the toe hits 20 cm behind: a scuff
+  EXPECT_EQ(m.scuffs(), 1u);
+  for (int i = 0; i < 5; ++i) {          // it chatters: 5 ms up, 5 ms down, still one
+    feed(0.31 + 0.01 * i, 0.315 + 0.01 * i, {false, true}, -0.2);
+    feed(0.315 + 0.01 * i, 0.32 + 0.01 * i, {true, true}, -0.2);
+  }
+  EXPECT_EQ(m.scuffs(), 1u);
+  feed(0.36, 0.5, {false, true}, -0.2);
+  feed(0.5, 0.6, {true, true}, -0.04);   // lands 4 cm behind: within the margin, no scuff
+  feed(0.6, 0.8, {false, true}, 0.1);
+  feed(0.8, 0.9, {true, true}, 0.15);    // a step in front: none
+  EXPECT_EQ(m.scuffs(), 1u);
+  feed(0.9, 1.0, {false, true}, -0.1);
+  feed(1.0, 1.1, {true, true}, -0.1);    // a second toe hit
+  EXPECT_EQ(m.scuffs(), 2u);
 }
