@@ -1,7 +1,8 @@
 // The committed straight-walking reference (results/reference/straight.toml) walking released
-// from its declared start (docs/walking.md). A regression floor, not the acceptance: the
-// floor is well below what the file was measured to do (docs/walking.md, "Session 4"), so a
-// change that breaks the walking (a sign, a sensor, the muscles, the start) fails it.
+// from its declared start under its declared physics (docs/walking.md). A regression floor, not the
+// issue's acceptance: the floor is well below what the file was measured to do (docs/walking.md,
+// "Session 13"), so a change that breaks the walking (a sign, a sensor, the muscles, the start, the
+// physics) fails it.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -16,12 +17,14 @@ TEST(StraightReference, WalksReleasedFromItsDeclaredStart) {
   const std::string file = std::string(NW_SOURCE_DIR) + "/results/reference/straight.toml";
   const engine::ControllerConfig cfg = engine::load_controller_config(file);
   ASSERT_EQ(cfg.start.state, "walking") << file << " should declare its walking start";
+  ASSERT_TRUE(cfg.physics.declared) << file << " should declare the physics it was optimized in";
   const auto spec = engine::make_controller(cfg);
   double total = 0;
   for (std::uint64_t seed : {1, 2, 3}) {
     engine::EpisodeSetup setup;
     setup.duration_s = 20.0;
     setup.robot.torque_noise = true;
+    setup.robot.world = cfg.physics.world;
     setup.command = [](double) { return model::Command{0.65, 0.0}; };
     engine::apply_declared_start(setup, cfg.start);
     ASSERT_FALSE(setup.lateral_assist.enabled);
@@ -32,5 +35,5 @@ TEST(StraightReference, WalksReleasedFromItsDeclaredStart) {
     EXPECT_LT(r.mean_speed_mps, 1.0) << "seed " << seed;
     total += r.time_s;
   }
-  EXPECT_GE(total / 3.0, 6.0);  // measured 9.7 s (20.0, 5.0, 4.1) with stage 9m's best
+  EXPECT_GE(total / 3.0, 6.0);  // measured 9.3 s (5.7, 16.9, 5.2; 0.73-0.95 m/s) with stage 14h's validated best
 }
