@@ -12,36 +12,28 @@
 namespace nw::engine {
 namespace {
 
-// Feeds the lateral orbit meter one physics step; the COM and feet only at a touch-down.
-void orbit_step(metrics::LateralOrbitMeter& orbit, const model::World& w, double t, double yaw, double compensation) {
+// Feeds the lateral orbit and scuff meters one physics step; the feet and the COM are read only
+// when one of them registers a touch-down this step.
+void touchdown_meters_step(metrics::LateralOrbitMeter& orbit, metrics::ScuffMeter& scuff, const model::World& w,
+                           double t, double yaw, double compensation) {
   const std::array<bool, 2> contact{w.foot_contact(0).in_contact, w.foot_contact(1).in_contact};
   std::array<std::array<double, 3>, 2> feet{};
   std::array<double, 3> c{}, cv{};
-  if (orbit.strike_pending(t, contact)) {
+  const bool strike = orbit.strike_pending(t, contact);
+  if (strike || scuff.onset_pending(t, contact)) {
     for (int f = 0; f < 2; ++f) {
       const model::Vec3 p = w.link_pose(f == 0 ? model::kRFootBody : model::kLFootBody).p;
       feet[static_cast<size_t>(f)] = {p.x(), p.y(), p.z()};
     }
-    const model::Vec3 cm = w.com(), cmv = w.com_velocity();
-    c = {cm.x(), cm.y(), cm.z()}, cv = {cmv.x(), cmv.y(), cmv.z()};
+    const model::Vec3 cm = w.com();
+    c = {cm.x(), cm.y(), cm.z()};
+    if (strike) {
+      const model::Vec3 cmv = w.com_velocity();
+      cv = {cmv.x(), cmv.y(), cmv.z()};
+    }
   }
   orbit.step(t, contact, feet, c, cv, yaw, compensation);
-}
-
-// Feeds the scuff meter one physics step; the COM and feet only at a contact onset.
-void scuff_step(metrics::ScuffMeter& scuff, const model::World& w, double t, double yaw) {
-  const std::array<bool, 2> contact{w.foot_contact(0).in_contact, w.foot_contact(1).in_contact};
-  std::array<std::array<double, 2>, 2> feet{};
-  std::array<double, 2> c{};
-  if (scuff.onset_pending(t, contact)) {
-    for (int f = 0; f < 2; ++f) {
-      const model::Vec3 p = w.link_pose(f == 0 ? model::kRFootBody : model::kLFootBody).p;
-      feet[static_cast<size_t>(f)] = {p.x(), p.y()};
-    }
-    const model::Vec3 cm = w.com();
-    c = {cm.x(), cm.y()};
-  }
-  scuff.step(t, contact, feet, c, yaw);
+  scuff.step(t, contact, {{{feet[0][0], feet[0][1]}, {feet[1][0], feet[1][1]}}}, {c[0], c[1]}, yaw);
 }
 
 constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
@@ -194,8 +186,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
         sum_roll_abs += std::abs(std::atan2(Rt(2, 1), Rt(2, 2)));
         ++torso_n;
       }
-      orbit_step(orbit, w, res.time_s, yaw, setup.lateral_assist.gravity_fraction_at(res.time_s));
-      scuff_step(scuff, w, res.time_s, yaw);
+      touchdown_meters_step(orbit, scuff, w, res.time_s, yaw, setup.lateral_assist.gravity_fraction_at(res.time_s));
       if (w.leg_collision() && !colliding) ++res.leg_collisions;
       colliding = w.leg_collision();
       if (setup.on_step) setup.on_step(robot);
