@@ -22,18 +22,14 @@ class ScuffMeter {
   // Whether step() at time t with these contacts may count a scuff (an onset after min_air_s in the
   // air, from from_s on): callers compute the COM and feet only then.
   bool onset_pending(double t, const std::array<bool, 2>& contact) const {
-    if (t < o_.from_s) return false;
-    for (std::size_t k = 0; k < 2; ++k)
-      if (contact[k] && !in_contact_[k] && t - last_contact_t_[k] >= o_.min_air_s) return true;
-    return false;
+    return onset(0, t, contact) || onset(1, t, contact);
   }
   // foot_xy: the feet's points (ankles), com_xy: the COM, yaw: the heading (waist yaw); only read
   // when onset_pending was true.
   void step(double t, const std::array<bool, 2>& contact, const std::array<std::array<double, 2>, 2>& foot_xy,
             const std::array<double, 2>& com_xy, double yaw) {
-    const bool pending = onset_pending(t, contact);
     for (std::size_t k = 0; k < 2; ++k) {
-      if (pending && contact[k] && !in_contact_[k] && t - last_contact_t_[k] >= o_.min_air_s) {
+      if (onset(k, t, contact)) {
         const double ahead = std::cos(yaw) * (foot_xy[k][0] - com_xy[0]) + std::sin(yaw) * (foot_xy[k][1] - com_xy[1]);
         if (ahead < -o_.behind_m) ++n_;
       }
@@ -44,6 +40,10 @@ class ScuffMeter {
   std::size_t scuffs() const { return n_; }
 
  private:
+  // Foot k touches down at t after min_air_s in the air, from from_s on.
+  bool onset(std::size_t k, double t, const std::array<bool, 2>& contact) const {
+    return t >= o_.from_s && contact[k] && !in_contact_[k] && t - last_contact_t_[k] >= o_.min_air_s;
+  }
   Options o_;
   std::array<bool, 2> in_contact_{true, true};
   std::array<double, 2> last_contact_t_{0.0, 0.0};

@@ -286,14 +286,25 @@ TEST(NmsReflexes, SwingAdductionCapIsMirrored) {
   EXPECT_NEAR(dem.hip_roll_ref[1], p.kp_lambda * (0.1 - 0.04), 1e-12);
 }
 
+// The hip yaw variants' common case: turning references (0.02, -0.01), the hip yaw angles (0.06, 0.01)
+// (the right hip turned by 0.06), the pelvis turned 0.1 rad left of the start heading, every variant off.
+struct YawCase {
+  nms::LateralParams p;
+  nms::LateralRefs r;
+  nms::SensoryInputs d;
+};
+YawCase yaw_case() {
+  YawCase c;
+  c.r.yaw = {0.02, -0.01};
+  c.d.hip_yaw = {0.06, 0.01};
+  c.d.pelvis_yaw = 0.1;
+  return c;
+}
+
 // Variant lat.swing_yaw_follow: the swing hip's yaw reference is the stance hip's angle times the
 // factor (added to the turning reference); the stance leg's rule is unchanged.
 TEST(NmsReflexes, SwingYawFollowsTheStanceHip) {
-  nms::LateralParams p;
-  nms::LateralRefs r;
-  r.yaw = {0.02, -0.01};
-  nms::SensoryInputs d;
-  d.hip_yaw = {0.06, 0.01};  // right stance hip turned by 0.06
+  auto [p, r, d] = yaw_case();  // right stance hip turned by 0.06
   const auto plain = nms::lateral_demands(p, r, d, 0);
   p.swing_yaw_follow = 1.0;
   const auto follow = nms::lateral_demands(p, r, d, 0);
@@ -307,12 +318,7 @@ TEST(NmsReflexes, SwingYawFollowsTheStanceHip) {
 // Variant lat.swing_yaw_heading: the swing hip's yaw reference turns the swing foot back towards the
 // start heading by the factor times the pelvis yaw; the stance leg's rule is unchanged.
 TEST(NmsReflexes, SwingYawTurnsTheSwingFootBackToTheHeading) {
-  nms::LateralParams p;
-  nms::LateralRefs r;
-  r.yaw = {0.02, -0.01};
-  nms::SensoryInputs d;
-  d.hip_yaw = {0.06, 0.01};
-  d.pelvis_yaw = 0.1;  // the pelvis has turned 0.1 rad left of the start heading
+  auto [p, r, d] = yaw_case();  // the pelvis has turned 0.1 rad left of the start heading
   const auto plain = nms::lateral_demands(p, r, d, 0);
   p.swing_yaw_heading = 1.0;
   const auto held = nms::lateral_demands(p, r, d, 0);
@@ -329,13 +335,8 @@ TEST(NmsReflexes, SwingYawTurnsTheSwingFootBackToTheHeading) {
 // yaw, so a pelvis turned left (positive) is turned back by a positive (external) demand on the
 // stance hip; the swing leg's rule is unchanged.
 TEST(NmsReflexes, StanceYawTurnsThePelvisBackToTheHeading) {
-  nms::LateralParams p;
-  nms::LateralRefs r;
-  r.yaw = {0.02, -0.01};
-  nms::SensoryInputs d;
-  d.hip_yaw = {0.06, 0.01};
+  auto [p, r, d] = yaw_case();
   d.hip_yaw_rate = {0.3, -0.2};
-  d.pelvis_yaw = 0.1;
   const auto plain = nms::lateral_demands(p, r, d, 0);
   p.stance_yaw_heading = 2.0;
   const auto held = nms::lateral_demands(p, r, d, 0);
