@@ -7,6 +7,7 @@
 
 #include "engine/metrics/lateral.hpp"
 #include "engine/metrics/scuff.hpp"
+#include "engine/metrics/speed.hpp"
 #include "engine/recorder.hpp"
 
 namespace nw::engine {
@@ -128,6 +129,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     orbit_opt.gravity = std::abs(setup.robot.world.gravity);
     metrics::LateralOrbitMeter orbit(orbit_opt);
     metrics::ScuffMeter scuff;
+    metrics::SpeedTrackingMeter speed;
     double sum_pitch = 0, sum_roll_abs = 0;       // torso angles after the first second
     long torso_n = 0;
     const double weight = std::max(1e-9, robot_model.total_mass() * std::abs(setup.robot.world.gravity));
@@ -187,6 +189,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
         ++torso_n;
       }
       touchdown_meters_step(orbit, scuff, w, res.time_s, yaw, setup.lateral_assist.gravity_fraction_at(res.time_s));
+      speed.step(res.time_s, dt, (w.com() - com0).dot(fwd), command.v_ref);
       if (w.leg_collision() && !colliding) ++res.leg_collisions;
       colliding = w.leg_collision();
       if (setup.on_step) setup.on_step(robot);
@@ -206,6 +209,8 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     res.scuffs = static_cast<int>(scuff.scuffs());
     res.mean_orbit_speed_error_mps = orbit.mean_abs_speed_error_mps();
     res.mean_step_time_s = orbit.mean_step_time_s();
+    res.speed_windows = speed.windows();
+    res.mean_speed_error_mps = speed.mean_abs_error_mps();
     if (res.steps > 0) {
       const double n = static_cast<double>(res.steps);
       res.mean_assist_force_N = sum_f / n;

@@ -91,6 +91,10 @@ struct EpisodeResult {
   // Mean step time over the same touch-downs (the other foot's last step to this one; NaN
   // without one): the cadence, 1 / steps per second.
   double mean_step_time_s = 0;
+  // Speed tracking (engine/metrics/speed.hpp): over 1 s windows from 1 s on, the mean |COM speed
+  // along the initial heading - the mean commanded v_ref| (NaN without a complete window).
+  std::size_t speed_windows = 0;
+  double mean_speed_error_mps = 0;
   long steps = 0;
   double controller_s = 0;            // wall time spent in the controller's update()
   std::uint64_t trajectory_hash = 0;  // FNV-1a over the state after every step

@@ -104,6 +104,9 @@ struct ObjectiveConfig {
   // x scuffs per simulated second (EpisodeResult::scuffs: feet touching down behind the COM, toes
   // hitting the ground in early swing) [s]
   double scuff_weight = 0;
+  // x the mean speed-tracking error (EpisodeResult::mean_speed_error_mps: |1 s window speed - v_ref|
+  // from 1 s on; 1 m/s when no window was complete) [s/m]
+  double speed_weight = 0;
   // walk only: target speeds the trials cycle through (trial t at v_refs[t % n]; trials a multiple
   // of n), the authors' fitness averaged over a grid of speeds for optimizing the speed laws.
   // Empty: every trial at the job's v_ref (scenario or grid axis).

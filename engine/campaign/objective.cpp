@@ -42,6 +42,8 @@ double walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const 
   if (r.time_s > 0 && std::isfinite(r.heading_change_rad)) c += o.heading_weight * std::abs(r.heading_change_rad) / r.time_s;
   if (o.orbit_weight > 0)
     c += o.orbit_weight * (r.orbit_touchdowns > 0 && std::isfinite(r.mean_orbit_speed_error_mps) ? r.mean_orbit_speed_error_mps : 1.0);
+  if (o.speed_weight > 0)
+    c += o.speed_weight * (r.speed_windows > 0 && std::isfinite(r.mean_speed_error_mps) ? r.mean_speed_error_mps : 1.0);
   if (o.step_time_weight > 0) {
     const double step_s = std::isfinite(r.mean_step_time_s) ? r.mean_step_time_s : 1.0;
     c += o.step_time_weight * std::max(0.0, step_s - o.step_time_max);

@@ -157,6 +157,9 @@ void run_walk(const WalkFlags& f) {
       std::isfinite(r.mean_orbit_speed_error_mps) ? nlohmann::json(r.mean_orbit_speed_error_mps) : nlohmann::json(nullptr);
   j["mean_step_time_s"] =
       std::isfinite(r.mean_step_time_s) ? nlohmann::json(r.mean_step_time_s) : nlohmann::json(nullptr);
+  j["speed_windows"] = r.speed_windows;
+  j["mean_speed_error_mps"] =
+      std::isfinite(r.mean_speed_error_mps) ? nlohmann::json(r.mean_speed_error_mps) : nlohmann::json(nullptr);
   if (setup.lateral_assist.enabled)
     j["assist"] = {{"effort", r.assist_effort}, {"mean_force_N", r.mean_assist_force_N},
                    {"mean_roll_Nm", r.mean_assist_roll_Nm}, {"mean_yaw_Nm", r.mean_assist_yaw_Nm}};

@@ -370,6 +370,16 @@ TEST(CampaignObjective, WalkAndStandFormulas) {
   EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 30.0);
   pen.scuff_weight = 0;
   r.scuffs = 0;
+  // Speed tracking: weight x the mean window error; no complete window counts 1 m/s.
+  r.speed_windows = 4;
+  r.mean_speed_error_mps = 0.25;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base);
+  pen.speed_weight = 600;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 150.0);
+  r.speed_windows = 0;
+  r.mean_speed_error_mps = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 600.0);
+  pen.speed_weight = 0;
   r.time_s = 2.0;
   EXPECT_DOUBLE_EQ(stand_cost(r, 0.01, 2.0), 1.0);
   r.time_s = 1.0;
@@ -1027,6 +1037,12 @@ TEST(CampaignConfig, StepTimeFloorAndSpringChargesAreWalkPenaltiesWithRanges) {
                 .objective.scuff_weight,
             200.0);
   expect_config_error(replace(walk, "step_time_weight = 800", "scuff_weight = -1"), {"objective.scuff_weight", "-1"});
+  EXPECT_EQ(parse_campaign_config(replace(walk, "step_time_weight = 800", "speed_weight = 600"), "c.toml", ".")
+                .objective.speed_weight,
+            600.0);
+  expect_config_error(replace(walk, "step_time_weight = 800", "speed_weight = nan"), {"objective.speed_weight"});
+  expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\nspeed_weight = 3"),
+                      {"objective.speed_weight", "unknown key"});
   expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\nscuff_weight = 3"),
                       {"objective.scuff_weight", "unknown key"});
   EXPECT_EQ(parse_campaign_config(replace(walk, "step_time_weight = 800", "assist_yaw_weight = 30"), "c.toml", ".")

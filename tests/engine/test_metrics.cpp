@@ -11,6 +11,7 @@
 #include "engine/metrics/curvature.hpp"
 #include "engine/metrics/gait.hpp"
 #include "engine/metrics/scuff.hpp"
+#include "engine/metrics/speed.hpp"
 #include "engine/metrics/heading.hpp"
 #include "engine/metrics/plot.hpp"
 #include "engine/metrics/report.hpp"
@@ -702,4 +703,25 @@ TEST(ScuffMeter, CountsOnsetsBehindTheComOncePerChatter) {
   feed(0.9, 1.0, {false, true}, -0.1);
   feed(1.0, 1.1, {true, true}, -0.1);    // a second toe hit
   EXPECT_EQ(m.scuffs(), 2u);
+}
+
+// Speed tracking (engine/metrics/speed.hpp): 1 s windows from 1 s on, each |window speed - mean
+// v_ref over the window|; the first second and an incomplete last window do not count.
+TEST(SpeedTrackingMeter, MeansTheWindowErrorsAgainstTheCommand) {
+  using nw::engine::metrics::SpeedTrackingMeter;
+  SpeedTrackingMeter m;
+  EXPECT_TRUE(std::isnan(m.mean_abs_error_mps()));
+  const double dt = 0.001;
+  double x = 0;
+  // 0-1 s at 3 m/s (ignored), 1-2 s at 1.0 m/s, 2-3 s at 0.5 m/s, all commanded 0.65;
+  // 3-4 s at 0.4 m/s commanded 0.4 then 0.9 (mean 0.65); 4-4.5 s at 2 m/s (incomplete).
+  for (int k = 1; k <= 4500; ++k) {
+    const double t = k * dt;
+    const double v = t <= 1.0 + 1e-9 ? 3.0 : t <= 2.0 + 1e-9 ? 1.0 : t <= 3.0 + 1e-9 ? 0.5 : t <= 4.0 + 1e-9 ? 0.4 : 2.0;
+    const double v_ref = t > 3.0 + 1e-9 && t <= 4.0 + 1e-9 ? (t <= 3.5 + 1e-9 ? 0.4 : 0.9) : 0.65;
+    x += v * dt;
+    m.step(t, dt, x, v_ref);
+  }
+  ASSERT_EQ(m.windows(), 3u);
+  EXPECT_NEAR(m.mean_abs_error_mps(), (0.35 + 0.15 + 0.25) / 3.0, 1e-6);
 }

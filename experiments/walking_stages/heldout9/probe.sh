@@ -1,6 +1,7 @@
 #!/bin/bash
 # usage: probe.sh CONTROLLER SCEN [extra walk args]; over seeds 201-206 (SEEDS="..." to change):
-# mean time walked, each seed's time, leg contacts and scuffs in all, mean speed, mean step time, torso pitch,
+# mean time walked, each seed's time, leg contacts and scuffs in all, mean speed, mean speed-tracking
+# error (1 s windows; walks without one left out), mean step time, torso pitch,
 # and (under the assist) the roll and yaw springs' mean torques.
 C=$1; S=$2; shift 2
 cd "$(dirname "$0")/../../.."
@@ -12,8 +13,10 @@ while i<len(txt):
     if i>=len(txt): break
     o,i=dec.raw_decode(txt,i); rs.append(o)
 n=len(rs); t=[r["time_s"] for r in rs]
-line="mean %.2f s [%s] contacts %d scuffs %d speed %.2f step %.2f s pitch %.2f" % (sum(t)/n, " ".join("%.1f"%x for x in t),
+te=[r["mean_speed_error_mps"] for r in rs if r.get("mean_speed_error_mps") is not None]
+line="mean %.2f s [%s] contacts %d scuffs %d speed %.2f track %.2f step %.2f s pitch %.2f" % (sum(t)/n, " ".join("%.1f"%x for x in t),
     sum(r["leg_collisions"] for r in rs), sum(r.get("scuffs", 0) for r in rs), sum(r["mean_speed_mps"] for r in rs)/n,
+    sum(te)/len(te) if te else float("nan"),
     sum((r["mean_step_time_s"] or 0) for r in rs)/n, sum(r["mean_torso_pitch_rad"] for r in rs)/n)
 if all("assist" in r for r in rs):
     line+=" roll %.2f N m yaw %.2f N m" % (sum(r["assist"]["mean_roll_Nm"] for r in rs)/n, sum(r["assist"]["mean_yaw_Nm"] for r in rs)/n)
