@@ -38,15 +38,15 @@ bool number(const toml::table& t, const char* key, double lo, double hi, double&
   return true;
 }
 
-// true = `second`; absent keys leave `out` alone.
-bool choice(const toml::table& t, const char* key, const char* first, const char* second, bool& out) {
+// true = names[1]; absent keys leave `out` alone.
+bool choice(const toml::table& t, const char* key, const std::array<std::string_view, 2>& names, bool& out) {
   const toml::node* n = get(t, key);
   if (!n) return false;
-  const std::string allowed = fmt::format("(allowed: {}, {})", first, second);
+  const std::string allowed = fmt::format("(allowed: {}, {})", names[0], names[1]);
   if (!n->is_string()) fail(key, "expected a string " + allowed);
   const std::string v = n->value<std::string>().value();
-  if (v != first && v != second) fail(key, "'" + v + "' is not allowed " + allowed);
-  out = v == second;
+  if (v != names[0] && v != names[1]) fail(key, "'" + v + "' is not allowed " + allowed);
+  out = v == names[1];
   return true;
 }
 
@@ -58,17 +58,17 @@ void read_physics_table(const toml::table& t, model::WorldOptions& w) {
       fail(std::string(k.str()), "unknown key (allowed: " + join(keys()) + ")");
   number(t, "dt_s", 1e-5, 0.005, w.dt);
   bool b = w.solver == model::Solver::WorldStep;
-  if (choice(t, "solver", "quickstep", "worldstep", b)) w.solver = b ? model::Solver::WorldStep : model::Solver::QuickStep;
+  if (choice(t, "solver", model::kSolverNames, b)) w.solver = b ? model::Solver::WorldStep : model::Solver::QuickStep;
   if (const toml::node* n = get(t, "quickstep_iterations")) {
     if (!n->is_integer()) fail("quickstep_iterations", "expected an integer");
     const std::int64_t v = n->value<std::int64_t>().value();
     if (v < 1 || v > 1000) fail("quickstep_iterations", fmt::format("{} outside the allowed range [1, 1000]", v));
     w.quickstep_iterations = static_cast<int>(v);
   }
-  choice(t, "leg_collisions", "counted", "physical", w.physical_leg_collisions);
+  choice(t, "leg_collisions", model::kLegCollisionNames, w.physical_leg_collisions);
   number(t, "spin_friction_m", 0.0, 0.05, w.spin_friction_m);
   b = w.friction == model::Friction::Anchored;
-  if (choice(t, "friction", "solver", "anchored", b)) w.friction = b ? model::Friction::Anchored : model::Friction::Solver;
+  if (choice(t, "friction", model::kFrictionNames, b)) w.friction = b ? model::Friction::Anchored : model::Friction::Solver;
   if (w.friction == model::Friction::Anchored && w.spin_friction_m > 0)
     fail("friction", "\"anchored\" has no spinning friction (physics.spin_friction_m must be 0)");
 }
@@ -77,8 +77,8 @@ std::string physics_table_toml(const model::WorldOptions& w) {
   return fmt::format(
       "[physics]\ndt_s = {}\nsolver = \"{}\"\nquickstep_iterations = {}\nleg_collisions = \"{}\"\n"
       "spin_friction_m = {}\nfriction = \"{}\"\n",
-      w.dt, w.solver == model::Solver::WorldStep ? "worldstep" : "quickstep", w.quickstep_iterations,
-      w.physical_leg_collisions ? "physical" : "counted", w.spin_friction_m, model::friction_name(w.friction));
+      w.dt, model::kSolverNames[static_cast<std::size_t>(w.solver)], w.quickstep_iterations,
+      model::kLegCollisionNames[w.physical_leg_collisions ? 1 : 0], w.spin_friction_m, model::friction_name(w.friction));
 }
 
 }  // namespace nw::engine

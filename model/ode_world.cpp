@@ -92,7 +92,7 @@ std::string solver_name(const WorldOptions& o) {
   return "dWorldQuickStep-" + std::to_string(o.quickstep_iterations);
 }
 
-std::string friction_name(Friction f) { return f == Friction::Anchored ? "anchored" : "solver"; }
+std::string friction_name(Friction f) { return std::string(kFrictionNames[static_cast<std::size_t>(f)]); }
 
 dSurfaceParameters contact_surface(const ContactSpec& cs, double h, double spin_friction_m) {
   dSurfaceParameters s{};

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <ode/ode.h>
@@ -50,7 +51,13 @@ struct WorldOptions {
   double spin_friction_m = 0.0;
   Friction friction = Friction::Solver;  // Anchored: spin_friction_m must be 0
 };
-std::string friction_name(Friction f);  // "solver" or "anchored"
+// The names configs ([physics]) and command-line flags give the two-valued physics options, indexed
+// by the option's value: Solver, physical_leg_collisions (false, true), Friction. One table, read by
+// engine/physics_table (files) and the CLI's PhysicsFlags (flags).
+inline constexpr std::array<std::string_view, 2> kSolverNames{"quickstep", "worldstep"};
+inline constexpr std::array<std::string_view, 2> kLegCollisionNames{"counted", "physical"};
+inline constexpr std::array<std::string_view, 2> kFrictionNames{"solver", "anchored"};
+std::string friction_name(Friction f);  // kFrictionNames[f]
 
 std::string solver_name(const WorldOptions& o);
 

@@ -2,16 +2,23 @@
 
 namespace nw::cli {
 
+namespace {
+// A flag's check against one of ode_world's name tables.
+CLI::IsMember one_of(const std::array<std::string_view, 2>& names) {
+  return CLI::IsMember(std::vector<std::string>{std::string(names[0]), std::string(names[1])});
+}
+}  // namespace
+
 void PhysicsFlags::add(CLI::App& app) {
   dt_opt = (app.add_option("--dt", dt, "physics step [s]")->check(finite_range(1e-5, 0.005))->capture_default_str());
   solver_opt = (app.add_option("--solver", solver, "ODE solver: quickstep or worldstep")
-                      ->check(CLI::IsMember({"quickstep", "worldstep"}))
+                      ->check(one_of(model::kSolverNames))
                       ->capture_default_str());
   iterations_opt = (
       app.add_option("--iterations", iterations, "QuickStep iterations")->check(CLI::Range(1, 1000))->capture_default_str());
   leg_opt = (app.add_option("--leg-collisions", leg_collisions,
                                  "leg-leg contacts: counted (no force, as in the authors' simulator) or physical (solid)")
-                      ->check(CLI::IsMember({"counted", "physical"}))
+                      ->check(one_of(model::kLegCollisionNames))
                       ->capture_default_str());
   spin_opt = (
       app.add_option("--spin-friction", spin_friction_m,
@@ -21,7 +28,7 @@ void PhysicsFlags::add(CLI::App& app) {
   friction_opt = (app.add_option("--friction", friction,
                                  "foot-ground friction: solver (ODE's friction rows) or anchored (stick-slip springs at "
                                  "the sole corners; docs/physics.md)")
-                      ->check(CLI::IsMember({"solver", "anchored"}))
+                      ->check(one_of(model::kFrictionNames))
                       ->capture_default_str());
 }
 
@@ -29,11 +36,11 @@ model::WorldOptions PhysicsFlags::options(const model::WorldOptions* declared) c
   model::WorldOptions o = declared ? *declared : model::WorldOptions{};
   auto set = [&](const CLI::Option* flag) { return !declared || !flag || flag->count() > 0; };
   if (set(dt_opt)) o.dt = dt;
-  if (set(solver_opt)) o.solver = solver == "worldstep" ? model::Solver::WorldStep : model::Solver::QuickStep;
+  if (set(solver_opt)) o.solver = solver == model::kSolverNames[1] ? model::Solver::WorldStep : model::Solver::QuickStep;
   if (set(iterations_opt)) o.quickstep_iterations = iterations;
-  if (set(leg_opt)) o.physical_leg_collisions = leg_collisions == "physical";
+  if (set(leg_opt)) o.physical_leg_collisions = leg_collisions == model::kLegCollisionNames[1];
   if (set(spin_opt)) o.spin_friction_m = spin_friction_m;
-  if (set(friction_opt)) o.friction = friction == "anchored" ? model::Friction::Anchored : model::Friction::Solver;
+  if (set(friction_opt)) o.friction = friction == model::kFrictionNames[1] ? model::Friction::Anchored : model::Friction::Solver;
   if (o.friction == model::Friction::Anchored && o.spin_friction_m > 0)
     throw CLI::ValidationError("--friction", "anchored friction has no --spin-friction (use 0)");
   return o;

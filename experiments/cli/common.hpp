@@ -34,12 +34,13 @@ inline CLI::Validator finite_range(double lo, double hi) {
 
 // Physics options shared by walk and bench.
 struct PhysicsFlags {
-  double dt = 0.001;
-  std::string solver = "quickstep";
-  int iterations = 10;
-  std::string leg_collisions = "counted";
-  double spin_friction_m = 0.0;
-  std::string friction = "solver";
+  // defaults: model::WorldOptions's
+  double dt = model::WorldOptions{}.dt;
+  std::string solver{model::kSolverNames[static_cast<std::size_t>(model::WorldOptions{}.solver)]};
+  int iterations = model::WorldOptions{}.quickstep_iterations;
+  std::string leg_collisions{model::kLegCollisionNames[model::WorldOptions{}.physical_leg_collisions ? 1 : 0]};
+  double spin_friction_m = model::WorldOptions{}.spin_friction_m;
+  std::string friction{model::kFrictionNames[static_cast<std::size_t>(model::WorldOptions{}.friction)]};
   // set by add(): a flag given on the command line overrides a controller file's declared physics
   CLI::Option *dt_opt = nullptr, *solver_opt = nullptr, *iterations_opt = nullptr, *leg_opt = nullptr,
               *spin_opt = nullptr, *friction_opt = nullptr;
