@@ -95,7 +95,7 @@ std::vector<JobValidation> validate_campaign(const std::string& dir, const Valid
     std::string csv = "job,validation_rank,train_rank,source,train_cost,validation_cost,validation_cost_sd,"
                       "validation_cost_se,completed,trials,first_trial,mean_time_s,mean_distance_m,mean_speed_mps,"
                       "diverged";
-    for (const auto& n : free_names) csv += "," + optim::csv_field(n);
+    for (const auto& n : free_names) csv.append(",").append(optim::csv_field(n));
     csv += "\n";
     for (std::size_t r = 0; r < jv.candidates.size(); ++r) {
       const ValidatedCandidate& c = jv.candidates[r];
@@ -104,7 +104,7 @@ std::vector<JobValidation> validate_campaign(const std::string& dir, const Valid
                          optim::csv_field(c.trained.source), num(c.trained.train_cost), num(v.cost), num(v.cost_sd),
                          num(standard_error(v)), v.completed, v.episodes, o.first_trial, num(v.time_s),
                          num(v.distance_m), num(v.mean_speed_mps), v.diverged);
-      for (double p : cfg.space.to_physical(c.trained.x)) csv += "," + num(p);
+      for (double p : cfg.space.to_physical(c.trained.x)) csv.append(",").append(num(p));
       csv += "\n";
     }
     write_text_atomic((out / fmt::format("job_{}.csv", jv.job)).string(), csv);
