@@ -68,6 +68,14 @@ std::string to_string(EpisodeStatus s) {
   return "?";
 }
 
+WalkingStart walking_start_at(double v_mps, WalkingStart w) {
+  const double k = v_mps / WalkingStart{}.speed_mps;
+  w.speed_mps = v_mps;
+  for (double* r : {&w.st_hip_rate, &w.st_knee_rate, &w.st_ankle_rate, &w.sw_hip_rate, &w.sw_knee_rate, &w.sw_ankle_rate})
+    *r *= k;
+  return w;
+}
+
 void apply_walking_start(EpisodeSetup& setup, const WalkingStart& w) {
   using namespace nw::model;
   auto& q = setup.start_pose;

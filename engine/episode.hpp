@@ -40,6 +40,12 @@ struct WalkingStart {
   double clearance_m = 0.0;     // lowest sole above the ground
 };
 
+// The standard walking start at another forward speed v: the base at v along the heading and the
+// legs' joint rates scaled by v / 0.65 (the legs sweep under the body at its speed); the posture and
+// the lateral motion are unchanged. At 0.65 m/s it is `w` exactly. Used so that an episode commanded
+// at v_ref begins walking at v_ref (docs/walking.md, "Session 14").
+WalkingStart walking_start_at(double v_mps, WalkingStart w = {});
+
 // Fills start_pose, start_qd, start_base_velocity and start_clearance of a setup from a walking start.
 struct EpisodeSetup;
 void apply_walking_start(EpisodeSetup& setup, const WalkingStart& w = {});

@@ -67,7 +67,7 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   s.robot.terrain = terrain_spec(sc.terrain, source);
   s.pushes = sc.pushes;
   if (sc.options.start_state == "walking") {
-    WalkingStart w;
+    WalkingStart w = walking_start_at(sc.v_ref.value_at(0.0));
     w.lateral_mps = sc.options.start_lateral_mps;
     w.hip_roll = sc.options.start_hip_roll_rad;
     apply_walking_start(s, w);
@@ -103,7 +103,7 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
 
 void apply_declared_start(EpisodeSetup& setup, const ControllerStart& start) {
   if (start.state != "walking") return;
-  WalkingStart w;
+  WalkingStart w = walking_start_at(setup.command ? setup.command(0.0).v_ref : WalkingStart{}.speed_mps);
   w.lateral_mps = start.lateral_mps;
   w.hip_roll = start.hip_roll_rad;
   apply_walking_start(setup, w);

@@ -5,6 +5,7 @@
 
 #include "engine/controller_file.hpp"
 #include "engine/episode.hpp"
+#include "engine/scenario_setup.hpp"
 #include "model/assist.hpp"
 #include "model/robot.hpp"
 #include "model/stand_controller.hpp"
@@ -201,6 +202,42 @@ TEST(WalkingStart, SetsTheBaseVelocityAndAMidStridePosture) {
   EpisodeSetup rest;
   EXPECT_EQ(rest.start_base_velocity.norm(), 0.0);
   for (double v : rest.start_qd) EXPECT_EQ(v, 0.0);
+}
+
+// The walking start at the commanded speed: the base at v_ref, the leg joint rates scaled with it,
+// the posture unchanged; at 0.65 m/s the standard start itself. A scenario and a controller file's
+// declared start both begin at the command's speed at t = 0.
+TEST(WalkingStart, BeginsAtTheCommandedSpeed) {
+  const WalkingStart w0;
+  const WalkingStart same = walking_start_at(0.65);
+  EXPECT_EQ(same.speed_mps, w0.speed_mps);
+  EXPECT_EQ(same.st_hip_rate, w0.st_hip_rate);
+  EXPECT_EQ(same.sw_knee_rate, w0.sw_knee_rate);
+  const WalkingStart slow = walking_start_at(0.4);
+  EXPECT_DOUBLE_EQ(slow.speed_mps, 0.4);
+  EXPECT_DOUBLE_EQ(slow.st_hip_rate, w0.st_hip_rate * 0.4 / 0.65);
+  EXPECT_DOUBLE_EQ(slow.st_ankle_rate, w0.st_ankle_rate * 0.4 / 0.65);
+  EXPECT_DOUBLE_EQ(slow.sw_hip_rate, w0.sw_hip_rate * 0.4 / 0.65);
+  EXPECT_DOUBLE_EQ(slow.sw_knee_rate, w0.sw_knee_rate * 0.4 / 0.65);
+  EXPECT_EQ(slow.st_hip, w0.st_hip);
+  EXPECT_EQ(slow.sw_knee, w0.sw_knee);
+
+  Scenario sc;
+  sc.v_ref = Schedule::constant(0.8);
+  sc.options.start_state = "walking";
+  sc.options.start_lateral_mps = 0.3;
+  const EpisodeSetup a = episode_setup(sc, model::WorldOptions{}, "s.toml");
+  EXPECT_DOUBLE_EQ(a.start_base_velocity.x(), 0.8);
+  EXPECT_DOUBLE_EQ(a.start_base_velocity.y(), 0.3);
+  EXPECT_DOUBLE_EQ(a.start_qd[model::LHipSag], w0.st_hip_rate * 0.8 / 0.65);
+
+  EpisodeSetup b;
+  b.command = [](double t) { return model::Command{t < 1 ? 0.5 : 0.9, 0.0}; };
+  ControllerStart declared;
+  declared.state = "walking";
+  apply_declared_start(b, declared);
+  EXPECT_DOUBLE_EQ(b.start_base_velocity.x(), 0.5);
+  EXPECT_DOUBLE_EQ(b.start_qd[model::RKneeSag], w0.sw_knee_rate * 0.5 / 0.65);
 }
 
 TEST(LateralAssist, EffortIsMeasuredAndGrowsWhenTheRobotLeansOnIt) {
