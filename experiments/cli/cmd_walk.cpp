@@ -428,7 +428,7 @@ void add_walk_command(CLI::App& app) {
               "training stage: hold the waist's lateral position, roll and yaw with a stiff spring-damper");
   w->add_option("--start", f->start,
                 "start state: auto (the scenario's, else the controller file's [start], else stance), stance "
-                "(at rest, the controller's own start) or walking (mid-stride, 0.65 m/s; use with "
+                "(at rest, the controller's own start) or walking (mid-stride at the commanded speed; use with "
                 "start.stand_duration = 0)")
       ->check(CLI::IsMember({"auto", "stance", "walking"}))
       ->capture_default_str();
