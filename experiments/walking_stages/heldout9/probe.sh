@@ -12,7 +12,9 @@ while i<len(txt):
     while i<len(txt) and txt[i].isspace(): i+=1
     if i>=len(txt): break
     o,i=dec.raw_decode(txt,i); rs.append(o)
-n=len(rs); t=[r["time_s"] for r in rs]
+n=len(rs)
+if n == 0: sys.exit("probe.sh: no walk result (see the walk errors above)")
+t=[r["time_s"] for r in rs]
 te=[r["mean_speed_error_mps"] for r in rs if r.get("mean_speed_error_mps") is not None]
 line="mean %.2f s [%s] contacts %d scuffs %d speed %.2f track %.2f step %.2f s pitch %.2f" % (sum(t)/n, " ".join("%.1f"%x for x in t),
     sum(r["leg_collisions"] for r in rs), sum(r.get("scuffs", 0) for r in rs), sum(r["mean_speed_mps"] for r in rs)/n,
