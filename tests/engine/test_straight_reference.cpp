@@ -1,7 +1,7 @@
 // The committed straight-walking reference (results/reference/straight.toml) walking released
 // from its declared start under its declared physics (docs/walking.md). A regression floor, not the
 // issue's acceptance: the floor is well below what the file was measured to do (docs/walking.md,
-// "Session 13"), so a change that breaks the walking (a sign, a sensor, the muscles, the start, the
+// "Session 14"), so a change that breaks the walking (a sign, a sensor, the muscles, the start, the
 // physics) fails it.
 #include <gtest/gtest.h>
 
@@ -30,10 +30,12 @@ TEST(StraightReference, WalksReleasedFromItsDeclaredStart) {
     ASSERT_FALSE(setup.lateral_assist.enabled);
     const auto r = engine::run_episode(model::coman(), *spec, setup, seed);
     EXPECT_NE(r.status, engine::EpisodeStatus::Diverged) << r.message;
-    EXPECT_GE(r.time_s, 3.0) << "seed " << seed << ": " << r.message;
+    EXPECT_GE(r.time_s, 5.0) << "seed " << seed << ": " << r.message;
+    // a walking speed, not a slide or a launch (the gait runs ahead of its 0.65 command: issue 5)
     EXPECT_GT(r.mean_speed_mps, 0.4) << "seed " << seed;
-    EXPECT_LT(r.mean_speed_mps, 1.0) << "seed " << seed;
+    EXPECT_LT(r.mean_speed_mps, 1.1) << "seed " << seed;
     total += r.time_s;
   }
-  EXPECT_GE(total / 3.0, 6.0);  // measured 9.3 s (5.7, 16.9, 5.2; 0.73-0.95 m/s) with stage 14h's validated best
+  // measured 11.8 s (10.8, 9.6, 15.0; 0.90-1.01 m/s) with stage 14k's validated best
+  EXPECT_GE(total / 3.0, 8.0);
 }
