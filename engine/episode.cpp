@@ -197,7 +197,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
         ++torso_n;
       }
       touchdown_meters_step(orbit, scuff, w, res.time_s, yaw, setup.lateral_assist.gravity_fraction_at(res.time_s));
-      speed.step(res.time_s, dt, (w.com() - com0).dot(fwd), command.v_ref);
+      speed.step(res.time_s, dt, speed.reads_position(res.time_s) ? (w.com() - com0).dot(fwd) : 0.0, command.v_ref);
       if (w.leg_collision() && !colliding) ++res.leg_collisions;
       colliding = w.leg_collision();
       if (setup.on_step) setup.on_step(robot);

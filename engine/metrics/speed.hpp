@@ -18,8 +18,14 @@ class SpeedTrackingMeter {
   SpeedTrackingMeter() = default;
   explicit SpeedTrackingMeter(const Options& o) : o_(o) {}
 
+  // Whether step() at time t reads forward_m (it opens or closes a window): callers compute the COM
+  // only then.
+  bool reads_position(double t) const {
+    return t >= o_.from_s - 1e-9 && (!open_ || t - start_t_ >= o_.window_s - 1e-9);
+  }
   // One physics step: t the time after the step, dt its length, forward_m the COM's displacement
-  // along the initial heading, v_ref the speed commanded during the step.
+  // along the initial heading (only read when reads_position(t)), v_ref the speed commanded during
+  // the step.
   void step(double t, double dt, double forward_m, double v_ref) {
     if (t < o_.from_s - 1e-9) return;
     if (!open_) {

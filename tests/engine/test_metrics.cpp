@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -713,6 +714,7 @@ TEST(SpeedTrackingMeter, MeansTheWindowErrorsAgainstTheCommand) {
   EXPECT_TRUE(std::isnan(m.mean_abs_error_mps()));
   const double dt = 0.001;
   double x = 0;
+  int reads = 0;
   // 0-1 s at 3 m/s (ignored), 1-2 s at 1.0 m/s, 2-3 s at 0.5 m/s, all commanded 0.65;
   // 3-4 s at 0.4 m/s commanded 0.4 then 0.9 (mean 0.65); 4-4.5 s at 2 m/s (incomplete).
   for (int k = 1; k <= 4500; ++k) {
@@ -720,8 +722,11 @@ TEST(SpeedTrackingMeter, MeansTheWindowErrorsAgainstTheCommand) {
     const double v = t <= 1.0 + 1e-9 ? 3.0 : t <= 2.0 + 1e-9 ? 1.0 : t <= 3.0 + 1e-9 ? 0.5 : t <= 4.0 + 1e-9 ? 0.4 : 2.0;
     const double v_ref = t > 3.0 + 1e-9 && t <= 4.0 + 1e-9 ? (t <= 3.5 + 1e-9 ? 0.4 : 0.9) : 0.65;
     x += v * dt;
-    m.step(t, dt, x, v_ref);
+    reads += m.reads_position(t) ? 1 : 0;
+    m.step(t, dt, m.reads_position(t) ? x : std::numeric_limits<double>::quiet_NaN(), v_ref);
   }
+  // the position is read only where a window opens or closes (1, 2, 3, 4 s)
+  EXPECT_EQ(reads, 4);
   ASSERT_EQ(m.windows(), 3u);
   EXPECT_NEAR(m.mean_abs_error_mps(), (0.35 + 0.15 + 0.25) / 3.0, 1e-6);
 }
