@@ -77,8 +77,8 @@ std::string physics_table_toml(const model::WorldOptions& w) {
   return fmt::format(
       "[physics]\ndt_s = {}\nsolver = \"{}\"\nquickstep_iterations = {}\nleg_collisions = \"{}\"\n"
       "spin_friction_m = {}\nfriction = \"{}\"\n",
-      w.dt, model::kSolverNames[static_cast<std::size_t>(w.solver)], w.quickstep_iterations,
-      model::kLegCollisionNames[w.physical_leg_collisions ? 1 : 0], w.spin_friction_m, model::friction_name(w.friction));
+      w.dt, model::solver_option_name(w.solver), w.quickstep_iterations,
+      model::leg_collisions_name(w.physical_leg_collisions), w.spin_friction_m, model::friction_name(w.friction));
 }
 
 }  // namespace nw::engine

@@ -5,6 +5,17 @@
 
 namespace nw::engine {
 
+namespace {
+// The standard walking start at forward speed v with the given lateral speed and hip roll (the one
+// path for a scenario's start and a controller file's declared start).
+void apply_walking_start_at(EpisodeSetup& setup, double v_mps, double lateral_mps, double hip_roll_rad) {
+  WalkingStart w = walking_start_at(v_mps);
+  w.lateral_mps = lateral_mps;
+  w.hip_roll = hip_roll_rad;
+  apply_walking_start(setup, w);
+}
+}  // namespace
+
 model::TerrainSpec terrain_spec(const Terrain& t, const std::string& source) {
   model::TerrainSpec spec;
   for (const auto& h : t.holes) {
@@ -67,10 +78,7 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   s.robot.terrain = terrain_spec(sc.terrain, source);
   s.pushes = sc.pushes;
   if (sc.options.start_state == "walking") {
-    WalkingStart w = walking_start_at(sc.v_ref.value_at(0.0));
-    w.lateral_mps = sc.options.start_lateral_mps;
-    w.hip_roll = sc.options.start_hip_roll_rad;
-    apply_walking_start(s, w);
+    apply_walking_start_at(s, sc.v_ref.value_at(0.0), sc.options.start_lateral_mps, sc.options.start_hip_roll_rad);
   }
   s.lateral_assist.enabled = sc.options.lateral_assist;
   const double k = sc.options.lateral_assist_scale;
@@ -103,10 +111,8 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
 
 void apply_declared_start(EpisodeSetup& setup, const ControllerStart& start) {
   if (start.state != "walking") return;
-  WalkingStart w = walking_start_at(setup.command ? setup.command(0.0).v_ref : WalkingStart{}.speed_mps);
-  w.lateral_mps = start.lateral_mps;
-  w.hip_roll = start.hip_roll_rad;
-  apply_walking_start(setup, w);
+  apply_walking_start_at(setup, setup.command ? setup.command(0.0).v_ref : WalkingStart{}.speed_mps, start.lateral_mps,
+                         start.hip_roll_rad);
 }
 
 }  // namespace nw::engine

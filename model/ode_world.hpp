@@ -58,6 +58,8 @@ inline constexpr std::array<std::string_view, 2> kSolverNames{"quickstep", "worl
 inline constexpr std::array<std::string_view, 2> kLegCollisionNames{"counted", "physical"};
 inline constexpr std::array<std::string_view, 2> kFrictionNames{"solver", "anchored"};
 std::string friction_name(Friction f);  // kFrictionNames[f]
+inline std::string_view solver_option_name(Solver s) { return kSolverNames[static_cast<std::size_t>(s)]; }
+inline std::string_view leg_collisions_name(bool physical) { return kLegCollisionNames[physical ? 1 : 0]; }
 
 std::string solver_name(const WorldOptions& o);
 

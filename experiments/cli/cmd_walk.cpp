@@ -179,7 +179,7 @@ void run_walk(const WalkFlags& f) {
   j["pushes"] = r.pushes;
   j["dt_s"] = setup.robot.world.dt;
   j["solver"] = model::solver_name(setup.robot.world);
-  j["leg_collision_mode"] = model::kLegCollisionNames[setup.robot.world.physical_leg_collisions ? 1 : 0];
+  j["leg_collision_mode"] = model::leg_collisions_name(setup.robot.world.physical_leg_collisions);
   j["spin_friction_m"] = setup.robot.world.spin_friction_m;
   j["friction"] = model::friction_name(setup.robot.world.friction);
   j["torque_noise"] = setup.robot.torque_noise;

@@ -36,11 +36,11 @@ inline CLI::Validator finite_range(double lo, double hi) {
 struct PhysicsFlags {
   // defaults: model::WorldOptions's
   double dt = model::WorldOptions{}.dt;
-  std::string solver{model::kSolverNames[static_cast<std::size_t>(model::WorldOptions{}.solver)]};
+  std::string solver{model::solver_option_name(model::WorldOptions{}.solver)};
   int iterations = model::WorldOptions{}.quickstep_iterations;
-  std::string leg_collisions{model::kLegCollisionNames[model::WorldOptions{}.physical_leg_collisions ? 1 : 0]};
+  std::string leg_collisions{model::leg_collisions_name(model::WorldOptions{}.physical_leg_collisions)};
   double spin_friction_m = model::WorldOptions{}.spin_friction_m;
-  std::string friction{model::kFrictionNames[static_cast<std::size_t>(model::WorldOptions{}.friction)]};
+  std::string friction{model::friction_name(model::WorldOptions{}.friction)};
   // set by add(): a flag given on the command line overrides a controller file's declared physics
   CLI::Option *dt_opt = nullptr, *solver_opt = nullptr, *iterations_opt = nullptr, *leg_opt = nullptr,
               *spin_opt = nullptr, *friction_opt = nullptr;
