@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "engine/physics_table.hpp"
+#include "engine/scenario.hpp"
 #include "model/nms/controller.hpp"
 #include "model/stand_controller.hpp"
 
@@ -112,7 +113,7 @@ ControllerConfig parse_controller_config(const std::string& text, const std::str
   if (root.contains("start")) {
     const auto* st = root["start"].as_table();
     if (!st) fail(file, "start", "expected a table");
-    reject_unknown(*st, file, "start.", {"state", "lateral_mps", "hip_roll_rad"});
+    reject_unknown(*st, file, "start.", {"state", "lateral_mps", "hip_roll_rad", "speed_mps"});
     if (st->contains("state")) {
       const auto v = (*st)["state"].value<std::string>();
       if (!v || (*v != "stance" && *v != "walking")) fail(file, "start.state", "must be \"stance\" or \"walking\"");
@@ -128,6 +129,7 @@ ControllerConfig parse_controller_config(const std::string& text, const std::str
     };
     number("lateral_mps", -1.0, 1.0, cfg.start.lateral_mps);
     number("hip_roll_rad", -0.3, 0.3, cfg.start.hip_roll_rad);
+    number("speed_mps", 0.0, kMaxStartSpeedMps, cfg.start.speed_mps);
   }
   if (root.contains("physics")) {
     const auto* ph = root["physics"].as_table();
@@ -191,9 +193,11 @@ std::string to_toml(const ControllerConfig& cfg) {
   s += "\n[params]\n";
   for (const auto& d : cfg.params.defs())
     s += fmt::format("\"{}\" = {}  # [{}, {}] {}\n", d.name, d.value, d.lower, d.upper, d.doc);
-  if (!(cfg.start == ControllerStart{}))
+  if (!(cfg.start == ControllerStart{})) {
     s += fmt::format("\n[start]\nstate = \"{}\"\nlateral_mps = {}\nhip_roll_rad = {}\n", cfg.start.state,
                      cfg.start.lateral_mps, cfg.start.hip_roll_rad);
+    if (cfg.start.speed_mps > 0) s += fmt::format("speed_mps = {}\n", cfg.start.speed_mps);
+  }
   if (cfg.physics.declared) {
     s += '\n';
     s += physics_table_toml(cfg.physics.world);

@@ -9,7 +9,8 @@
 //   [start]                   # optional: the start state the controller was optimized from, used by
 //   state = "walking"         # `walk` when neither --start nor a scenario names one: "stance"
 //   lateral_mps = 0.3         # (default) or "walking" (mid-stride), lateral base velocity [-1, 1] m/s
-//   hip_roll_rad = 0.0        # and hip roll shift [-0.3, 0.3] rad of the walking start
+//   hip_roll_rad = 0.0        # and hip roll shift [-0.3, 0.3] rad of the walking start, and its
+//   speed_mps = 0.65          # forward speed [0, 1.2] m/s (0 or absent: the speed command at 0 s)
 //   [physics]                 # optional: the physics the controller was optimized in (a campaign's
 //   solver = "worldstep"      # [physics], written by its export), used by `walk` for every physics
 //   friction = "solver"       # flag not given: dt_s, solver, quickstep_iterations, leg_collisions,
@@ -42,6 +43,7 @@ struct ControllerStart {
   std::string state = "stance";  // "stance" or "walking"
   double lateral_mps = 0.0;      // walking start: lateral base velocity [m/s] (+ = left)
   double hip_roll_rad = 0.0;     // walking start: hip roll shift towards the stance foot [rad]
+  double speed_mps = 0.0;        // walking start: forward speed [m/s]; 0 = the speed command at 0 s
   bool operator==(const ControllerStart&) const = default;
 };
 

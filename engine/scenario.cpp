@@ -123,6 +123,7 @@ void validate_options(const ScenarioOptions& o, const std::string& source, const
   check_range(source, key("duration_s"), dur, 1e-3, kMaxDurationS, " s");
   check_range(source, key("start_lateral_mps"), o.start_lateral_mps, -1.0, 1.0, " m/s");
   check_range(source, key("start_hip_roll_rad"), o.start_hip_roll_rad, -0.3, 0.3, " rad");
+  check_range(source, key("start_speed_mps"), o.start_speed_mps, 0.0, kMaxStartSpeedMps, " m/s (0 = the command at 0 s)");
   check_range(source, key("lateral_assist_scale"), o.lateral_assist_scale, 0.0, 1.0, "");
   check_range(source, key("lateral_assist_scale_y"), o.lateral_assist_scale_y, 0.0, 1.0, "");
   check_range(source, key("lateral_assist_scale_roll"), o.lateral_assist_scale_roll, 0.0, 1.0, "");
@@ -374,7 +375,7 @@ class Reader {
 // flat inline form of a campaign's [scenario]).
 const std::vector<std::string> kOptionKeys = {
     "torque_noise", "start_state", "duration_s", "stop_at_fall", "lateral_assist", "start_lateral_mps",
-    "start_hip_roll_rad", "lateral_assist_scale", "lateral_assist_scale_y", "lateral_assist_scale_roll",
+    "start_hip_roll_rad", "start_speed_mps", "lateral_assist_scale", "lateral_assist_scale_y", "lateral_assist_scale_roll",
     "lateral_assist_scale_yaw", "lateral_assist_band_m", "lateral_assist_band_roll_rad", "lateral_assist_band_yaw_rad",
     "lateral_assist_fade_start_s", "lateral_assist_fade_end_s", "lateral_assist_fade_dofs", "lateral_assist_gravity",
     "lateral_assist_fade_floor"};
@@ -394,6 +395,7 @@ void read_options(const Reader& r, const toml::table& o, const std::string& pref
   r.number(o, prefix, "lateral_assist_gravity", opt.lateral_assist_gravity);
   r.number(o, prefix, "start_lateral_mps", opt.start_lateral_mps);
   r.number(o, prefix, "start_hip_roll_rad", opt.start_hip_roll_rad);
+  r.number(o, prefix, "start_speed_mps", opt.start_speed_mps);
   r.boolean(o, prefix, "lateral_assist", opt.lateral_assist);
   r.boolean(o, prefix, "torque_noise", opt.torque_noise);
   r.string(o, prefix, "start_state", opt.start_state);
@@ -566,7 +568,7 @@ nlohmann::json to_json(const Scenario& sc) {
        {{"torque_noise", sc.options.torque_noise}, {"start_state", sc.options.start_state},
         {"duration_s", sc.options.duration_s}, {"stop_at_fall", sc.options.stop_at_fall},
         {"lateral_assist", sc.options.lateral_assist}, {"start_lateral_mps", sc.options.start_lateral_mps},
-        {"start_hip_roll_rad", sc.options.start_hip_roll_rad},
+        {"start_hip_roll_rad", sc.options.start_hip_roll_rad}, {"start_speed_mps", sc.options.start_speed_mps},
         {"lateral_assist_scale", sc.options.lateral_assist_scale},
         {"lateral_assist_scale_y", sc.options.lateral_assist_scale_y},
         {"lateral_assist_scale_roll", sc.options.lateral_assist_scale_roll},

@@ -27,6 +27,8 @@ inline constexpr double kVRefMax = 1.5;   // m/s
 inline constexpr double kHRefMin = -1.5;  // the paper uses [-1, 1] on line, [-1.2, 1.2] in optimisation
 inline constexpr double kHRefMax = 1.5;
 inline constexpr double kMaxDurationS = 36000.0;
+// the largest forward speed a walking start may be given (options.start_speed_mps, [start] speed_mps)
+inline constexpr double kMaxStartSpeedMps = 1.2;  // m/s
 
 // One piece of a command schedule, active on the half-open interval [start_s, end_s).
 // from == to: constant value; otherwise a linear ramp from `from` at start_s to `to` at end_s.
@@ -128,6 +130,8 @@ struct ScenarioOptions {
   // hip roll shifting the pelvis over the stance foot [rad].
   double start_lateral_mps = 0.0;
   double start_hip_roll_rad = 0.0;
+  // forward speed of the walking start [m/s]; 0 = the speed command at 0 s (engine::walking_start_at)
+  double start_speed_mps = 0.0;
 };
 
 struct Scenario {

@@ -6,9 +6,10 @@
 namespace nw::engine {
 
 namespace {
-// The standard walking start at forward speed v with the given lateral speed and hip roll (the one
-// path for a scenario's start and a controller file's declared start).
+// The standard walking start at forward speed v (0: the command at 0 s) with the given lateral speed
+// and hip roll (the one path for a scenario's start and a controller file's declared start).
 void apply_walking_start_at(EpisodeSetup& setup, double v_mps, double lateral_mps, double hip_roll_rad) {
+  if (!(v_mps > 0)) v_mps = setup.command ? setup.command(0.0).v_ref : WalkingStart{}.speed_mps;
   WalkingStart w = walking_start_at(v_mps);
   w.lateral_mps = lateral_mps;
   w.hip_roll = hip_roll_rad;
@@ -78,7 +79,8 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   s.robot.terrain = terrain_spec(sc.terrain, source);
   s.pushes = sc.pushes;
   if (sc.options.start_state == "walking") {
-    apply_walking_start_at(s, sc.v_ref.value_at(0.0), sc.options.start_lateral_mps, sc.options.start_hip_roll_rad);
+    const double v = sc.options.start_speed_mps > 0 ? sc.options.start_speed_mps : sc.v_ref.value_at(0.0);
+    apply_walking_start_at(s, v, sc.options.start_lateral_mps, sc.options.start_hip_roll_rad);
   }
   s.lateral_assist.enabled = sc.options.lateral_assist;
   const double k = sc.options.lateral_assist_scale;
@@ -111,8 +113,7 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
 
 void apply_declared_start(EpisodeSetup& setup, const ControllerStart& start) {
   if (start.state != "walking") return;
-  apply_walking_start_at(setup, setup.command ? setup.command(0.0).v_ref : WalkingStart{}.speed_mps, start.lateral_mps,
-                         start.hip_roll_rad);
+  apply_walking_start_at(setup, start.speed_mps, start.lateral_mps, start.hip_roll_rad);
 }
 
 }  // namespace nw::engine

@@ -3,7 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/controller_file.hpp"
+#include "engine/scenario.hpp"
 #include "experiments/cli/commands.hpp"
+#include "experiments/cli/common.hpp"
 
 namespace nw::cli {
 
@@ -18,16 +20,37 @@ void add_controller_command(CLI::App& app) {
   });
 
   struct DumpFlags {
-    std::string what, out;
+    std::string what, out, description, start;
+    std::vector<std::string> set;
+    double start_lateral = 0, start_hip_roll = 0, start_speed = 0;
+    CLI::Option *lateral_opt = nullptr, *hip_roll_opt = nullptr, *speed_opt = nullptr;
   };
   auto df = std::make_shared<DumpFlags>();
   auto* dump = c->add_subcommand("dump", "Write a controller file with every parameter (defaults of a type, or "
-                                         "the full contents of a file)");
+                                         "the full contents of a file), optionally derived: parameters set, "
+                                         "the start or the description replaced");
   dump->add_option("controller", df->what, "controller type or file")->required();
   dump->add_option("--out", df->out, "write here (atomically) instead of printing");
+  dump->add_option("--set", df->set, "NAME=VALUE: set a parameter (repeatable; range-checked by name)");
+  dump->add_option("--description", df->description, "replace the description");
+  dump->add_option("--start", df->start, "declare the start state: stance or walking ([start] state)")
+      ->check(CLI::IsMember({"stance", "walking"}));
+  df->lateral_opt = dump->add_option("--start-lateral-speed", df->start_lateral, "[start] lateral_mps [m/s]")
+                        ->check(finite_range(-1.0, 1.0));
+  df->hip_roll_opt =
+      dump->add_option("--start-hip-roll", df->start_hip_roll, "[start] hip_roll_rad [rad]")->check(finite_range(-0.3, 0.3));
+  df->speed_opt = dump->add_option("--start-speed", df->start_speed,
+                                   "[start] speed_mps: the walking start's forward speed [m/s] (0 = the speed command at 0 s)")
+                      ->check(finite_range(0.0, engine::kMaxStartSpeedMps));
   dump->callback([df] {
     try {
-      const auto cfg = engine::load_controller_config(df->what);
+      auto cfg = engine::load_controller_config(df->what);
+      if (!df->set.empty()) engine::apply_params(cfg, parse_set_flags(df->set), "--set");
+      if (!df->description.empty()) cfg.description = df->description;
+      if (!df->start.empty()) cfg.start.state = df->start;
+      if (df->lateral_opt->count()) cfg.start.lateral_mps = df->start_lateral;
+      if (df->hip_roll_opt->count()) cfg.start.hip_roll_rad = df->start_hip_roll;
+      if (df->speed_opt->count()) cfg.start.speed_mps = df->start_speed;
       if (df->out.empty())
         std::cout << engine::to_toml(cfg);
       else

@@ -40,9 +40,10 @@ struct WalkFlags {
   double record_rate = 100;
   bool json = false, no_noise = false, keep_going = false, lateral_assist = false;
   std::string start = "auto";
-  double start_lateral = 0, start_hip_roll = 0;
+  double start_lateral = 0, start_hip_roll = 0, start_speed = 0;
   CLI::Option* start_lateral_opt = nullptr;
   CLI::Option* start_hip_roll_opt = nullptr;
+  CLI::Option* start_speed_opt = nullptr;
   std::vector<std::string> set;  // NAME=VALUE overrides of the controller's parameters
   PhysicsFlags physics;
 };
@@ -52,23 +53,7 @@ struct WalkFlags {
 engine::ControllerConfig walk_controller_config(const WalkFlags& f) {
   engine::ControllerConfig cfg = engine::load_controller_config(f.controller);
   if (f.set.empty()) return cfg;
-  std::map<std::string, double> values;
-  for (const auto& kv : f.set) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0) throw engine::ConfigError("--set '" + kv + "': expected NAME=VALUE");
-    const std::string name = kv.substr(0, eq), text = kv.substr(eq + 1);
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(text, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != text.size() || text.empty() || !std::isfinite(v))
-      throw engine::ConfigError("--set " + name + ": '" + text + "' is not a finite number");
-    values[name] = v;
-  }
-  engine::apply_params(cfg, values, "--set");
+  engine::apply_params(cfg, parse_set_flags(f.set), "--set");
   return cfg;
 }
 
@@ -83,12 +68,13 @@ struct ResolvedStart {
 
 ResolvedStart resolve_start(const WalkFlags& f, const engine::ControllerStart& declared, const engine::Scenario* sc) {
   std::string wanted = f.start;
-  engine::ControllerStart w{"walking", f.start_lateral, f.start_hip_roll};
+  engine::ControllerStart w{"walking", f.start_lateral, f.start_hip_roll, f.start_speed};
   if (wanted == "auto") {
     if (sc && sc->options.start_state_given) return {sc->options.start_state, std::nullopt};
     wanted = declared.state;
     if (!f.start_lateral_opt->count()) w.lateral_mps = declared.lateral_mps;
     if (!f.start_hip_roll_opt->count()) w.hip_roll_rad = declared.hip_roll_rad;
+    if (!f.start_speed_opt->count()) w.speed_mps = declared.speed_mps;
   }
   if (wanted == "walking") return {"walking", w};
   return {sc ? sc->options.start_state : wanted, std::nullopt};
@@ -174,7 +160,10 @@ void run_walk(const WalkFlags& f) {
   }
   j["duration_s"] = setup.duration_s;
   j["start"] = start.name;
-  if (start.walking) j["start_lateral_mps"] = start.walking->lateral_mps;
+  if (start.walking) {
+    j["start_lateral_mps"] = start.walking->lateral_mps;
+    j["start_speed_mps"] = start.walking->speed_mps > 0 ? start.walking->speed_mps : setup.command(0.0).v_ref;
+  }
   j["lateral_assist"] = f.lateral_assist;
   j["pushes"] = r.pushes;
   j["dt_s"] = setup.robot.world.dt;
@@ -438,6 +427,11 @@ void add_walk_command(CLI::App& app) {
   f->start_hip_roll_opt =
       w->add_option("--start-hip-roll", f->start_hip_roll, "walking start: hip roll shift towards the left stance foot [rad]")
           ->capture_default_str();
+  f->start_speed_opt = w->add_option("--start-speed", f->start_speed,
+                                     "walking start: forward speed [m/s] (0 = the controller file's [start] speed_mps, "
+                                     "else the speed command at 0 s)")
+                           ->check(CLI::Range(0.0, engine::kMaxStartSpeedMps))
+                           ->capture_default_str();
   f->physics.add(*w);
   w->callback([f] { run_walk(*f); });
 

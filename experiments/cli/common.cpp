@@ -1,5 +1,7 @@
 #include "experiments/cli/common.hpp"
 
+#include "engine/controller_file.hpp"
+
 namespace nw::cli {
 
 namespace {
@@ -8,6 +10,26 @@ CLI::IsMember one_of(const std::array<std::string_view, 2>& names) {
   return CLI::IsMember(std::vector<std::string>{std::string(names[0]), std::string(names[1])});
 }
 }  // namespace
+
+std::map<std::string, double> parse_set_flags(const std::vector<std::string>& set) {
+  std::map<std::string, double> values;
+  for (const auto& kv : set) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) throw engine::ConfigError("--set '" + kv + "': expected NAME=VALUE");
+    const std::string name = kv.substr(0, eq), text = kv.substr(eq + 1);
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != text.size() || text.empty() || !std::isfinite(v))
+      throw engine::ConfigError("--set " + name + ": '" + text + "' is not a finite number");
+    values[name] = v;
+  }
+  return values;
+}
 
 void PhysicsFlags::add(CLI::App& app) {
   dt_opt = (app.add_option("--dt", dt, "physics step [s]")->check(finite_range(1e-5, 0.005))->capture_default_str());

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,10 @@ inline CLI::Validator finite_range(double lo, double hi) {
       },
       "FINITE in [" + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]");
 }
+
+// The values of repeated `--set NAME=VALUE` flags (walk, controller dump): each VALUE a finite
+// number; throws engine::ConfigError naming the flag otherwise.
+std::map<std::string, double> parse_set_flags(const std::vector<std::string>& set);
 
 // Physics options shared by walk and bench.
 struct PhysicsFlags {

@@ -304,3 +304,48 @@ TEST(Cli, WalkUsesTheControllerFilesDeclaredStart) {
   EXPECT_EQ(json_of(s1)["trajectory_hash"], json_of(a)["trajectory_hash"]);
   EXPECT_EQ(json_of(s2)["start"], "stance");
 }
+
+// `controller dump` derives a file: parameters set by name (range-checked), the start declared
+// (with its own speed) and the description replaced; a bad --set writes nothing.
+TEST(Cli, ControllerDumpDerivesAFile) {
+  const auto d = tmpdir();
+  const std::string out = (d / "derived.toml").string();
+  std::filesystem::remove(out);
+  CmdResult a = run("controller dump nms --set speed.v_star=0.9 --set speed.tau.L=0 --start walking "
+                    "--start-lateral-speed 0.3 --start-speed 0.65 --description 're-centred' --out " + out);
+  ASSERT_EQ(a.code, 0) << a.out;
+  CmdResult c = run("controller check " + out + " --json");
+  ASSERT_EQ(c.code, 0) << c.out;
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"speed.v_star\" = 0.9 "), std::string::npos);
+  EXPECT_NE(text.find("\"speed.tau.L\" = 0 "), std::string::npos);
+  EXPECT_NE(text.find("[start]\nstate = \"walking\"\nlateral_mps = 0.3\nhip_roll_rad = 0\nspeed_mps = 0.65\n"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("re-centred"), std::string::npos);
+  // Out of range: named, exit 2, the good file untouched.
+  CmdResult bad = run("controller dump nms --set speed.v_star=3 --out " + out);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("speed.v_star"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("[0.3, 1]"), std::string::npos) << bad.out;
+  std::ifstream again(out);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(again)), std::istreambuf_iterator<char>()), text);
+  CmdResult nan = run("controller dump nms --set speed.v_star=nan");
+  EXPECT_NE(nan.code, 0);
+  EXPECT_NE(nan.out.find("not a finite number"), std::string::npos) << nan.out;
+
+  // walk starts from the declared speed (reported), as it does from the same --start-speed flag.
+  const std::string file = (d / "w.toml").string();
+  std::ofstream(file) << "[controller]\ntype = \"nms\"\n[params]\n\"start.stand_duration\" = 0\n"
+                      << "[start]\nstate = \"walking\"\nspeed_mps = 0.65\n";
+  const std::string base = "walk --controller " + file + " --v-ref 0.9 --duration 0.2 --json --seed 2";
+  CmdResult w = run(base);
+  ASSERT_EQ(w.code, 0) << w.out;
+  EXPECT_EQ(json_of(w)["start_speed_mps"], 0.65);
+  CmdResult flag = run(base + " --start-speed 0.65");
+  EXPECT_EQ(json_of(flag)["trajectory_hash"], json_of(w)["trajectory_hash"]);
+  CmdResult cmd = run(base + " --start-speed 0");
+  EXPECT_EQ(json_of(cmd)["start_speed_mps"], 0.9);
+  EXPECT_NE(json_of(cmd)["trajectory_hash"], json_of(w)["trajectory_hash"]);
+}

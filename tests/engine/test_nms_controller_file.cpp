@@ -80,6 +80,17 @@ TEST(NmsControllerFile, StartTableIsValidatedAndRoundTrips) {
   EXPECT_NE(bad_range.find("[-1, 1]"), std::string::npos) << bad_range;
   const std::string unknown = error_of(head + "[start]\nspeed = 0.5\n");
   EXPECT_NE(unknown.find("start.speed"), std::string::npos) << unknown;
+  // The start's own forward speed: absent = 0 (the command's), written only when given.
+  EXPECT_EQ(cfg.start.speed_mps, 0.0);
+  EXPECT_EQ(ng::to_toml(cfg).find("speed_mps"), std::string::npos);
+  const auto fast = ng::parse_controller_config(head + "[start]\nstate = \"walking\"\nspeed_mps = 0.65\n", "c.toml");
+  EXPECT_EQ(fast.start.speed_mps, 0.65);
+  EXPECT_TRUE(ng::parse_controller_config(ng::to_toml(fast), "roundtrip").start == fast.start);
+  const std::string bad_speed = error_of(head + "[start]\nspeed_mps = 1.5\n");
+  EXPECT_NE(bad_speed.find("start.speed_mps"), std::string::npos) << bad_speed;
+  EXPECT_NE(bad_speed.find("[0, 1.2]"), std::string::npos) << bad_speed;
+  const std::string nan_speed = error_of(head + "[start]\nspeed_mps = nan\n");
+  EXPECT_NE(nan_speed.find("start.speed_mps"), std::string::npos) << nan_speed;
 }
 
 // [physics]: the physics a controller was optimized in; validated, round-tripped, absent unless given.

@@ -284,6 +284,19 @@ TEST(ScenarioLoad, DefaultScenario) {
   EXPECT_THROW((void)default_scenario(0.65, 0.0, -1.0), ScenarioError);
 }
 
+// The walking start's own speed: read, range-checked, NaN rejected.
+TEST(ScenarioLoad, StartSpeed) {
+  const Scenario sc = load_scenario(write_temp("ss.toml", "v_ref = 0.9\n[options]\nduration_s = 5\nstart_state = \"walking\"\nstart_speed_mps = 0.65\n"));
+  EXPECT_EQ(sc.options.start_speed_mps, 0.65);
+  EXPECT_EQ(load_scenario(write_temp("ss0.toml", "[options]\nduration_s = 5\n")).options.start_speed_mps, 0.0);
+  expect_rejected("ss_range.toml", "[options]\nduration_s = 5\nstart_speed_mps = 1.3\n", "options.start_speed_mps",
+                  "0 = the command");
+  expect_rejected("ss_neg.toml", "[options]\nduration_s = 5\nstart_speed_mps = -0.1\n", "options.start_speed_mps",
+                  "out of range");
+  expect_rejected("ss_nan.toml", "[options]\nduration_s = 5\nstart_speed_mps = nan\n", "options.start_speed_mps",
+                  "not finite");
+}
+
 // Assist as needed: the dead bands reach the episode setup and are range-checked.
 TEST(ScenarioLoad, LateralAssistDeadBands) {
   const std::string text =

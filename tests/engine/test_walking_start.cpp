@@ -240,6 +240,32 @@ TEST(WalkingStart, BeginsAtTheCommandedSpeed) {
   EXPECT_DOUBLE_EQ(b.start_qd[model::RKneeSag], w0.sw_knee_rate * 0.5 / 0.65);
 }
 
+// A start speed given apart from the command (scenario option start_speed_mps, a controller file's
+// [start] speed_mps): the episode starts as the standard start at that speed whatever it is
+// commanded; 0 keeps the command's speed at t = 0.
+TEST(WalkingStart, AGivenStartSpeedOverridesTheCommand) {
+  const WalkingStart w0;
+  Scenario sc;
+  sc.v_ref = Schedule::constant(0.9);
+  sc.options.start_state = "walking";
+  sc.options.start_speed_mps = 0.65;
+  const EpisodeSetup a = episode_setup(sc, model::WorldOptions{}, "s.toml");
+  EXPECT_EQ(a.start_base_velocity.x(), w0.speed_mps);
+  EXPECT_EQ(a.start_qd[model::LHipSag], w0.st_hip_rate);
+  EXPECT_EQ(a.start_qd[model::RKneeSag], w0.sw_knee_rate);
+  sc.options.start_speed_mps = 0.0;
+  EXPECT_DOUBLE_EQ(episode_setup(sc, model::WorldOptions{}, "s.toml").start_base_velocity.x(), 0.9);
+
+  EpisodeSetup b;
+  b.command = [](double) { return model::Command{0.9, 0.0}; };
+  ControllerStart declared;
+  declared.state = "walking";
+  declared.speed_mps = 0.7;
+  apply_declared_start(b, declared);
+  EXPECT_DOUBLE_EQ(b.start_base_velocity.x(), 0.7);
+  EXPECT_DOUBLE_EQ(b.start_qd[model::LAnkSag], w0.st_ankle_rate * 0.7 / 0.65);
+}
+
 TEST(LateralAssist, EffortIsMeasuredAndGrowsWhenTheRobotLeansOnIt) {
   // No assist: no effort. Assist on the quiet PD stance: small. Assist on a collapsing limp robot,
   // which rolls and drifts while it falls: the springs work much harder.
