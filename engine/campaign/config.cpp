@@ -376,7 +376,7 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     } else if (o.type == ObjectiveType::walk) {
       r.allow(*t, "objective.", {"type", "trials", "training_seeds", "assist_weight", "assist_roll_weight", "assist_yaw_weight", "torso_weight", "torso_pitch_ref",
                                  "torso_roll_weight", "collision_weight", "heading_weight", "orbit_weight",
-                                 "step_time_weight", "step_time_max", "scuff_weight", "speed_weight", "v_refs"});
+                                 "step_time_weight", "step_time_max", "scuff_weight", "speed_weight", "v_refs", "start_speeds"});
       if (auto v = r.number(*t, "objective.", "assist_weight", 0, 1e5)) o.assist_weight = *v;
       if (auto v = r.number(*t, "objective.", "assist_roll_weight", 0, 1e4)) o.assist_roll_weight = *v;
       if (auto v = r.number(*t, "objective.", "assist_yaw_weight", 0, 1e4)) o.assist_yaw_weight = *v;
@@ -394,16 +394,27 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
         if (!n->is_array()) r.fail("objective.v_refs", "expected a list of speeds [m/s]");
         o.v_refs = axis_values(r, *n, "objective.v_refs", kVRefMin, kVRefMax);
       }
+      if (const toml::node* n = t->get("start_speeds")) {
+        if (!n->is_array()) r.fail("objective.start_speeds", "expected a list of speeds [m/s]");
+        o.start_speeds = axis_values(r, *n, "objective.start_speeds", 0.0, kMaxStartSpeedMps);
+        for (double s : o.start_speeds)
+          if (!(s > 0)) r.fail("objective.start_speeds", fmt::format("{} m/s: a start speed must be positive", s));
+      }
     } else {
       r.allow(*t, "objective.", {"type", "trials", "training_seeds"});
     }
     if (auto v = r.integer(*t, "objective.", "trials", 1, 1000)) o.trials = static_cast<std::size_t>(*v);
     if (t->contains("training_seeds"))
       o.fixed_seeds = r.choice(*t, "objective.", "training_seeds", {"fresh", "fixed"}, "") == "fixed";
-    if (!o.v_refs.empty() && o.trials % o.v_refs.size() != 0)
+    if (!o.v_refs.empty() && o.start_speeds.empty() && o.trials % o.v_refs.size() != 0)
       r.fail("objective.trials", fmt::format("{} is not a multiple of the {} speeds in objective.v_refs (every speed "
                                              "gets the same number of trials)",
                                              o.trials, o.v_refs.size()));
+    if (!o.start_speeds.empty() && o.trials % o.conditions() != 0)
+      r.fail("objective.trials",
+             fmt::format("{} is not a multiple of the {} (v_ref, start speed) conditions of objective.v_refs x "
+                         "objective.start_speeds (every condition gets the same number of trials)",
+                         o.trials, o.conditions()));
     if (!o.v_refs.empty() && c.axis_index("v_ref") >= 0)
       r.fail("objective.v_refs", "conflicts with the grid.v_ref axis (a job's speed is one or the other)");
   }
@@ -431,8 +442,12 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       r.fail(key, "stop_at_fall = false is not allowed in a campaign (the objectives count the time until a fall)");
     if (c.objective.type == ObjectiveType::walk && c.axis_index("v_ref") < 0 && !c.scenario.v_ref.is_constant())
       r.fail(key, "the walk objective needs a constant v_ref (or a grid.v_ref axis)");
+    if (!c.objective.start_speeds.empty() && c.scenario.options.start_state != "walking")
+      r.fail("objective.start_speeds", "needs the scenario's walking start (start_state = \"walking\")");
   } else {
     c.scenario = default_scenario(0.0, 0.0, 1.0);
+    if (!c.objective.start_speeds.empty())
+      r.fail("objective.start_speeds", "needs the scenario's walking start (start_state = \"walking\")");
   }
 
   // [physics]

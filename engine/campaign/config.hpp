@@ -111,6 +111,15 @@ struct ObjectiveConfig {
   // of n), the authors' fitness averaged over a grid of speeds for optimizing the speed laws.
   // Empty: every trial at the job's v_ref (scenario or grid axis).
   std::vector<double> v_refs;
+  // walk only, with a walking start: forward speeds of the walking start the trials also cycle
+  // through [m/s] (a perturbed start, so that the gait is selected for the width of its basin; each
+  // v_ref runs with each start speed: condition t % (n_v n_s) = speed index x n_s + start index;
+  // trials a multiple of n_v n_s). Empty: the scenario's start speed.
+  std::vector<double> start_speeds;
+  // the number of (v_ref, start speed) conditions a candidate's trials cycle through
+  std::size_t conditions() const {
+    return std::max<std::size_t>(1, v_refs.size()) * std::max<std::size_t>(1, start_speeds.size());
+  }
   // analytic_sphere only (a test objective, no robot)
   double centre = 0.3;  // optimum of every normalised coordinate
   double noise = 0.0;   // amplitude of a deterministic per-trial perturbation drawn from the seed

@@ -85,14 +85,17 @@ std::uint64_t fixed_training_seed(std::uint64_t js, std::size_t trial) {
 JobEvaluator::JobEvaluator(const CampaignConfig& cfg, const JobSpec& job)
     : cfg_(cfg), job_(job), job_seed_(job_seed(cfg.seed, job.id)), controller_(cfg.job_controller(job)) {
   Scenario sc = cfg.job_scenario(job);
-  if (cfg.objective.v_refs.empty()) {
-    setups_.push_back(make_setup(sc, cfg.physics));
-    v_refs_.push_back(cfg.job_v_ref(job));
-  }
-  for (double v : cfg.objective.v_refs) {
-    sc.v_ref = Schedule::constant(v);
-    setups_.push_back(make_setup(sc, cfg.physics));
-    v_refs_.push_back(v);
+  std::vector<double> speeds = cfg.objective.v_refs;
+  if (speeds.empty()) speeds.push_back(cfg.job_v_ref(job));
+  std::vector<double> starts = cfg.objective.start_speeds;
+  if (starts.empty()) starts.push_back(sc.options.start_speed_mps);
+  for (double v : speeds) {
+    if (!cfg.objective.v_refs.empty()) sc.v_ref = Schedule::constant(v);
+    for (double s : starts) {
+      sc.options.start_speed_mps = s;
+      setups_.push_back(make_setup(sc, cfg.physics));
+      v_refs_.push_back(v);
+    }
   }
 }
 

@@ -52,7 +52,8 @@ struct CandidateOutcome {
 };
 
 // Trial t of a candidate runs at v_refs[t % v_refs.size()] when [objective] v_refs is given (the
-// cost then averages over the speeds), else at the job's v_ref.
+// cost then averages over the speeds), else at the job's v_ref; with [objective] start_speeds, in
+// condition t % (n_v n_s): v_refs[c / n_s] started at start_speeds[c % n_s].
 // Seeds: job = mix(campaign seed, job id); episode = mix(mix(mix(job, iteration), particle), trial);
 // optimizer = mix(job, 2^64 - 1). mix = engine::mix_seed.
 std::uint64_t job_seed(std::uint64_t campaign_seed, std::size_t job);
@@ -95,8 +96,8 @@ class JobEvaluator {
   JobSpec job_;
   std::uint64_t job_seed_;
   ControllerConfig controller_;  // base + grid parameters
-  // one setup and target speed per entry of [objective] v_refs (else one: the job's v_ref);
-  // trial t runs setups_[t % n] and is scored against v_refs_[t % n]
+  // one setup and target speed per condition: [objective] v_refs (else the job's v_ref) x
+  // start_speeds (else the scenario's start); trial t runs setups_[t % n], scored against v_refs_[t % n]
   std::vector<EpisodeSetup> setups_;
   std::vector<double> v_refs_;
 };

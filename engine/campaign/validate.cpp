@@ -35,11 +35,10 @@ std::vector<JobValidation> validate_campaign(const std::string& dir, const Valid
     if (j >= cfg.jobs.size())
       throw CampaignError(fmt::format("validate: --job {} is out of range (the campaign has jobs 0 to {})", j,
                                       cfg.jobs.size() - 1));
-  if (cfg.objective.type == ObjectiveType::walk && !cfg.objective.v_refs.empty() &&
-      o.trials % cfg.objective.v_refs.size() != 0)
-    throw CampaignError(fmt::format("validate: --trials {} must be a multiple of the {} speeds of [objective] v_refs "
-                                    "(so that every candidate is scored on every speed equally)",
-                                    o.trials, cfg.objective.v_refs.size()));
+  if (cfg.objective.type == ObjectiveType::walk && o.trials % cfg.objective.conditions() != 0)
+    throw CampaignError(fmt::format("validate: --trials {} must be a multiple of the {} conditions of [objective] "
+                                    "v_refs x start_speeds (so that every candidate is scored on every one equally)",
+                                    o.trials, cfg.objective.conditions()));
 
   const fs::path out = o.out.empty() ? fs::path(dir) / "validation" : fs::path(o.out);
   if (fs::exists(out / "validation.json") && !o.overwrite)

@@ -424,6 +424,37 @@ TEST(CampaignObjective, VRefsCycleThroughTheTrials) {
   expect_config_error(with("0.5"), {"objective.v_refs", "list"});
 }
 
+// [objective] start_speeds: each trial's walking start at one of the listed speeds, crossed with
+// v_refs. One start speed equal to the scenario's is bit-identical to none; a start at 0.9 m/s moves
+// the robot faster over 0.3 s than one at 0.3 m/s, and the trials cycle through both.
+TEST(CampaignObjective, StartSpeedsCycleThroughTheTrials) {
+  const std::string walk = replace(replace(kRealStand, "type = \"stand\"", "type = \"walk\"\ntrials = 2"),
+                                   "duration_s = 0.3", "duration_s = 0.3\nv_ref = 0.6\nstart_state = \"walking\"");
+  auto outcome = [](const std::string& text) {
+    const CampaignConfig c = parse_campaign_config(text, "c.toml", root_dir().string());
+    const JobEvaluator ev(c, c.jobs[0]);
+    Farm farm(2);
+    return ev.evaluate(farm, {optim::Point{0.5}}, 0, 0)[0];
+  };
+  const auto with = [&](const std::string& starts) {
+    return replace(walk, "trials = 2", "trials = 2\nstart_speeds = " + starts);
+  };
+  const std::string given = replace(walk, "start_state = \"walking\"", "start_state = \"walking\"\nstart_speed_mps = 0.65");
+  EXPECT_EQ(outcome(with("[0.65]")).cost, outcome(given).cost);
+  const double slow = outcome(with("[0.3]")).mean_speed_mps, fast = outcome(with("[0.9]")).mean_speed_mps;
+  const double mixed = outcome(with("[0.3, 0.9]")).mean_speed_mps;
+  EXPECT_GT(fast, slow + 0.2);
+  EXPECT_GT(mixed, slow + 0.1);
+  EXPECT_LT(mixed, fast - 0.1);
+  // crossed with v_refs: 2 x 2 conditions, so trials must be a multiple of 4
+  const std::string crossed = replace(with("[0.3, 0.9]"), "trials = 2", "trials = 4\nv_refs = [0.2, 0.6]");
+  EXPECT_EQ(outcome(crossed).episodes, 4u);
+  expect_config_error(replace(crossed, "trials = 4", "trials = 2"), {"objective.trials", "multiple of the 4"});
+  expect_config_error(with("[0.3, 1.5]"), {"objective.start_speeds[1]", "[0, 1.2]"});
+  expect_config_error(with("[0.0]"), {"objective.start_speeds", "positive"});
+  expect_config_error(replace(with("[0.3]"), "start_state = \"walking\"", ""), {"objective.start_speeds", "walking start"});
+}
+
 // ---- checkpoints ---------------------------------------------------------------------------------
 
 TEST(CampaignCheckpoint, DetectsTruncationAndCorruptionAndFallsBack) {
