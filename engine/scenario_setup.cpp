@@ -78,10 +78,10 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
   s.robot.torque_noise = sc.options.torque_noise;
   s.robot.terrain = terrain_spec(sc.terrain, source);
   s.pushes = sc.pushes;
-  if (sc.options.start_state == "walking") {
-    const double v = sc.options.start_speed_mps > 0 ? sc.options.start_speed_mps : sc.v_ref.value_at(0.0);
-    apply_walking_start_at(s, v, sc.options.start_lateral_mps, sc.options.start_hip_roll_rad);
-  }
+  const Schedule v = sc.v_ref, h = sc.h_ref;
+  s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
+  if (sc.options.start_state == "walking")
+    apply_walking_start_at(s, sc.options.start_speed_mps, sc.options.start_lateral_mps, sc.options.start_hip_roll_rad);
   s.lateral_assist.enabled = sc.options.lateral_assist;
   const double k = sc.options.lateral_assist_scale;
   for (double* g : {&s.lateral_assist.k_y, &s.lateral_assist.d_y, &s.lateral_assist.k_roll, &s.lateral_assist.d_roll,
@@ -106,8 +106,6 @@ EpisodeSetup episode_setup(const Scenario& sc, const model::WorldOptions& world,
     return std::find(dofs.begin(), dofs.end(), kLateralAssistDofs[i]) != dofs.end();
   };
   a.fade_y = fades(0), a.fade_roll = fades(1), a.fade_yaw = fades(2);
-  const Schedule v = sc.v_ref, h = sc.h_ref;
-  s.command = [v, h](double t) { return model::Command{v.value_at(t), h.value_at(t)}; };
   return s;
 }
 

@@ -442,13 +442,11 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       r.fail(key, "stop_at_fall = false is not allowed in a campaign (the objectives count the time until a fall)");
     if (c.objective.type == ObjectiveType::walk && c.axis_index("v_ref") < 0 && !c.scenario.v_ref.is_constant())
       r.fail(key, "the walk objective needs a constant v_ref (or a grid.v_ref axis)");
-    if (!c.objective.start_speeds.empty() && c.scenario.options.start_state != "walking")
-      r.fail("objective.start_speeds", "needs the scenario's walking start (start_state = \"walking\")");
   } else {
     c.scenario = default_scenario(0.0, 0.0, 1.0);
-    if (!c.objective.start_speeds.empty())
-      r.fail("objective.start_speeds", "needs the scenario's walking start (start_state = \"walking\")");
   }
+  if (!c.objective.start_speeds.empty() && c.scenario.options.start_state != "walking")
+    r.fail("objective.start_speeds", "needs the scenario's walking start (start_state = \"walking\")");
 
   // [physics]
   if (const auto* t = r.table(root, "", "physics", false)) {
