@@ -430,7 +430,7 @@ void add_walk_command(CLI::App& app) {
   f->start_speed_opt = w->add_option("--start-speed", f->start_speed,
                                      "walking start: forward speed [m/s] (0 = the controller file's [start] speed_mps, "
                                      "else the speed command at 0 s)")
-                           ->check(CLI::Range(0.0, engine::kMaxStartSpeedMps))
+                           ->check(finite_range(0.0, engine::kMaxStartSpeedMps))
                            ->capture_default_str();
   f->physics.add(*w);
   w->callback([f] { run_walk(*f); });

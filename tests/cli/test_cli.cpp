@@ -345,6 +345,9 @@ TEST(Cli, ControllerDumpDerivesAFile) {
   EXPECT_EQ(json_of(w)["start_speed_mps"], 0.65);
   CmdResult flag = run(base + " --start-speed 0.65");
   EXPECT_EQ(json_of(flag)["trajectory_hash"], json_of(w)["trajectory_hash"]);
+  CmdResult nan_flag = run(base + " --start-speed nan");
+  EXPECT_NE(nan_flag.code, 0);
+  EXPECT_NE(nan_flag.out.find("finite"), std::string::npos) << nan_flag.out;
   CmdResult cmd = run(base + " --start-speed 0");
   EXPECT_EQ(json_of(cmd)["start_speed_mps"], 0.9);
   EXPECT_NE(json_of(cmd)["trajectory_hash"], json_of(w)["trajectory_hash"]);
