@@ -394,6 +394,14 @@ TEST(CampaignObjective, WalkAndStandFormulas) {
   EXPECT_TRUE(failed);
 }
 
+// One evaluation of the candidate 0.5 (iteration 0, particle 0) under a campaign config's first job.
+static CandidateOutcome evaluate_once(const std::string& text) {
+  const CampaignConfig c = parse_campaign_config(text, "c.toml", root_dir().string());
+  const JobEvaluator ev(c, c.jobs[0]);
+  Farm farm(2);
+  return ev.evaluate(farm, {optim::Point{0.5}}, 0, 0)[0];
+}
+
 // [objective] v_refs: trial t runs at v_refs[t % n] and is scored against that speed. The stand
 // controller barely moves (speed ~0) whatever v_ref, so its walk cost is about 800 - 300 exp(-10 v_ref^2) per trial:
 // the mean over two speeds sits between the costs at each speed.
@@ -401,12 +409,9 @@ TEST(CampaignObjective, VRefsCycleThroughTheTrials) {
   const std::string walk = replace(replace(kRealStand, "type = \"stand\"", "type = \"walk\"\ntrials = 2"),
                                    "duration_s = 0.3", "duration_s = 0.3\nv_ref = 0.6");
   auto cost = [](const std::string& text) {
-    const CampaignConfig c = parse_campaign_config(text, "c.toml", root_dir().string());
-    const JobEvaluator ev(c, c.jobs[0]);
-    Farm farm(2);
-    const auto out = ev.evaluate(farm, {optim::Point{0.5}}, 0, 0);
-    EXPECT_EQ(out[0].episodes, 2u);
-    return out[0].cost;
+    const CandidateOutcome out = evaluate_once(text);
+    EXPECT_EQ(out.episodes, 2u);
+    return out.cost;
   };
   const auto with = [&](const std::string& speeds) { return replace(walk, "trials = 2", "trials = 2\nv_refs = " + speeds); };
   // one speed equal to the scenario's: bit-identical to no v_refs
@@ -430,12 +435,7 @@ TEST(CampaignObjective, VRefsCycleThroughTheTrials) {
 TEST(CampaignObjective, StartSpeedsCycleThroughTheTrials) {
   const std::string walk = replace(replace(kRealStand, "type = \"stand\"", "type = \"walk\"\ntrials = 2"),
                                    "duration_s = 0.3", "duration_s = 0.3\nv_ref = 0.6\nstart_state = \"walking\"");
-  auto outcome = [](const std::string& text) {
-    const CampaignConfig c = parse_campaign_config(text, "c.toml", root_dir().string());
-    const JobEvaluator ev(c, c.jobs[0]);
-    Farm farm(2);
-    return ev.evaluate(farm, {optim::Point{0.5}}, 0, 0)[0];
-  };
+  const auto outcome = evaluate_once;
   const auto with = [&](const std::string& starts) {
     return replace(walk, "trials = 2", "trials = 2\nstart_speeds = " + starts);
   };
