@@ -217,6 +217,9 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     res.scuffs = static_cast<int>(scuff.scuffs());
     res.mean_orbit_speed_error_mps = orbit.mean_abs_speed_error_mps();
     res.mean_step_time_s = orbit.mean_step_time_s();
+    res.strides_compared = orbit.strides_compared();
+    res.mean_stride_time_jitter_s = orbit.mean_stride_time_jitter_s();
+    res.mean_stride_speed_jitter_mps = orbit.mean_stride_speed_jitter_mps();
     res.speed_windows = speed.windows();
     res.mean_speed_error_mps = speed.mean_abs_error_mps();
     if (res.steps > 0) {

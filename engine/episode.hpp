@@ -97,6 +97,11 @@ struct EpisodeResult {
   // Mean step time over the same touch-downs (the other foot's last step to this one; NaN
   // without one): the cadence, 1 / steps per second.
   double mean_step_time_s = 0;
+  // Stride regularity over the same touch-downs (LateralOrbitMeter): mean |step time - the same
+  // foot's previous step time| and mean |forward COM speed at touch-down - the same foot's
+  // previous|; 0 on a limit cycle, NaN without a compared stride.
+  std::size_t strides_compared = 0;
+  double mean_stride_time_jitter_s = 0, mean_stride_speed_jitter_mps = 0;
   // Speed tracking (engine/metrics/speed.hpp): over 1 s windows from 1 s on, the mean |COM speed
   // along the initial heading - the mean commanded v_ref| (NaN without a complete window).
   std::size_t speed_windows = 0;

@@ -376,7 +376,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     } else if (o.type == ObjectiveType::walk) {
       r.allow(*t, "objective.", {"type", "trials", "training_seeds", "assist_weight", "assist_roll_weight", "assist_yaw_weight", "torso_weight", "torso_pitch_ref",
                                  "torso_roll_weight", "collision_weight", "heading_weight", "orbit_weight",
-                                 "step_time_weight", "step_time_max", "scuff_weight", "speed_weight", "v_refs", "start_speeds"});
+                                 "step_time_weight", "step_time_max", "scuff_weight", "speed_weight", "v_refs", "start_speeds",
+                                 "stride_time_jitter_weight", "stride_speed_jitter_weight"});
       if (auto v = r.number(*t, "objective.", "assist_weight", 0, 1e5)) o.assist_weight = *v;
       if (auto v = r.number(*t, "objective.", "assist_roll_weight", 0, 1e4)) o.assist_roll_weight = *v;
       if (auto v = r.number(*t, "objective.", "assist_yaw_weight", 0, 1e4)) o.assist_yaw_weight = *v;
@@ -387,6 +388,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       if (auto v = r.number(*t, "objective.", "heading_weight", 0, 1e5)) o.heading_weight = *v;
       if (auto v = r.number(*t, "objective.", "orbit_weight", 0, 1e5)) o.orbit_weight = *v;
       if (auto v = r.number(*t, "objective.", "step_time_weight", 0, 1e5)) o.step_time_weight = *v;
+      if (auto v = r.number(*t, "objective.", "stride_time_jitter_weight", 0, 1e5)) o.stride_time_jitter_weight = *v;
+      if (auto v = r.number(*t, "objective.", "stride_speed_jitter_weight", 0, 1e5)) o.stride_speed_jitter_weight = *v;
       if (auto v = r.number(*t, "objective.", "scuff_weight", 0, 1e5)) o.scuff_weight = *v;
       if (auto v = r.number(*t, "objective.", "speed_weight", 0, 1e5)) o.speed_weight = *v;
       if (auto v = r.number(*t, "objective.", "step_time_max", 0.1, 2.0)) o.step_time_max = *v;

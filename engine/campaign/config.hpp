@@ -101,6 +101,13 @@ struct ObjectiveConfig {
   // exp(omega T); slow, long steps leave foot placement little to correct with.
   double step_time_weight = 0;
   double step_time_max = 0.5;  // [s]
+  // Stride regularity: x the mean |step time - the same foot's previous| [1/s] and x the mean
+  // |forward speed at touch-down - the same foot's previous| [s/m] (EpisodeResult::
+  // mean_stride_time_jitter_s, mean_stride_speed_jitter_mps; 1 s and 1 m/s when no stride was
+  // compared): a walk that repeats its strides is on a limit cycle, one that survives without
+  // repeating them is not (docs/walking.md, Session 16).
+  double stride_time_jitter_weight = 0;
+  double stride_speed_jitter_weight = 0;
   // x scuffs per simulated second (EpisodeResult::scuffs: feet touching down behind the COM, toes
   // hitting the ground in early swing) [s]
   double scuff_weight = 0;

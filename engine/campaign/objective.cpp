@@ -48,6 +48,12 @@ double walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const 
     const double step_s = std::isfinite(r.mean_step_time_s) ? r.mean_step_time_s : 1.0;
     c += o.step_time_weight * std::max(0.0, step_s - o.step_time_max);
   }
+  const bool strides = r.strides_compared > 0;
+  if (o.stride_time_jitter_weight > 0)
+    c += o.stride_time_jitter_weight * (strides && std::isfinite(r.mean_stride_time_jitter_s) ? r.mean_stride_time_jitter_s : 1.0);
+  if (o.stride_speed_jitter_weight > 0)
+    c += o.stride_speed_jitter_weight *
+         (strides && std::isfinite(r.mean_stride_speed_jitter_mps) ? r.mean_stride_speed_jitter_mps : 1.0);
   return c;
 }
 

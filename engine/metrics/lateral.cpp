@@ -113,8 +113,18 @@ void LateralOrbitMeter::step(double t, const std::array<bool, 2>& contact,
     if (!strike) continue;
     const auto other = static_cast<std::size_t>(1 - k);
     if (last_strike_t_[other] > kNever && t >= o_.from_s) {
-      sum_step_t_ += t - last_strike_t_[other];
+      const double step_t = t - last_strike_t_[other];
+      sum_step_t_ += step_t;
       ++n_steps_;
+      const double v_fwd = com_vel[0] * std::cos(yaw) + com_vel[1] * std::sin(yaw);
+      if (timed_[ks]) {
+        sum_dt_ += std::abs(step_t - last_step_t_[ks]);
+        sum_dv_ += std::abs(v_fwd - last_step_v_[ks]);
+        ++n_strides_;
+      }
+      timed_[ks] = true;
+      last_step_t_[ks] = step_t;
+      last_step_v_[ks] = v_fwd;
       const LateralState ls = lateral_state(foot[ks], com, com_vel, yaw, o_.ankle_height_m, o_.gravity, compensation);
       if (std::isfinite(ls.omega)) {
         sum_err_ += std::abs(ls.speed_toward - lip_orbit_speed(std::abs(ls.offset), ls.omega, t - last_strike_t_[other]));
@@ -131,6 +141,14 @@ double LateralOrbitMeter::mean_abs_speed_error_mps() const {
 
 double LateralOrbitMeter::mean_step_time_s() const {
   return n_steps_ > 0 ? sum_step_t_ / static_cast<double>(n_steps_) : std::numeric_limits<double>::quiet_NaN();
+}
+
+double LateralOrbitMeter::mean_stride_time_jitter_s() const {
+  return n_strides_ > 0 ? sum_dt_ / static_cast<double>(n_strides_) : std::numeric_limits<double>::quiet_NaN();
+}
+
+double LateralOrbitMeter::mean_stride_speed_jitter_mps() const {
+  return n_strides_ > 0 ? sum_dv_ / static_cast<double>(n_strides_) : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace nw::engine::metrics

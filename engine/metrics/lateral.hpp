@@ -98,6 +98,13 @@ class LateralOrbitMeter {
   // from_s, the other foot having stepped once), whether or not the orbit error was measurable.
   std::size_t steps_timed() const { return n_steps_; }
   double mean_step_time_s() const;  // NaN without a timed step
+  // Stride regularity: at each timed step, the step time and the COM's forward speed (along the
+  // waist's heading) compared with the same foot's previous timed step; a gait on a limit cycle
+  // (left and right steps may differ) repeats both, stride after stride. Mean |difference| over the
+  // compared strides; NaN without one.
+  std::size_t strides_compared() const { return n_strides_; }
+  double mean_stride_time_jitter_s() const;
+  double mean_stride_speed_jitter_mps() const;
 
  private:
   Options o_;
@@ -108,6 +115,11 @@ class LateralOrbitMeter {
   double sum_err_ = 0.0;
   std::size_t n_steps_ = 0;
   double sum_step_t_ = 0.0;
+  std::array<bool, 2> timed_{false, false};          // the foot has a timed step to compare with
+  std::array<double, 2> last_step_t_{0.0, 0.0};      // its last timed step: step time,
+  std::array<double, 2> last_step_v_{0.0, 0.0};      // forward COM speed at its touch-down
+  std::size_t n_strides_ = 0;
+  double sum_dt_ = 0.0, sum_dv_ = 0.0;
 };
 
 }  // namespace nw::engine::metrics

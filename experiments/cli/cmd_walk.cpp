@@ -138,14 +138,15 @@ void run_walk(const WalkFlags& f) {
   j["scuffs"] = r.scuffs;
   j["mean_torso_pitch_rad"] = r.mean_torso_pitch_rad;
   j["mean_abs_torso_roll_rad"] = r.mean_abs_torso_roll_rad;
+  const auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   j["orbit_touchdowns"] = r.orbit_touchdowns;
-  j["mean_orbit_speed_error_mps"] =
-      std::isfinite(r.mean_orbit_speed_error_mps) ? nlohmann::json(r.mean_orbit_speed_error_mps) : nlohmann::json(nullptr);
-  j["mean_step_time_s"] =
-      std::isfinite(r.mean_step_time_s) ? nlohmann::json(r.mean_step_time_s) : nlohmann::json(nullptr);
+  j["mean_orbit_speed_error_mps"] = finite_or_null(r.mean_orbit_speed_error_mps);
+  j["mean_step_time_s"] = finite_or_null(r.mean_step_time_s);
+  j["strides_compared"] = r.strides_compared;
+  j["mean_stride_time_jitter_s"] = finite_or_null(r.mean_stride_time_jitter_s);
+  j["mean_stride_speed_jitter_mps"] = finite_or_null(r.mean_stride_speed_jitter_mps);
   j["speed_windows"] = r.speed_windows;
-  j["mean_speed_error_mps"] =
-      std::isfinite(r.mean_speed_error_mps) ? nlohmann::json(r.mean_speed_error_mps) : nlohmann::json(nullptr);
+  j["mean_speed_error_mps"] = finite_or_null(r.mean_speed_error_mps);
   if (setup.lateral_assist.enabled)
     j["assist"] = {{"effort", r.assist_effort}, {"mean_force_N", r.mean_assist_force_N},
                    {"mean_roll_Nm", r.mean_assist_roll_Nm}, {"mean_yaw_Nm", r.mean_assist_yaw_Nm}};

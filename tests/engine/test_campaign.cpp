@@ -380,6 +380,20 @@ TEST(CampaignObjective, WalkAndStandFormulas) {
   r.mean_speed_error_mps = std::numeric_limits<double>::quiet_NaN();
   EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 600.0);
   pen.speed_weight = 0;
+  // Stride regularity: weight x the mean jitter of the step time and of the touch-down speed; no
+  // compared stride counts 1 s and 1 m/s.
+  r.strides_compared = 7;
+  r.mean_stride_time_jitter_s = 0.05;
+  r.mean_stride_speed_jitter_mps = 0.1;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base);
+  pen.stride_time_jitter_weight = 2000;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 100.0);
+  pen.stride_speed_jitter_weight = 500;
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 100.0 + 50.0);
+  r.strides_compared = 0;
+  r.mean_stride_time_jitter_s = r.mean_stride_speed_jitter_mps = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_DOUBLE_EQ(walk_cost(r, 0.2, 10.0, pen), base + 2000.0 + 500.0);
+  pen.stride_time_jitter_weight = pen.stride_speed_jitter_weight = 0;
   r.time_s = 2.0;
   EXPECT_DOUBLE_EQ(stand_cost(r, 0.01, 2.0), 1.0);
   r.time_s = 1.0;
@@ -1083,4 +1097,15 @@ TEST(CampaignConfig, StepTimeFloorAndSpringChargesAreWalkPenaltiesWithRanges) {
                       {"objective.assist_yaw_weight", "20000", "[0, 10000]"});
   expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\nassist_yaw_weight = 3"),
                       {"objective.assist_yaw_weight", "unknown key"});
+  const CampaignConfig j = parse_campaign_config(
+      replace(walk, "step_time_weight = 800", "stride_time_jitter_weight = 2000\nstride_speed_jitter_weight = 400"), "c.toml", ".");
+  EXPECT_EQ(j.objective.stride_time_jitter_weight, 2000.0);
+  EXPECT_EQ(j.objective.stride_speed_jitter_weight, 400.0);
+  EXPECT_EQ(c.objective.stride_time_jitter_weight, 0.0);  // off unless given
+  expect_config_error(replace(walk, "step_time_weight = 800", "stride_time_jitter_weight = -5"),
+                      {"objective.stride_time_jitter_weight", "-5"});
+  expect_config_error(replace(walk, "step_time_weight = 800", "stride_speed_jitter_weight = nan"),
+                      {"objective.stride_speed_jitter_weight"});
+  expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\nstride_time_jitter_weight = 3"),
+                      {"objective.stride_time_jitter_weight", "unknown key"});
 }

@@ -672,6 +672,44 @@ TEST(MetricsLateral, OnlineMeterFindsNoErrorOnTheOrbitAndTheSlowSwaysDeficit) {
   EXPECT_TRUE(std::isnan(LateralOrbitMeter{}.mean_step_time_s()));
 }
 
+TEST(MetricsLateral, OnlineMeterComparesEachStrideWithTheSameFootsLast) {
+  // Strikes (foot, time, forward speed): R 1.0, L 1.5, R 2.1 (1.2 m/s), L 2.6, R 3.1, all 1 m/s
+  // but one. Timed steps: L 0.5 s, R 0.6 s, L 0.5 s (= L's last: 0, 0), R 0.5 s (R's last 0.6 s at
+  // 1.2 m/s: 0.1 s, 0.2 m/s): two strides compared, jitters 0.05 s and 0.1 m/s, whatever the heading.
+  struct Strike {
+    std::size_t foot;
+    double t, v;
+  };
+  const Strike strikes[] = {{0, 1.0, 1.0}, {1, 1.5, 1.0}, {0, 2.1, 1.2}, {1, 2.6, 1.0}, {0, 3.1, 1.0}};
+  for (const double yaw : {0.0, 2.0}) {
+    LateralOrbitMeter m;
+    for (const Strike& s : strikes) {
+      std::array<bool, 2> contact{false, false};
+      contact[s.foot] = true;
+      const std::array<double, 3> vel{s.v * std::cos(yaw), s.v * std::sin(yaw), 0.0};
+      m.step(s.t, contact, {}, {0.0, 0.0, 0.5}, vel, yaw);
+    }
+    EXPECT_EQ(m.steps_timed(), 4u);
+    EXPECT_EQ(m.strides_compared(), 2u);
+    EXPECT_NEAR(m.mean_stride_time_jitter_s(), 0.05, 1e-12);
+    EXPECT_NEAR(m.mean_stride_speed_jitter_mps(), 0.1, 1e-12);
+  }
+  // On the exact orbit every stride repeats the last.
+  const GaitTrace tr = lip_orbit_walk(0.07, 0.4, 4.0, 0.0002);
+  LateralOrbitMeter exact;
+  for (size_t i = 1; i + 1 < tr.size(); ++i) {
+    std::array<double, 3> v{};
+    for (int a = 0; a < 3; ++a) v[a] = (tr.com[i + 1][a] - tr.com[i - 1][a]) / (tr.t[i + 1] - tr.t[i - 1]);
+    exact.step(tr.t[i], {tr.foot_fz[0][i] > 20, tr.foot_fz[1][i] > 20}, {tr.foot_pos[0][i], tr.foot_pos[1][i]}, tr.com[i],
+               v, 0.0);
+  }
+  EXPECT_GE(exact.strides_compared(), 6u);
+  EXPECT_LT(exact.mean_stride_time_jitter_s(), 1e-3);
+  EXPECT_LT(exact.mean_stride_speed_jitter_mps(), 1e-3);
+  EXPECT_TRUE(std::isnan(LateralOrbitMeter{}.mean_stride_time_jitter_s()));
+  EXPECT_TRUE(std::isnan(LateralOrbitMeter{}.mean_stride_speed_jitter_mps()));
+}
+
 // Scuffs (engine/metrics/scuff.hpp): a contact onset counts when the foot is more than 5 cm behind
 // the COM along the heading, after 0.2 s, and once per chatter (onsets within 20 ms of the foot's
 // last contact are the same touch); a step landing in front never counts.
