@@ -23,6 +23,7 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # Boost.Math: incomplete gamma and beta functions for the analyzer
+find_package(pagmo REQUIRED)        # pagmo2: CMA-ES (optim/cmaes.hpp); brings Boost.Serialization
 
 # One static library per concern; sources are picked up per folder so that a new file needs no
 # edit here. Arrows run one way: experiments -> engine -> {model, optim}.
@@ -56,9 +57,9 @@ if(NW_LIBMVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
 endif()
 get_target_property(_t nw_optim TYPE)
 if(_t STREQUAL "INTERFACE_LIBRARY")
-  target_link_libraries(nw_optim INTERFACE Boost::boost Eigen3::Eigen NLopt::nlopt tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
+  target_link_libraries(nw_optim INTERFACE Boost::boost Eigen3::Eigen NLopt::nlopt Pagmo::pagmo tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
 else()
-  target_link_libraries(nw_optim PUBLIC Boost::boost Eigen3::Eigen NLopt::nlopt tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
+  target_link_libraries(nw_optim PUBLIC Boost::boost Eigen3::Eigen NLopt::nlopt Pagmo::pagmo tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
 endif()
 get_target_property(_t nw_engine TYPE)
 if(_t STREQUAL "INTERFACE_LIBRARY")

@@ -37,11 +37,14 @@ std::string hex64(std::uint64_t v) { return fmt::format("{:016x}", v); }
 
 std::size_t OptimizerConfig::max_iterations() const {
   if (type == OptimizerType::pso) return pso.max_iterations;
+  if (type == OptimizerType::cmaes) return cmaes.max_iterations;
   return (budget + iteration_size - 1) / iteration_size;
 }
 
 std::size_t OptimizerConfig::batch_size() const {
-  return type == OptimizerType::pso ? pso.swarm_size + pso.reevaluate : iteration_size;
+  if (type == OptimizerType::pso) return pso.swarm_size + pso.reevaluate;
+  if (type == OptimizerType::cmaes) return cmaes.population;
+  return iteration_size;
 }
 
 int CampaignConfig::axis_index(const std::string& n) const {
@@ -463,7 +466,7 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
   // [optimizer]
   {
     const auto* t = r.table(root, "", "optimizer", true);
-    const std::string type = r.choice(*t, "optimizer.", "type", {"pso", "nlopt"}, "");
+    const std::string type = r.choice(*t, "optimizer.", "type", {"pso", "cmaes", "nlopt"}, "");
     OptimizerConfig& o = c.optimizer;
     if (type == "pso") {
       o.type = OptimizerType::pso;
@@ -487,6 +490,16 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
                                        "\"fixed\" every draw of a point is the same (use one or the other)");
       std::string err;
       if (!o.pso.is_valid(&err)) r.fail("optimizer", err);
+    } else if (type == "cmaes") {
+      o.type = OptimizerType::cmaes;
+      r.allow(*t, "optimizer.", {"type", "population", "iterations", "sigma0", "start_from_base"});
+      o.start_from_base = r.boolean(*t, "optimizer.", "start_from_base").value_or(false);
+      if (auto v = r.integer(*t, "optimizer.", "population", 5, 100000)) o.cmaes.population = static_cast<std::size_t>(*v);
+      if (auto v = r.integer(*t, "optimizer.", "iterations", 1, 10000000))
+        o.cmaes.max_iterations = static_cast<std::size_t>(*v);
+      if (auto v = r.number(*t, "optimizer.", "sigma0", 1e-6, 1)) o.cmaes.sigma0 = *v;
+      std::string err;
+      if (!o.cmaes.is_valid(&err)) r.fail("optimizer", err);
     } else {
       o.type = OptimizerType::nlopt;
       r.allow(*t, "optimizer.",

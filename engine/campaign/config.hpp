@@ -12,6 +12,7 @@
 //   [controller] base = "stand" (a type) or a controller file (relative to the config)
 //   [free]       name = [lower, upper] (or "registered" for the registered range)
 //   [optimizer]  type = "pso" (variant, swarm, iterations, max_velocity) or
+//                type = "cmaes" (population, iterations, sigma0, start_from_base) or
 //                type = "nlopt" (algorithm, budget, population, iteration_size, initial_step,
 //                failure_cost)
 //   [objective]  type = "walk" | "stand" | "analytic_sphere", trials, and the type's options
@@ -29,6 +30,7 @@
 #include "engine/controller_file.hpp"
 #include "engine/scenario.hpp"
 #include "model/ode_world.hpp"
+#include "optim/cmaes.hpp"
 #include "optim/nlopt_opt.hpp"
 #include "optim/param_space.hpp"
 #include "optim/pso.hpp"
@@ -55,20 +57,22 @@ struct JobSpec {
   std::size_t repeat = 0;
 };
 
-enum class OptimizerType { pso, nlopt };
+enum class OptimizerType { pso, nlopt, cmaes };
 enum class ObjectiveType { walk, stand, analytic_sphere };
 std::string to_string(ObjectiveType type);
 
 struct OptimizerConfig {
   OptimizerType type = OptimizerType::pso;
   optim::PsoOptions pso;      // type == pso (max_iterations = iterations)
-  bool start_from_base = false;  // pso: particle 0 starts at the base controller's values (clamped to the bounds)
+  bool start_from_base = false;  // pso: particle 0 starts at the base controller's values (clamped to the bounds);
+                                 // cmaes: the first mean is the base controller (else the centre of the box)
+  optim::CmaesOptions cmaes;  // type == cmaes (max_iterations = iterations)
   optim::NloptOptions nlopt;  // type == nlopt
   std::size_t budget = 0;     // nlopt: evaluations per job
   std::size_t iteration_size = 20;  // nlopt: evaluations per checkpoint / history row
-  // iterations a job makes at most (pso: iterations; nlopt: ceil(budget / iteration_size))
+  // iterations a job makes at most (pso, cmaes: iterations; nlopt: ceil(budget / iteration_size))
   std::size_t max_iterations() const;
-  // candidates per iteration (pso: swarm; nlopt: iteration_size)
+  // candidates per iteration (pso: swarm + reevaluate; cmaes: population; nlopt: iteration_size)
   std::size_t batch_size() const;
 };
 

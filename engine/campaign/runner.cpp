@@ -21,6 +21,7 @@
 #include "engine/farm.hpp"
 #include "optim/csv.hpp"
 #include "optim/nlopt_opt.hpp"
+#include "optim/cmaes.hpp"
 #include "optim/pso.hpp"
 
 namespace nw::engine::campaign {
@@ -137,30 +138,41 @@ CampaignConfig load_checked_config(const std::string& dir, Meta& meta, const Res
   return cfg;
 }
 
-// The PSO of a job: the config's options (with the base controller as its first particle if
-// start_from_base), restored from the job's checkpointed state if it has one.
-optim::Pso job_pso(const CampaignConfig& cfg, const JobState& st) {
-  const JobSpec& job = cfg.jobs[st.job];
-  optim::PsoOptions po = cfg.optimizer.pso;
-  if (cfg.optimizer.start_from_base) {
-    // The job's controller (base file + grid values) in normalised free coordinates.
-    const ControllerConfig base = cfg.job_controller(job);
-    std::vector<double> phys;
-    for (const auto& prm : cfg.space.parameters()) {
-      const double v = prm.fixed ? *prm.fixed : base.params.get(prm.name);
-      phys.push_back(prm.fixed ? v : std::clamp(v, prm.lower, prm.upper));
-    }
-    po.initial_points = {cfg.space.to_normalised(phys)};
+// The job's controller (base file + grid values) in normalised free coordinates, clamped to the bounds.
+optim::Point job_base_point(const CampaignConfig& cfg, const JobSpec& job) {
+  const ControllerConfig base = cfg.job_controller(job);
+  std::vector<double> phys;
+  for (const auto& prm : cfg.space.parameters()) {
+    const double v = prm.fixed ? *prm.fixed : base.params.get(prm.name);
+    phys.push_back(prm.fixed ? v : std::clamp(v, prm.lower, prm.upper));
   }
-  optim::Pso pso(cfg.space.dimension(), po, optimizer_seed(job_seed(cfg.seed, job.id)));
+  return cfg.space.to_normalised(phys);
+}
+
+// The batch optimizer of a job (PSO or CMA-ES): the config's options, with the base controller as
+// PSO's first particle or CMA-ES's first mean if start_from_base, restored from the job's
+// checkpointed state if it has one.
+std::unique_ptr<optim::BatchOptimizer> job_optimizer(const CampaignConfig& cfg, const JobState& st) {
+  const JobSpec& job = cfg.jobs[st.job];
+  const std::uint64_t seed = optimizer_seed(job_seed(cfg.seed, job.id));
+  std::unique_ptr<optim::BatchOptimizer> opt;
+  if (cfg.optimizer.type == OptimizerType::cmaes) {
+    optim::CmaesOptions co = cfg.optimizer.cmaes;
+    if (cfg.optimizer.start_from_base) co.x0 = job_base_point(cfg, job);
+    opt = std::make_unique<optim::Cmaes>(cfg.space.dimension(), co, seed);
+  } else {
+    optim::PsoOptions po = cfg.optimizer.pso;
+    if (cfg.optimizer.start_from_base) po.initial_points = {job_base_point(cfg, job)};
+    opt = std::make_unique<optim::Pso>(cfg.space.dimension(), po, seed);
+  }
   if (!st.optimizer.is_null()) {
     try {
-      pso.load(st.optimizer);
+      opt->load(st.optimizer);
     } catch (const std::invalid_argument& e) {
       throw CampaignError(std::string("the checkpoint's optimizer state does not fit the config: ") + e.what());
     }
   }
-  return pso;
+  return opt;
 }
 
 struct LoadedJob {
@@ -280,8 +292,8 @@ class Run {
       LoadedJob& lj = jobs_[idx];
       if (skip(lj.state)) continue;
       try {
-        if (cfg_.optimizer.type == OptimizerType::pso)
-          run_pso(lj);
+        if (cfg_.optimizer.type != OptimizerType::nlopt)
+          run_batch(lj);
         else
           run_nlopt(lj);
       } catch (const Stopped&) {
@@ -374,45 +386,47 @@ class Run {
               << std::flush;
   }
 
-  void run_pso(LoadedJob& lj) {
+  void run_batch(LoadedJob& lj) {
     JobState& st = lj.state;
     const JobSpec& job = cfg_.jobs[st.job];
     const JobEvaluator ev(cfg_, job);
-    optim::Pso pso = job_pso(cfg_, st);
-    while (!pso.done()) {
+    const std::unique_ptr<optim::BatchOptimizer> opt = job_optimizer(cfg_, st);
+    // PSO's re-evaluated personal bests: the best's cost is a mean over its evaluations
+    const bool averaged = cfg_.optimizer.type == OptimizerType::pso && cfg_.optimizer.pso.reevaluate > 0;
+    while (!opt->done()) {
       st.status = "running";
       if (stop_) throw Stopped{};
       const auto t0 = Clock::now();
-      const std::vector<optim::Point> xs = pso.ask();
-      const std::size_t it = pso.iteration();
+      const std::vector<optim::Point> xs = opt->ask();
+      const std::size_t it = opt->iteration();
       const auto outs = ev.evaluate(farm_, xs, it, 0);
       std::vector<double> costs(outs.size());
       for (std::size_t k = 0; k < outs.size(); ++k) costs[k] = outs[k].cost;
-      const double prev = pso.best_cost();
-      pso.tell(costs);
-      st.evaluations = pso.evaluations();
-      st.best_x = pso.best_x();
-      st.best_cost = pso.best_cost();
-      if (cfg_.optimizer.pso.reevaluate > 0) {
-        // the best's cost is a mean over its evaluations: its metrics are those of its latest one
+      const double prev = opt->best_cost();
+      opt->tell(costs);
+      st.evaluations = opt->evaluations();
+      st.best_x = opt->best_x();
+      st.best_cost = opt->best_cost();
+      if (averaged) {
+        // the best's metrics are those of its latest evaluation
         for (std::size_t k = xs.size(); k-- > 0;)
-          if (xs[k] == pso.best_x()) {
+          if (xs[k] == opt->best_x()) {
             st.best_time_s = outs[k].time_s;
             st.best_distance_m = outs[k].distance_m;
             st.best_mean_speed_mps = outs[k].mean_speed_mps;
             break;
           }
-      } else if (pso.best_cost() < prev) {
+      } else if (opt->best_cost() < prev) {
         for (std::size_t k = 0; k < xs.size(); ++k)
-          if (costs[k] == pso.best_cost() && xs[k] == pso.best_x()) {
+          if (costs[k] == opt->best_cost() && xs[k] == opt->best_x()) {
             st.best_time_s = outs[k].time_s;
             st.best_distance_m = outs[k].distance_m;
             st.best_mean_speed_mps = outs[k].mean_speed_mps;
             break;
           }
       }
-      st.optimizer = pso.save();
-      finish_iteration(lj, stats(it, outs, pso.best_cost(), pso.evaluations()), outs, seconds_since(t0), pso.done());
+      st.optimizer = opt->save();
+      finish_iteration(lj, stats(it, outs, opt->best_cost(), opt->evaluations()), outs, seconds_since(t0), opt->done());
     }
     if (st.status != "done") {  // resumed after the last iteration's checkpoint was lost
       st.status = "done";
@@ -640,11 +654,18 @@ std::vector<TrainedCandidate> job_candidates(const CampaignConfig& cfg, const Jo
   std::vector<TrainedCandidate> out;
   if (cfg.optimizer.type == OptimizerType::pso) {
     if (st.optimizer.is_null()) return out;
-    const optim::Pso pso = job_pso(cfg, st);
+    const auto opt = job_optimizer(cfg, st);
+    const auto& pso = dynamic_cast<const optim::Pso&>(*opt);
     const auto& p = pso.personal_bests();
     const auto& c = pso.personal_best_costs();
     for (std::size_t i = 0; i < p.size(); ++i)
       if (std::isfinite(c[i])) out.push_back({p[i], c[i], fmt::format("pbest {}", i)});
+  } else if (cfg.optimizer.type == OptimizerType::cmaes) {
+    // the best distinct points told (CMA-ES keeps no personal bests)
+    if (st.optimizer.is_null()) return out;
+    const auto opt = job_optimizer(cfg, st);
+    const auto& archive = dynamic_cast<const optim::Cmaes&>(*opt).best_archive();
+    for (std::size_t i = 0; i < archive.size(); ++i) out.push_back({archive[i].x, archive[i].cost, fmt::format("top {}", i)});
   } else {
     for (std::size_t i = 0; i < st.nlopt_log.size(); ++i)
       if (std::isfinite(st.nlopt_log[i].cost)) out.push_back({st.nlopt_log[i].x, st.nlopt_log[i].cost, fmt::format("eval {}", i)});

@@ -137,7 +137,7 @@ void add_campaign_command(CLI::App& app) {
 
   auto* val = cmd->add_subcommand(
       "validate",
-      "Re-evaluate each job's best candidates (PSO personal bests) on the same validation episodes and rank them");
+      "Re-evaluate each job's best candidates (PSO personal bests, CMA-ES's best points, NLopt's evaluations) on the same validation episodes and rank them");
   val->add_option("dir", f->dir, "campaign directory")->required();
   val->add_option("--top", f->validate.top, "candidates per job: the best training costs (>= 1)")->capture_default_str();
   val->add_option("--trials", f->validate.trials, "validation episodes per candidate (>= 1)")->capture_default_str();

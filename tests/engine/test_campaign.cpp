@@ -659,6 +659,49 @@ TEST(CampaignResume, PsoWithReevaluationResumesExactly) {
                       {"optimizer.reevaluate", "9"});
 }
 
+// CMA-ES (optim/cmaes.hpp) as a campaign's optimizer: the analytic campaign with pagmo's CMA-ES.
+std::string analytic_cmaes() {
+  return replace(kAnalytic, "type = \"pso\"\nswarm = 8\niterations = 6",
+                 "type = \"cmaes\"\npopulation = 8\niterations = 6\nsigma0 = 0.2\nstart_from_base = true");
+}
+
+TEST(CampaignRun, CmaesCampaignImprovesOnItsBaseAndResumesExactly) {
+  const std::string text = analytic_cmaes();
+  const CampaignConfig c = parse_campaign_config(text, "c.toml", ".");
+  ASSERT_EQ(c.optimizer.type, OptimizerType::cmaes);
+  EXPECT_EQ(c.optimizer.batch_size(), 8u);
+  EXPECT_EQ(c.optimizer.max_iterations(), 6u);
+  EXPECT_EQ(c.optimizer.cmaes.sigma0, 0.2);
+  const fs::path d = test_dir();
+  std::ostringstream msg;
+  const RunSummary s = run_campaign(write_file(d / "c.toml", text), (d / "out").string(), quiet(msg));
+  EXPECT_EQ(s.done, 4u);
+  EXPECT_EQ(s.iterations, 24u);
+  EXPECT_EQ(s.episodes, 4u * 6u * 8u * 2u);
+  const auto hist = optim::read_csv_file((d / "out" / "history.csv").string());
+  const auto hb = hist.numeric_column("best_cost");
+  ASSERT_EQ(hb.size(), 24u);
+  for (std::size_t i = 1; i < 6; ++i) EXPECT_LE(hb[i], hb[i - 1]);
+  EXPECT_LT(hb[5], hb[0]);  // six generations improve on the first
+  // validation ranks the best distinct points told
+  const CampaignSnapshot snap = load_campaign((d / "out").string(), {}, &msg);
+  const auto cands = job_candidates(snap.cfg, snap.states[0]);
+  ASSERT_GE(cands.size(), 8u);
+  EXPECT_EQ(cands.front().train_cost, snap.states[0].best_cost);
+  EXPECT_EQ(cands.front().source, "top 0");
+  for (std::size_t i = 1; i < cands.size(); ++i) EXPECT_LE(cands[i - 1].train_cost, cands[i].train_cost);
+  check_resume_identity(text.c_str(), {1, 6, 13, 22});
+}
+
+TEST(CampaignConfig, CmaesOptionsAreCheckedAndNamed) {
+  const std::string text = analytic_cmaes();
+  expect_config_error(replace(text, "population = 8", "population = 4"), {"optimizer.population", "4"});
+  expect_config_error(replace(text, "sigma0 = 0.2", "sigma0 = 0"), {"optimizer.sigma0"});
+  expect_config_error(replace(text, "sigma0 = 0.2", "sigma0 = nan"), {"optimizer.sigma0"});
+  expect_config_error(replace(text, "sigma0 = 0.2", "sigma0 = 0.2\nswarm = 8"), {"optimizer.swarm", "unknown key"});
+  expect_config_error(replace(text, "type = \"cmaes\"", "type = \"cma\""), {"optimizer.type", "cma"});
+}
+
 TEST(CampaignConfig, LegCollisionModeIsAPhysicsOption) {
   EXPECT_FALSE(parse_campaign_config(kAnalytic, "c.toml", ".").physics.physical_leg_collisions);
   const std::string physical = std::string(kAnalytic) + "\n[physics]\nleg_collisions = \"physical\"\n";
