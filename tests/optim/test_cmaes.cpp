@@ -98,6 +98,21 @@ TEST(Cmaes, AskIsStableAndTheFirstBatchIsDrawnAroundX0) {
   EXPECT_THROW(es.tell({1.0, 2.0}), std::invalid_argument);
 }
 
+TEST(Cmaes, SamplesBeyondTheBoxAreClampedToIt) {
+  // pagmo's force_bounds: a coordinate sampled beyond a bound is set to the bound, not redrawn
+  CmaesOptions o = options();
+  o.population = 20;
+  o.x0 = {0.001, 0.5};
+  Cmaes es(2, o, 1);
+  std::size_t at_bound = 0;
+  for (const Point& x : es.ask()) {
+    EXPECT_GE(x[0], 0.0);
+    EXPECT_LT(x[0], 0.5);  // near the mean, not anywhere in the box
+    at_bound += x[0] == 0.0;
+  }
+  EXPECT_GE(at_bound, 5u);  // about half of N(0.001, 0.1) lies below 0
+}
+
 TEST(Cmaes, TheSeedDecidesTheSamples) {
   Cmaes a(4, options(), 11), b(4, options(), 11), c(4, options(), 12);
   for (int i = 0; i < 5; ++i) {
