@@ -15,6 +15,9 @@ namespace nw::engine::campaign {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// A measure when the episode made one (and it is finite), else what having none is charged.
+double measured_or(bool measured, double value, double none) { return measured && std::isfinite(value) ? value : none; }
+
 double time_fraction(const EpisodeResult& r, double duration_s) {
   return duration_s > 0 ? std::clamp(r.time_s / duration_s, 0.0, 1.0) : 0.0;
 }
@@ -40,20 +43,15 @@ double walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const 
   if (r.time_s > 0) c += o.collision_weight * r.leg_collisions / r.time_s;
   if (r.time_s > 0) c += o.scuff_weight * r.scuffs / r.time_s;
   if (r.time_s > 0 && std::isfinite(r.heading_change_rad)) c += o.heading_weight * std::abs(r.heading_change_rad) / r.time_s;
-  if (o.orbit_weight > 0)
-    c += o.orbit_weight * (r.orbit_touchdowns > 0 && std::isfinite(r.mean_orbit_speed_error_mps) ? r.mean_orbit_speed_error_mps : 1.0);
-  if (o.speed_weight > 0)
-    c += o.speed_weight * (r.speed_windows > 0 && std::isfinite(r.mean_speed_error_mps) ? r.mean_speed_error_mps : 1.0);
-  if (o.step_time_weight > 0) {
-    const double step_s = std::isfinite(r.mean_step_time_s) ? r.mean_step_time_s : 1.0;
-    c += o.step_time_weight * std::max(0.0, step_s - o.step_time_max);
-  }
+  if (o.orbit_weight > 0) c += o.orbit_weight * measured_or(r.orbit_touchdowns > 0, r.mean_orbit_speed_error_mps, 1.0);
+  if (o.speed_weight > 0) c += o.speed_weight * measured_or(r.speed_windows > 0, r.mean_speed_error_mps, 1.0);
+  if (o.step_time_weight > 0)
+    c += o.step_time_weight * std::max(0.0, measured_or(true, r.mean_step_time_s, 1.0) - o.step_time_max);
   const bool strides = r.strides_compared > 0;
   if (o.stride_time_jitter_weight > 0)
-    c += o.stride_time_jitter_weight * (strides && std::isfinite(r.mean_stride_time_jitter_s) ? r.mean_stride_time_jitter_s : 1.0);
+    c += o.stride_time_jitter_weight * measured_or(strides, r.mean_stride_time_jitter_s, 1.0);
   if (o.stride_speed_jitter_weight > 0)
-    c += o.stride_speed_jitter_weight *
-         (strides && std::isfinite(r.mean_stride_speed_jitter_mps) ? r.mean_stride_speed_jitter_mps : 1.0);
+    c += o.stride_speed_jitter_weight * measured_or(strides, r.mean_stride_speed_jitter_mps, 1.0);
   return c;
 }
 
