@@ -165,6 +165,23 @@ void Cmaes::tell(const std::vector<double>& costs) {
   prepare_batch();
 }
 
+Point Cmaes::recombined_mean() const {
+  if (iteration_ == 0) return options_.x0.empty() ? Point(dim_, 0.5) : options_.x0;
+  const auto& xs = impl_->population.get_x();
+  const auto& fs = impl_->population.get_f();
+  std::vector<std::size_t> order(xs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return fs[a][0] < fs[b][0]; });
+  const std::size_t mu = xs.size() / 2;
+  std::vector<double> w(mu);
+  double sum = 0;
+  for (std::size_t i = 0; i < mu; ++i) sum += w[i] = std::log(static_cast<double>(mu) + 0.5) - std::log(static_cast<double>(i + 1));
+  Point m(dim_, 0.0);
+  for (std::size_t i = 0; i < mu; ++i)
+    for (std::size_t d = 0; d < dim_; ++d) m[d] += w[i] / sum * xs[order[i]][d];
+  return m;
+}
+
 std::string Cmaes::stop_reason() const {
   if (best_cost_ <= options_.target_cost) return "target_cost";
   if (iteration_ >= options_.max_iterations) return "max_iterations";

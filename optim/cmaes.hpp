@@ -80,6 +80,11 @@ class Cmaes final : public BatchOptimizer {
   const CmaesOptions& options() const { return options_; }
   // the best distinct points told so far, best first (ties: the earlier one first)
   const std::vector<Evaluation>& best_archive() const { return archive_; }
+  // The distribution's mean after the last tell: the last generation's best half recombined with
+  // CMA-ES's default weights (w_i ~ ln(mu + 1/2) - ln i, mu = lambda / 2, ties the earlier sample
+  // first), which is pagmo's mean update; before any tell, x0. Under a noisy cost the mean is the
+  // better estimate of the optimum than the luckiest sample (Hansen's advice for noisy problems).
+  Point recombined_mean() const;
 
  private:
   struct Impl;

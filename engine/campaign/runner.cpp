@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -677,6 +678,12 @@ std::vector<TrainedCandidate> job_candidates(const CampaignConfig& cfg, const Jo
   for (auto& cand : out) {
     const bool seen = std::any_of(distinct.begin(), distinct.end(), [&](const TrainedCandidate& d) { return d.x == cand.x; });
     if (!seen) distinct.push_back(std::move(cand));
+  }
+  if (cfg.optimizer.type == OptimizerType::cmaes && !st.optimizer.is_null()) {
+    // CMA-ES's own estimate first: its distribution mean, which no training episode scored
+    const auto opt = job_optimizer(cfg, st);
+    const optim::Point m = dynamic_cast<const optim::Cmaes&>(*opt).recombined_mean();
+    distinct.insert(distinct.begin(), {m, std::numeric_limits<double>::quiet_NaN(), "mean"});
   }
   return distinct;
 }

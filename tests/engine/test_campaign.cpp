@@ -659,6 +659,17 @@ TEST(CampaignResume, PsoWithReevaluationResumesExactly) {
                       {"optimizer.reevaluate", "9"});
 }
 
+ValidateOptions validate_options(std::ostream& msg, std::size_t top, std::size_t trials, std::size_t threads,
+                                 const fs::path& out) {
+  ValidateOptions o;
+  o.top = top;
+  o.trials = trials;
+  o.threads = threads;
+  o.out = out.string();
+  o.messages = &msg;
+  return o;
+}
+
 // CMA-ES (optim/cmaes.hpp) as a campaign's optimizer: the analytic campaign with pagmo's CMA-ES.
 std::string analytic_cmaes() {
   return replace(kAnalytic, "type = \"pso\"\nswarm = 8\niterations = 6",
@@ -686,10 +697,20 @@ TEST(CampaignRun, CmaesCampaignImprovesOnItsBaseAndResumesExactly) {
   // validation ranks the best distinct points told
   const CampaignSnapshot snap = load_campaign((d / "out").string(), {}, &msg);
   const auto cands = job_candidates(snap.cfg, snap.states[0]);
-  ASSERT_GE(cands.size(), 8u);
-  EXPECT_EQ(cands.front().train_cost, snap.states[0].best_cost);
-  EXPECT_EQ(cands.front().source, "top 0");
-  for (std::size_t i = 1; i < cands.size(); ++i) EXPECT_LE(cands[i - 1].train_cost, cands[i].train_cost);
+  ASSERT_GE(cands.size(), 9u);
+  EXPECT_EQ(cands[0].source, "mean");  // the distribution's mean first, unscored in training
+  EXPECT_TRUE(std::isnan(cands[0].train_cost));
+  EXPECT_EQ(cands[1].train_cost, snap.states[0].best_cost);
+  EXPECT_EQ(cands[1].source, "top 0");
+  for (std::size_t i = 2; i < cands.size(); ++i) EXPECT_LE(cands[i - 1].train_cost, cands[i].train_cost);
+  // and validation scores it like the others
+  const auto res = validate_campaign((d / "out").string(), validate_options(msg, 3, 2, 2, d / "v"));
+  ASSERT_EQ(res.size(), 4u);
+  ASSERT_EQ(res[0].candidates.size(), 3u);
+  bool mean_scored = false;
+  for (const auto& vc : res[0].candidates)
+    mean_scored = mean_scored || (vc.trained.source == "mean" && std::isfinite(vc.validation.cost));
+  EXPECT_TRUE(mean_scored);
   check_resume_identity(text.c_str(), {1, 6, 13, 22});
 }
 
@@ -934,16 +955,6 @@ double noiseless_sphere(const optim::Point& x01, double centre) {
   return s;
 }
 
-ValidateOptions validate_options(std::ostream& msg, std::size_t top, std::size_t trials, std::size_t threads,
-                                 const fs::path& out) {
-  ValidateOptions o;
-  o.top = top;
-  o.trials = trials;
-  o.threads = threads;
-  o.out = out.string();
-  o.messages = &msg;
-  return o;
-}
 
 }  // namespace
 

@@ -113,6 +113,24 @@ TEST(Cmaes, SamplesBeyondTheBoxAreClampedToIt) {
   EXPECT_GE(at_bound, 5u);  // about half of N(0.001, 0.1) lies below 0
 }
 
+TEST(Cmaes, TheRecombinedMeanIsWhereTheNextGenerationIsDrawn) {
+  CmaesOptions o = options();
+  o.population = 400;
+  o.x0 = {0.6, 0.4, 0.5};
+  Cmaes es(3, o, 17);
+  EXPECT_EQ(es.recombined_mean(), o.x0);
+  for (int i = 0; i < 3; ++i) es.tell(costs_of(es.ask()));
+  const Point m = es.recombined_mean();
+  // pagmo's next samples are centred on its mean: their average is within a few standard errors
+  // of ours (sigma is at most sigma0 here, the batch 400)
+  for (std::size_t d = 0; d < 3; ++d) {
+    double avg = 0;
+    for (const Point& x : es.ask()) avg += x[d] / 400.0;
+    EXPECT_NEAR(avg, m[d], 4 * 0.1 / std::sqrt(400.0)) << d;
+    EXPECT_LT(std::abs(m[d] - 0.3), std::abs(o.x0[d] - 0.3));  // and it moved towards the optimum
+  }
+}
+
 TEST(Cmaes, TheSeedDecidesTheSamples) {
   Cmaes a(4, options(), 11), b(4, options(), 11), c(4, options(), 12);
   for (int i = 0; i < 5; ++i) {
