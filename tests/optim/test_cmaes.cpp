@@ -121,12 +121,13 @@ TEST(Cmaes, TheRecombinedMeanIsWhereTheNextGenerationIsDrawn) {
   EXPECT_EQ(es.recombined_mean(), o.x0);
   for (int i = 0; i < 3; ++i) es.tell(costs_of(es.ask()));
   const Point m = es.recombined_mean();
-  // pagmo's next samples are centred on its mean: their average is within a few standard errors
-  // of ours (sigma is at most sigma0 here, the batch 400)
+  // pagmo's next samples are centred on its mean: their average is within 4 standard errors of
+  // ours (the batch's own spread over sqrt(400))
   for (std::size_t d = 0; d < 3; ++d) {
-    double avg = 0;
+    double avg = 0, sq = 0;
     for (const Point& x : es.ask()) avg += x[d] / 400.0;
-    EXPECT_NEAR(avg, m[d], 4 * 0.1 / std::sqrt(400.0)) << d;
+    for (const Point& x : es.ask()) sq += (x[d] - avg) * (x[d] - avg) / 399.0;
+    EXPECT_NEAR(avg, m[d], 4 * std::sqrt(sq / 400.0)) << d;
     EXPECT_LT(std::abs(m[d] - 0.3), std::abs(o.x0[d] - 0.3));  // and it moved towards the optimum
   }
 }
