@@ -188,14 +188,18 @@ std::string Cmaes::stop_reason() const {
   return "";
 }
 
+nlohmann::json Cmaes::options_json() const {
+  return {{"dimension", dim_},
+          {"population", options_.population},
+          {"sigma0", encode_double(options_.sigma0)},
+          {"archive_size", options_.archive_size},
+          {"x0", encode_vector(options_.x0)}};
+}
+
 nlohmann::json Cmaes::save() const {
   nlohmann::json j;
   j["algorithm"] = name();
-  j["options"] = {{"dimension", dim_},
-                  {"population", options_.population},
-                  {"sigma0", encode_double(options_.sigma0)},
-                  {"archive_size", options_.archive_size},
-                  {"x0", encode_vector(options_.x0)}};
+  j["options"] = options_json();
   std::ostringstream ss;
   {
     boost::archive::binary_oarchive oa(ss);
@@ -221,7 +225,7 @@ void Cmaes::load(const nlohmann::json& j) {
   try {
     if (j.at("algorithm") != name())
       throw std::invalid_argument("Cmaes::load: algorithm is " + j.at("algorithm").dump() + ", expected \"cmaes\"");
-    if (j.at("options") != save()["options"])
+    if (j.at("options") != options_json())
       throw std::invalid_argument("Cmaes::load: options differ from this optimizer's: saved " + j.at("options").dump());
     pagmo::cmaes algorithm;
     {

@@ -90,6 +90,7 @@ class Cmaes final : public BatchOptimizer {
   struct Impl;
   void prepare_batch();  // batch_ = the points of the next generation
   void archive(const Point& x, double cost);
+  nlohmann::json options_json() const;  // what load() requires to match
 
   std::size_t dim_;
   CmaesOptions options_;

@@ -653,6 +653,7 @@ CampaignSnapshot load_campaign(const std::string& dir, const ResumeOptions& ro, 
 
 std::vector<TrainedCandidate> job_candidates(const CampaignConfig& cfg, const JobState& st) {
   std::vector<TrainedCandidate> out;
+  optim::Point mean;  // CMA-ES only
   if (cfg.optimizer.type == OptimizerType::pso) {
     if (st.optimizer.is_null()) return out;
     const auto opt = job_optimizer(cfg, st);
@@ -662,11 +663,13 @@ std::vector<TrainedCandidate> job_candidates(const CampaignConfig& cfg, const Jo
     for (std::size_t i = 0; i < p.size(); ++i)
       if (std::isfinite(c[i])) out.push_back({p[i], c[i], fmt::format("pbest {}", i)});
   } else if (cfg.optimizer.type == OptimizerType::cmaes) {
-    // the best distinct points told (CMA-ES keeps no personal bests)
+    // the best distinct points told (CMA-ES keeps no personal bests), and its distribution mean
     if (st.optimizer.is_null()) return out;
     const auto opt = job_optimizer(cfg, st);
-    const auto& archive = dynamic_cast<const optim::Cmaes&>(*opt).best_archive();
+    const auto& es = dynamic_cast<const optim::Cmaes&>(*opt);
+    const auto& archive = es.best_archive();
     for (std::size_t i = 0; i < archive.size(); ++i) out.push_back({archive[i].x, archive[i].cost, fmt::format("top {}", i)});
+    mean = es.recombined_mean();
   } else {
     for (std::size_t i = 0; i < st.nlopt_log.size(); ++i)
       if (std::isfinite(st.nlopt_log[i].cost)) out.push_back({st.nlopt_log[i].x, st.nlopt_log[i].cost, fmt::format("eval {}", i)});
@@ -679,12 +682,8 @@ std::vector<TrainedCandidate> job_candidates(const CampaignConfig& cfg, const Jo
     const bool seen = std::any_of(distinct.begin(), distinct.end(), [&](const TrainedCandidate& d) { return d.x == cand.x; });
     if (!seen) distinct.push_back(std::move(cand));
   }
-  if (cfg.optimizer.type == OptimizerType::cmaes && !st.optimizer.is_null()) {
-    // CMA-ES's own estimate first: its distribution mean, which no training episode scored
-    const auto opt = job_optimizer(cfg, st);
-    const optim::Point m = dynamic_cast<const optim::Cmaes&>(*opt).recombined_mean();
-    distinct.insert(distinct.begin(), {m, std::numeric_limits<double>::quiet_NaN(), "mean"});
-  }
+  // CMA-ES's own estimate first: its distribution mean, which no training episode scored
+  if (!mean.empty()) distinct.insert(distinct.begin(), {mean, std::numeric_limits<double>::quiet_NaN(), "mean"});
   return distinct;
 }
 

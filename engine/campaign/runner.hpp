@@ -105,7 +105,7 @@ CampaignSnapshot load_campaign(const std::string& dir, const ResumeOptions& resu
 struct TrainedCandidate {
   optim::Point x;
   double train_cost = 0;
-  std::string source;  // "pbest <particle>" or "eval <index>"
+  std::string source;  // "pbest <particle>" (PSO), "mean" / "top <k>" (CMA-ES) or "eval <index>" (NLopt)
 };
 std::vector<TrainedCandidate> job_candidates(const CampaignConfig& cfg, const JobState& state);
 
