@@ -408,21 +408,22 @@ class Run {
       st.evaluations = opt->evaluations();
       st.best_x = opt->best_x();
       st.best_cost = opt->best_cost();
+      const auto take_best_metrics = [&](std::size_t k) {
+        st.best_time_s = outs[k].time_s;
+        st.best_distance_m = outs[k].distance_m;
+        st.best_mean_speed_mps = outs[k].mean_speed_mps;
+      };
       if (averaged) {
         // the best's metrics are those of its latest evaluation
         for (std::size_t k = xs.size(); k-- > 0;)
           if (xs[k] == opt->best_x()) {
-            st.best_time_s = outs[k].time_s;
-            st.best_distance_m = outs[k].distance_m;
-            st.best_mean_speed_mps = outs[k].mean_speed_mps;
+            take_best_metrics(k);
             break;
           }
       } else if (opt->best_cost() < prev) {
         for (std::size_t k = 0; k < xs.size(); ++k)
           if (costs[k] == opt->best_cost() && xs[k] == opt->best_x()) {
-            st.best_time_s = outs[k].time_s;
-            st.best_distance_m = outs[k].distance_m;
-            st.best_mean_speed_mps = outs[k].mean_speed_mps;
+            take_best_metrics(k);
             break;
           }
       }
