@@ -207,6 +207,9 @@ void NmsController::sense(const SensorData& s, double dt) {
   const double pelvis_roll = roll_of(R(kWaistBody));
   x.pelvis_roll_rate = rate(pelvis_roll, prev_.pelvis_roll, x.pelvis_roll_rate);
   x.pelvis_roll = pelvis_roll;
+  const double pelvis_pitch = pitch_of(R(kWaistBody));
+  x.pelvis_pitch_rate = rate(pelvis_pitch, prev_.pelvis_pitch, x.pelvis_pitch_rate);
+  x.pelvis_pitch = pelvis_pitch;
   x.pelvis_yaw = std::remainder(yaw - yaw0_, 2.0 * M_PI);
   for (int i = 0; i < 2; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -223,6 +226,9 @@ void NmsController::sense(const SensorData& s, double dt) {
     const double lat = -ly * d.x() + lc * d.y();  // yaw-aligned lateral (left > 0)
     x.com_lat_rate[k] = rate(lat, prev_.com_lat[k], x.com_lat_rate[k]);
     x.com_lat[k] = lat;
+    const double fwd = cy * d.x() + sy * d.y();  // along the pelvis yaw (ahead > 0)
+    x.com_fwd_rate[k] = rate(fwd, prev_.com_fwd[k], x.com_fwd_rate[k]);
+    x.com_fwd[k] = fwd;
     const double fr = roll_of(R(fb));
     x.foot_roll_rate[k] = rate(fr, prev_.foot_roll[k], x.foot_roll_rate[k]);
     x.foot_roll[k] = fr;
@@ -248,6 +254,8 @@ void NmsController::sense(const SensorData& s, double dt) {
   prev_.trunk_roll = x.trunk_roll;
   prev_.pelvis_roll = x.pelvis_roll;
   prev_.com_lat = x.com_lat;
+  prev_.com_fwd = x.com_fwd;
+  prev_.pelvis_pitch = x.pelvis_pitch;
   prev_.foot_roll = x.foot_roll;
   prev_.valid = true;
   // Muscle signals of the last muscle step.
@@ -364,6 +372,7 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
   std::array<LegStim, 2> leg{};
   const SagittalSpeedValues sv{tel_.speed[kSpThetaRef], tel_.speed[kSpGSOL], tel_.speed[kSpGVAS]};
   sagittal_stimulations(p_.sagittal, sv, d, ph, y, hip, leg);
+  add_swing_placement(p_.placement, d, ph, gait_.supporting, v_ref, leg);
   if (p_.lateral_torque_mode) {
     tel_.lateral = lateral_demands(p_.lateral, tel_.refs, d, gait_.supporting);
     for (auto& l : leg)

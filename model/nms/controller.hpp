@@ -74,6 +74,7 @@ struct NmsParams {
   TurningLaws turning;
   SagittalParams sagittal;
   LateralParams lateral;
+  SwingPlacementParams placement;  ///< sagittal swing-leg placement (variant; off = the paper)
   bool lateral_torque_mode = true;  ///< 3D rules drive hip roll/yaw and ankle roll in torque mode
   /// Variant: the two ankle roll joints position-servoed at 0 (as in the authors' code, spec 11.3)
   /// while the hip roll/yaw stay muscle-driven; EVE/INV then do not act. false = muscle-driven.
@@ -194,8 +195,8 @@ class NmsController final : public Controller {
   int sim_count_ = 0;
   std::array<double, kNumJoints> soft_f_{};
   struct Prev {
-    double trunk_pitch = 0, trunk_roll = 0, pelvis_roll = 0;
-    std::array<double, 2> com_lat{}, foot_roll{};
+    double trunk_pitch = 0, trunk_roll = 0, pelvis_roll = 0, pelvis_pitch = 0;
+    std::array<double, 2> com_lat{}, com_fwd{}, foot_roll{};
     bool valid = false;
   } prev_;
   std::array<std::uint64_t, kNumMuscleInstances> rng_{};

@@ -57,6 +57,8 @@ void for_each_signal(S& s, F&& f) {
     f(s.ankle_roll_rate[i], kLateral);
     f(s.foot_roll[i], kLateral);
     f(s.foot_roll_rate[i], kLateral);
+    f(s.com_fwd[i], kShort);
+    f(s.com_fwd_rate[i], kShort);
   }
   f(s.trunk_pitch, kShort);
   f(s.trunk_pitch_rate, kShort);
@@ -65,6 +67,8 @@ void for_each_signal(S& s, F&& f) {
   f(s.pelvis_roll, kLateral);
   f(s.pelvis_roll_rate, kLateral);
   f(s.pelvis_yaw, kLateral);
+  f(s.pelvis_pitch, kShort);
+  f(s.pelvis_pitch_rate, kShort);
 }
 
 int ticks_of(const DelayTicks& d, int cls) {

@@ -57,6 +57,9 @@ struct SensoryInputs {
   std::array<double, 2> com_lat{}, com_lat_rate{};  ///< lateral COM relative to each foot [m], [m/s]
   std::array<double, 2> hip_roll{}, hip_roll_rate{}, hip_yaw{}, hip_yaw_rate{};
   std::array<double, 2> ankle_roll{}, ankle_roll_rate{}, foot_roll{}, foot_roll_rate{};
+  // Sagittal placement signals (delay `short_`; used by the swing-placement variant only).
+  double pelvis_pitch = 0, pelvis_pitch_rate = 0;   ///< absolute pitch of the waist link (> 0 forward)
+  std::array<double, 2> com_fwd{}, com_fwd_rate{};  ///< COM ahead of each sole along the pelvis yaw [m], [m/s]
 };
 
 /// The set of delay lines; push(now) then read the delayed copy.

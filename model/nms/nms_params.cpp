@@ -180,6 +180,13 @@ void visit(NmsParams& p, F&& f) {
   num("lat.stance_yaw_heading", l.stance_yaw_heading, 0.0, 3.0, "stance hip yaw reference += this x pelvis yaw from the start heading (turns the pelvis back over the stance foot; 0 = paper)");
   num("yaw.kp", l.kp_yaw, 0.0, 1000.0, "hip transverse PD, proportional (paper: 500) [1/rad]");
   num("yaw.kd", l.kd_yaw, 0.0, 100.0, "hip transverse PD, derivative (paper: 20) [s/rad]");
+  auto& fp = p.placement;
+  num("fp.kp", fp.kp, 0.0, 20.0, "variant: swing thigh placement PD, proportional (0 = off, paper) [1/rad]");
+  num("fp.kd", fp.kd, 0.0, 2.0, "variant: swing thigh placement PD, derivative [s/rad]");
+  num("fp.alpha0", fp.alpha0, -0.2, 0.8, "variant: swing thigh target ahead of vertical at v = v_ref, d = 0 [rad]");
+  num("fp.c_v", fp.c_v, -1.0, 2.0, "variant: swing thigh target further ahead per m/s of COM speed above v_ref [rad s/m]");
+  num("fp.c_d", fp.c_d, -3.0, 3.0, "variant: swing thigh target further ahead per m of COM ahead of the stance sole [rad/m]");
+  num("fp.d_sp", fp.d_sp, -0.3, 1.0, "variant: placement active while the COM is less than this ahead of the swing sole (1 = all swing) [m]");
 
   // --- upper body ------------------------------------------------------------------------------------
   num("upper.arm_gain", p.arm.gain, 0.0, 50.0, "arm position reflex gain [1/rad]");

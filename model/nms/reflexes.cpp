@@ -70,6 +70,23 @@ void sagittal_stimulations(const SagittalParams& p, const SagittalSpeedValues& v
   }
 }
 
+double swing_placement_target(const SwingPlacementParams& p, const SensoryInputs& d, int supporting, double v_ref) {
+  const auto st = static_cast<std::size_t>(supporting == 1 ? 1 : 0);
+  return -(p.alpha0 + p.c_v * (d.com_fwd_rate[st] - v_ref) + p.c_d * d.com_fwd[st]);
+}
+
+void add_swing_placement(const SwingPlacementParams& p, const SensoryInputs& d, const LegPhase& ph, int supporting,
+                         double v_ref, std::array<LegStim, 2>& out) {
+  if (!p.on() || supporting < 0 || supporting > 1) return;
+  const int sw = 1 - supporting;
+  const auto k = static_cast<std::size_t>(sw);
+  if (ph.stance[k] || !(d.com_fwd[k] < p.d_sp)) return;
+  const double phi = d.hip[k] + d.pelvis_pitch;
+  const double phi_rate = d.hip_rate[k] + d.pelvis_pitch_rate;
+  const double T = p.kp * (swing_placement_target(p, d, supporting, v_ref) - phi) - p.kd * phi_rate;
+  distribute(T, kGLU, kHFL, sw, out[k]);
+}
+
 LateralDemand lateral_demands(const LateralParams& p, const LateralRefs& r, const SensoryInputs& d,
                               int supporting) {
   LateralDemand dem;

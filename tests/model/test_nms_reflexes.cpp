@@ -346,3 +346,91 @@ TEST(NmsReflexes, StanceYawTurnsThePelvisBackToTheHeading) {
   EXPECT_NEAR(left.hip_yaw[1], p.kp_yaw * (-0.01 + 0.2 - 0.01) + p.kd_yaw * 0.2, 1e-12);
   EXPECT_EQ(left.hip_yaw[0], nms::lateral_demands(nms::LateralParams{}, r, d, 1).hip_yaw[0]);
 }
+
+// Swing placement (variant, docs/walking.md session 17): a PD on the swing thigh's absolute pitch
+// (hip joint + pelvis) towards -(alpha0 + c_v (v - v_ref) + c_d d), v and d the COM's forward
+// speed and distance from the stance sole; the demand goes to GLU (extension) / HFL (flexion).
+TEST(NmsReflexes, SwingPlacementDrivesTheSwingThighToItsSpeedDependentTarget) {
+  // The anatomy: GLU extends the hip (positive torque), HFL flexes it, on both sides.
+  for (Side s : {Side::kRight, Side::kLeft}) {
+    EXPECT_GT(torque_dir(nms::kGLU, s), 0.0);
+    EXPECT_LT(torque_dir(nms::kHFL, s), 0.0);
+  }
+  nms::SwingPlacementParams p;
+  p.alpha0 = 0.5;
+  p.c_v = 0.4;
+  p.c_d = 2.0;
+  nms::SensoryInputs d;
+  d.com_fwd = {0.05, 0.30};  // COM 5 cm ahead of the right (stance) sole, 30 cm ahead of the left (swing) one
+  d.com_fwd_rate = {1.0, 1.0};
+  // Target for a right stance leg: -(0.5 + 0.4 (1.0 - 0.8) + 2 x 0.05) = -0.68.
+  EXPECT_NEAR(nms::swing_placement_target(p, d, 0, 0.8), -0.68, 1e-12);
+  // Faster than commanded or further ahead -> a longer step (more negative thigh pitch).
+  EXPECT_LT(nms::swing_placement_target(p, d, 0, 0.6), nms::swing_placement_target(p, d, 0, 0.8));
+  nms::SensoryInputs ahead = d;
+  ahead.com_fwd[0] = 0.15;
+  EXPECT_LT(nms::swing_placement_target(p, ahead, 0, 0.8), nms::swing_placement_target(p, d, 0, 0.8));
+
+  nms::LegPhase ph;
+  ph.stance = {true, false};  // right stance, left swing
+  auto run = [&](const nms::SwingPlacementParams& q, const nms::SensoryInputs& s, const nms::LegPhase& phase,
+                 int supporting) {
+    std::array<nms::LegStim, 2> out{};
+    nms::add_swing_placement(q, s, phase, supporting, 0.8, out);
+    return out;
+  };
+  // Off by default: nothing added.
+  {
+    const auto out = run(nms::SwingPlacementParams{}, d, ph, 0);
+    for (const auto& leg : out)
+      for (double x : leg) EXPECT_EQ(x, 0.0);
+  }
+  p.kp = 2.0;
+  p.kd = 0.1;
+  // The left thigh behind the target (pitch +0.1 = foot behind, pelvis pitch +0.05): flex (HFL).
+  d.hip = {0.0, 0.05};
+  d.pelvis_pitch = 0.05;
+  d.hip_rate = {0.0, -1.0};
+  d.pelvis_pitch_rate = 0.2;
+  {
+    const auto out = run(p, d, ph, 0);
+    const double T = 2.0 * (-0.68 - 0.10) - 0.1 * (-0.8);
+    EXPECT_NEAR(out[1][nms::kHFL], -T, 1e-12);
+    EXPECT_EQ(out[1][nms::kGLU], 0.0);
+    for (double x : out[0]) EXPECT_EQ(x, 0.0);  // the stance leg is untouched
+  }
+  // The left thigh past the target: extend (GLU).
+  {
+    nms::SensoryInputs past = d;
+    past.hip[1] = -0.85;
+    past.hip_rate[1] = -0.2;
+    const auto out = run(p, past, ph, 0);
+    EXPECT_NEAR(out[1][nms::kGLU], 2.0 * (-0.68 - (-0.80)) - 0.1 * 0.0, 1e-12);
+    EXPECT_EQ(out[1][nms::kHFL], 0.0);
+  }
+  // Mirrored: left stance, right swing, the target from the left sole's COM signals.
+  {
+    nms::SensoryInputs m = d;
+    m.com_fwd = {0.30, 0.05};
+    m.hip = {0.05, 0.0};
+    m.hip_rate = {-1.0, 0.0};
+    nms::LegPhase mph;
+    mph.stance = {false, true};
+    const auto out = run(p, m, mph, 1);
+    const auto ref = run(p, d, ph, 0);
+    EXPECT_NEAR(out[0][nms::kHFL], ref[1][nms::kHFL], 1e-12);
+    for (double x : out[1]) EXPECT_EQ(x, 0.0);
+  }
+  // The window: with d_sp = 0.2 the rule waits until the COM is less than 0.2 m ahead of the swing sole.
+  p.d_sp = 0.2;
+  EXPECT_EQ(run(p, d, ph, 0)[1][nms::kHFL], 0.0);
+  {
+    nms::SensoryInputs late = d;
+    late.com_fwd[1] = 0.1;
+    EXPECT_GT(run(p, late, ph, 0)[1][nms::kHFL], 0.0);
+  }
+  // Double support, or no supporting leg yet: nothing.
+  p.d_sp = 1.0;
+  EXPECT_EQ(run(p, d, stance_both(), 0)[1][nms::kHFL], 0.0);
+  EXPECT_EQ(run(p, d, ph, -1)[1][nms::kHFL], 0.0);
+}
