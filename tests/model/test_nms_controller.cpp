@@ -437,3 +437,49 @@ TEST(NmsController, FootCopGuardCapsOnlyTheAnkleTorquesByTheMeasuredFootLoad) {
   EXPECT_GT(pitch_loaded, 50);
   EXPECT_GT(pitch_unloaded, 50);
 }
+
+TEST(NmsController, SwingPlacementChangesOnlyTheSwingLegsHipMusclesWhileItSwings) {
+  // Two controllers on the same synthetic stream, one with the swing-placement variant on over the
+  // whole swing (fp.d_sp 1). Until a leg swings they are identical; the first tick where they differ
+  // has a leg in swing, and there only that leg's GLU/HFL stimulations differ, HFL up: at the stance
+  // pose the thigh is near vertical, behind the target alpha0 = 0.35 rad ahead.
+  nms::NmsParams p;
+  p.start.stand_duration = 0.2;
+  nms::NmsParams pf = p;
+  pf.placement.kp = 2.0;
+  pf.placement.kd = 0.05;
+  pf.placement.d_sp = 1.0;
+  nms::NmsController a(coman(), p), b(coman(), pf);
+  SensorData s;
+  s.q = stance_pose();
+  a.reset(s);
+  b.reset(s);
+  ActuatorCommand oa{}, ob{};
+  bool found = false;
+  for (int k = 0; k <= 3000 && !found; ++k) {
+    s.t = k * 0.001;
+    const double ph = std::fmod(s.t - 0.5 + 8.0, 0.8);
+    const std::array<double, 2> fz{s.t >= 0.5 && ph < 0.3 ? 0.0 : 140.0, s.t >= 0.5 && ph >= 0.4 && ph < 0.7 ? 0.0 : 140.0};
+    for (std::size_t i = 0; i < 2; ++i) s.ft[i].force = Vec3(0, 0, fz[i]);
+    a.update(s, Command{0.65, 0.0}, oa);
+    b.update(s, Command{0.65, 0.0}, ob);
+    const auto& sa = a.telemetry().stim;
+    const auto& sb = b.telemetry().stim;
+    if (sa == sb) {
+      for (int j = 0; j < kNumJoints; ++j) ASSERT_EQ(oa.tau_ref[static_cast<std::size_t>(j)], ob.tau_ref[static_cast<std::size_t>(j)]);
+      continue;
+    }
+    found = true;
+    const auto& g = b.telemetry().gait;
+    const int sw = g.leg[0].swing ? 0 : 1;
+    ASSERT_TRUE(g.leg[static_cast<std::size_t>(sw)].swing) << "t = " << s.t;
+    const nms::Side side = sw == 0 ? nms::Side::kRight : nms::Side::kLeft;
+    const auto hfl = static_cast<std::size_t>(nms::muscle_index(nms::kHFL, side));
+    const auto glu = static_cast<std::size_t>(nms::muscle_index(nms::kGLU, side));
+    for (std::size_t m = 0; m < sa.size(); ++m)
+      if (m != hfl && m != glu) EXPECT_EQ(sa[m], sb[m]) << "muscle " << m;
+    EXPECT_GT(sb[hfl], sa[hfl]);
+    EXPECT_EQ(sb[glu], sa[glu]);
+  }
+  EXPECT_TRUE(found);
+}
