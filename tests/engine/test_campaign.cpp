@@ -929,6 +929,26 @@ TEST(CampaignSmoke, SmokeConfigLoads) {
   EXPECT_EQ(c.base.type, "stand");
 }
 
+// Every committed campaign config (experiments/**/*.toml with a [campaign] table: the walking
+// stages, the workstation campaign, the main job's) still loads: its keys, ranges, base controller
+// and free parameters. A renamed parameter or a moved base file fails here, not on a user's machine.
+TEST(CampaignSmoke, EveryCommittedCampaignConfigLoads) {
+  int n = 0;
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(NW_SOURCE_DIR) / "experiments")) {
+    if (!e.is_regular_file() || e.path().extension() != ".toml") continue;
+    const std::string text = read_file(e.path());
+    if (text.find("\n[campaign]") == std::string::npos && text.rfind("[campaign]", 0) != 0) continue;
+    ++n;
+    try {
+      const CampaignConfig c = load_campaign_config(e.path().string());
+      EXPECT_GE(c.jobs.size(), 1u) << e.path();
+    } catch (const std::exception& x) {
+      ADD_FAILURE() << e.path() << ": " << x.what();
+    }
+  }
+  EXPECT_GE(n, 50);
+}
+
 TEST(CampaignResume, ForcedLargerIterationsExtendFinishedPsoJobsExactly) {
   const fs::path d = test_dir();
   const std::string cfg = write_file(d / "c.toml", kAnalytic);
