@@ -374,6 +374,19 @@ TEST(NmsController, NonFiniteOrDegenerateImuReadsAsUprightAndFacingZero) {
   }
 }
 
+namespace {
+// Tick k of a synthetic stepping stream (1 ms ticks): both feet loaded with 140 N until 0.5 s, then
+// in every 0.8 s cycle the right foot unloaded for [0, 0.3) s and the left for [0.4, 0.7) s. Sets
+// s.t and the foot forces; returns the two vertical forces.
+std::array<double, 2> alternating_feet(SensorData& s, int k) {
+  s.t = k * 0.001;
+  const double ph = std::fmod(s.t - 0.5 + 8.0, 0.8);
+  const std::array<double, 2> fz{s.t >= 0.5 && ph < 0.3 ? 0.0 : 140.0, s.t >= 0.5 && ph >= 0.4 && ph < 0.7 ? 0.0 : 140.0};
+  for (std::size_t i = 0; i < 2; ++i) s.ft[i].force = Vec3(0, 0, fz[i]);
+  return fz;
+}
+}  // namespace
+
 TEST(NmsController, FootCopGuardCapsOnlyTheAnkleTorquesByTheMeasuredFootLoad) {
   // Two controllers on the same synthetic stream (the IMU rolled 0.05 rad so that the stance
   // ankle rule pushes, strong EVE/INV): with foot.roll_cop_limit = 0.3 every ankle roll torque is the
@@ -401,10 +414,7 @@ TEST(NmsController, FootCopGuardCapsOnlyTheAnkleTorquesByTheMeasuredFootLoad) {
   const FootSpec& foot = coman().foot;
   int roll_loaded = 0, roll_unloaded = 0, pitch_loaded = 0, pitch_unloaded = 0;
   for (int k = 0; k <= 3000; ++k) {
-    s.t = k * 0.001;
-    const double ph = std::fmod(s.t - 0.5 + 8.0, 0.8);
-    const std::array<double, 2> fz{s.t >= 0.5 && ph < 0.3 ? 0.0 : 140.0, s.t >= 0.5 && ph >= 0.4 && ph < 0.7 ? 0.0 : 140.0};
-    for (std::size_t i = 0; i < 2; ++i) s.ft[i].force = Vec3(0, 0, fz[i]);
+    const std::array<double, 2> fz = alternating_feet(s, k);
     a.update(s, Command{0.65, 0.0}, oa);
     b.update(s, Command{0.65, 0.0}, ob);
     for (int j = 0; j < kNumJoints; ++j) {
@@ -457,10 +467,7 @@ TEST(NmsController, SwingPlacementChangesOnlyTheSwingLegsHipMusclesWhileItSwings
   ActuatorCommand oa{}, ob{};
   bool found = false;
   for (int k = 0; k <= 3000 && !found; ++k) {
-    s.t = k * 0.001;
-    const double ph = std::fmod(s.t - 0.5 + 8.0, 0.8);
-    const std::array<double, 2> fz{s.t >= 0.5 && ph < 0.3 ? 0.0 : 140.0, s.t >= 0.5 && ph >= 0.4 && ph < 0.7 ? 0.0 : 140.0};
-    for (std::size_t i = 0; i < 2; ++i) s.ft[i].force = Vec3(0, 0, fz[i]);
+    alternating_feet(s, k);
     a.update(s, Command{0.65, 0.0}, oa);
     b.update(s, Command{0.65, 0.0}, ob);
     const auto& sa = a.telemetry().stim;
@@ -476,8 +483,9 @@ TEST(NmsController, SwingPlacementChangesOnlyTheSwingLegsHipMusclesWhileItSwings
     const nms::Side side = sw == 0 ? nms::Side::kRight : nms::Side::kLeft;
     const auto hfl = static_cast<std::size_t>(nms::muscle_index(nms::kHFL, side));
     const auto glu = static_cast<std::size_t>(nms::muscle_index(nms::kGLU, side));
-    for (std::size_t m = 0; m < sa.size(); ++m)
+    for (std::size_t m = 0; m < sa.size(); ++m) {
       if (m != hfl && m != glu) EXPECT_EQ(sa[m], sb[m]) << "muscle " << m;
+    }
     EXPECT_GT(sb[hfl], sa[hfl]);
     EXPECT_EQ(sb[glu], sa[glu]);
   }
