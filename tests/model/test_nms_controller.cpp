@@ -484,7 +484,8 @@ TEST(NmsController, SwingPlacementChangesOnlyTheSwingLegsHipMusclesWhileItSwings
     const auto hfl = static_cast<std::size_t>(nms::muscle_index(nms::kHFL, side));
     const auto glu = static_cast<std::size_t>(nms::muscle_index(nms::kGLU, side));
     for (std::size_t m = 0; m < sa.size(); ++m) {
-      if (m != hfl && m != glu) EXPECT_EQ(sa[m], sb[m]) << "muscle " << m;
+      if (m == hfl || m == glu) continue;
+      EXPECT_EQ(sa[m], sb[m]) << "muscle " << m;
     }
     EXPECT_GT(sb[hfl], sa[hfl]);
     EXPECT_EQ(sb[glu], sa[glu]);
