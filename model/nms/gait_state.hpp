@@ -17,6 +17,12 @@ struct GaitParams {
   double min_swing = 0.15;               ///< [s] since this leg's take-off before touch-down
   double max_strike_foot_pitch = 0.6;    ///< [rad] |foot pitch| at touch-down
   double no_transition_window = 0.2;     ///< [s] after the walk start, no transitions
+  /// Variant (not the authors'; docs/walking.md, session 17): a touch-down also needs the running
+  /// mean of the foot's load at or above this [N], so that a swing foot's brief scuff (a few ms
+  /// of instantaneous load, a mean near 0) is not taken for a landing and the CPG is not told of a
+  /// strike that did not happen. 0 (the default) = the authors' rule (either load above the
+  /// unload threshold).
+  double touchdown_mean_load = 0.0;
 };
 
 /// Running mean over a fixed window (preallocated ring, exact sum refreshed each wrap).

@@ -262,6 +262,7 @@ void visit(NmsParams& p, F&& f) {
   num("gait.min_swing", g.min_swing, 0.0, 1.0, "minimum swing before touch-down [s]");
   num("gait.max_strike_foot_pitch", g.max_strike_foot_pitch, 0.05, 1.5, "max |foot pitch| at touch-down [rad]");
   num("gait.no_transition_window", g.no_transition_window, 0.0, 1.0, "no transitions after the walk start [s]");
+  num("gait.touchdown_mean_load", g.touchdown_mean_load, 0.0, 300.0, "variant: a touch-down also needs the mean foot load at least this (a scuff is no landing; 0 = authors) [N]");
 
   // --- delays ------------------------------------------------------------------------------------
   integer("delay.long", p.delays.long_, 0, DelayLine::kMaxDelayTicks, "ankle pathways [ticks] (effective 9 ms; nominal 10)");
