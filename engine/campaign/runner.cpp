@@ -106,10 +106,23 @@ struct Meta {
   }
 };
 
+// campaign.json records the config's path relative to the campaign directory, so that a repository
+// moved or cloned elsewhere (a run folder committed beside its config) resumes without --config;
+// older files hold an absolute path, used as it is.
+std::string stored_config_path(const std::string& config, const std::string& dir) {
+  std::error_code ec;
+  const fs::path rel = fs::relative(fs::absolute(config), fs::absolute(dir), ec);
+  return ec || rel.empty() ? fs::absolute(config).lexically_normal().string() : rel.generic_string();
+}
+std::string resolved_config_path(const Meta& meta, const std::string& dir) {
+  const fs::path p(meta.config_path);
+  return p.is_absolute() ? p.string() : (fs::path(dir) / p).lexically_normal().string();
+}
+
 // Loads the config of a campaign directory and checks its hash against campaign.json.
 CampaignConfig load_checked_config(const std::string& dir, Meta& meta, const ResumeOptions& ro, std::ostream& msg,
                                    bool update_meta) {
-  const std::string path = ro.config_override.empty() ? meta.config_path : ro.config_override;
+  const std::string path = ro.config_override.empty() ? resolved_config_path(meta, dir) : ro.config_override;
   if (!fs::exists(path))
     throw CampaignError(fmt::format("{}: the campaign's config file is missing (give its new place with --config)", path));
   CampaignConfig cfg = load_campaign_config(path);
@@ -128,12 +141,12 @@ CampaignConfig load_checked_config(const std::string& dir, Meta& meta, const Res
     if (update_meta) {
       meta.accepted_hashes.push_back(meta.config_hash);
       meta.config_hash = h;
-      meta.config_path = fs::absolute(path).string();
+      meta.config_path = stored_config_path(path, dir);
       meta.iterations_per_job = cfg.optimizer.max_iterations();
       write_checked_file((fs::path(dir) / "campaign.json").string(), meta.to_json().dump(2));
     }
   } else if (update_meta && !ro.config_override.empty()) {
-    meta.config_path = fs::absolute(path).string();
+    meta.config_path = stored_config_path(path, dir);
     write_checked_file((fs::path(dir) / "campaign.json").string(), meta.to_json().dump(2));
   }
   return cfg;
@@ -615,7 +628,7 @@ RunSummary run_campaign(const std::string& config_path, const std::string& dir, 
   if (ec) throw CampaignError(dir + ": cannot create: " + ec.message());
   Meta meta;
   meta.name = cfg.name;
-  meta.config_path = fs::absolute(config_path).lexically_normal().string();
+  meta.config_path = stored_config_path(config_path, dir);
   meta.config_hash = hex64(cfg.hash);
   meta.jobs = cfg.jobs.size();
   meta.iterations_per_job = cfg.optimizer.max_iterations();
@@ -780,7 +793,7 @@ nlohmann::json campaign_status(const std::string& dir) {
   }
   return {{"dir", dir},
           {"name", meta.name},
-          {"config_path", meta.config_path},
+          {"config_path", resolved_config_path(meta, dir)},
           {"config_hash", meta.config_hash},
           {"jobs", meta.jobs},
           {"done", done},

@@ -865,6 +865,28 @@ TEST(CampaignResume, CorruptedOrTruncatedCheckpointFallsBackToPrevious) {
   expect_same_tables(d / "ref", d / "x");
 }
 
+// A run folder committed beside its config resumes from a clone elsewhere: campaign.json records
+// the config's path relative to the campaign directory, so moving the whole tree (config folder and
+// run folder together) needs no --config, and the moved campaign ends where the unmoved one does.
+TEST(CampaignResume, MovedTreeResumesWithoutConfigAndExactly) {
+  const fs::path d = test_dir();
+  fs::create_directories(d / "a" / "exp");
+  const std::string cfg = write_file(d / "a" / "exp" / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  run_campaign(cfg, (d / "ref").string(), quiet(msg));
+  RunOptions o = quiet(msg);
+  o.stop_after_checkpoint = [](std::size_t c) { return c >= 5; };
+  run_campaign(cfg, (d / "a" / "runs" / "x").string(), o);
+  const std::string meta = read_file(d / "a" / "runs" / "x" / "campaign.json");
+  EXPECT_NE(meta.find("\"../../exp/c.toml\""), std::string::npos) << meta;
+  fs::rename(d / "a", d / "b");  // the clone elsewhere
+  const RunSummary r = resume_campaign((d / "b" / "runs" / "x").string(), quiet(msg));
+  EXPECT_EQ(r.done, 4u);
+  expect_same_tables(d / "ref", d / "b" / "runs" / "x");
+  // Status reports where the config is now.
+  EXPECT_NE(campaign_status((d / "b" / "runs" / "x").string()).dump().find("b/exp/c.toml"), std::string::npos);
+}
+
 TEST(CampaignResume, ChangedConfigIsRefusedUnlessForced) {
   const fs::path d = test_dir();
   const std::string cfg = write_file(d / "c.toml", kAnalytic);
