@@ -10,8 +10,11 @@ if len(sys.argv) < 3:
     sys.exit(__doc__)
 out = sys.argv[1]
 series = []
-tmp = tempfile.mkdtemp()
+tmpdir = tempfile.TemporaryDirectory()  # the data files, removed at exit
+tmp = tmpdir.name
 for arg in sys.argv[2:]:
+    if "=" not in arg:
+        sys.exit("cmaes_progress.py: %r is not LABEL=RUN_DIR" % arg)
     label, run = arg.split("=", 1)
     rows = [json.loads(l) for l in open(os.path.join(run, "log.jsonl")) if l.strip()]
     path = os.path.join(tmp, label + ".dat")
@@ -35,4 +38,5 @@ set key outside right
 plot %s
 """ % (out, ", ".join(plots))
 subprocess.run(["gnuplot"], input=script.encode(), check=True)
+tmpdir.cleanup()
 print("wrote", out)
