@@ -113,7 +113,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
   res.trajectory_hash = kFnvOffset;
   try {
     model::ode_thread_init();
-    Robot robot(robot_model, setup.robot, mix_seed(seed, 2));  // seeds noise and the world's solver order
+    Robot robot(setup.plant ? *setup.plant : robot_model, setup.robot, mix_seed(seed, 2));  // seeds noise and the world's solver order
     {
       const Vec3 v0 = Eigen::AngleAxisd(setup.start_heading, Vec3::UnitZ()) * setup.start_base_velocity;
       robot.place(setup.start_pose, setup.start_heading, setup.start_clearance, &setup.start_qd, v0);

@@ -67,6 +67,9 @@ struct EpisodeSetup {
   bool stop_at_fall = true;
   PushSettings pushes;  // drawn per episode from the seed (Section 5.3); applied to the torso
   double control_period_s = 0.001;  // the controller runs every control period (>= dt)
+  // The simulated robot when it differs from the controller's model (robust training: perturbed link
+  // masses); null = the model given to run_episode. Must outlive the episode.
+  const model::RobotModel* plant = nullptr;
   // Optional observer called after every physics step (tests, studies); must not modify the robot.
   std::function<void(const model::Robot&)> on_step;
 };

@@ -11,7 +11,8 @@ namespace {
 
 const std::set<std::string>& keys() {
   static const std::set<std::string> k{"dt_s", "solver", "quickstep_iterations", "leg_collisions", "spin_friction_m",
-                                       "friction"};
+                                       "friction", "foot_friction", "contact_stiffness_scale",
+                                       "contact_damping_scale"};
   return k;
 }
 
@@ -71,14 +72,37 @@ void read_physics_table(const toml::table& t, model::WorldOptions& w) {
   if (choice(t, "friction", model::kFrictionNames, b)) w.friction = b ? model::Friction::Anchored : model::Friction::Solver;
   if (w.friction == model::Friction::Anchored && w.spin_friction_m > 0)
     fail("friction", "\"anchored\" has no spinning friction (physics.spin_friction_m must be 0)");
+  read_contact_overrides(t, w);
+}
+
+void read_contact_overrides(const toml::table& t, model::WorldOptions& w) {
+  number(t, "foot_friction", 0.0, kMaxFootFriction, w.foot_friction);
+  if (w.foot_friction > 0 && w.foot_friction < kMinFootFriction)
+    fail("foot_friction", fmt::format("{} outside the allowed range [{}, {}] (0 = the model's {})", w.foot_friction,
+                                      kMinFootFriction, kMaxFootFriction, model::ContactSpec{}.friction));
+  number(t, "contact_stiffness_scale", kMinContactScale, kMaxContactScale, w.contact_stiffness_scale);
+  number(t, "contact_damping_scale", kMinContactScale, kMaxContactScale, w.contact_damping_scale);
 }
 
 std::string physics_table_toml(const model::WorldOptions& w) {
   return fmt::format(
       "[physics]\ndt_s = {}\nsolver = \"{}\"\nquickstep_iterations = {}\nleg_collisions = \"{}\"\n"
-      "spin_friction_m = {}\nfriction = \"{}\"\n",
+      "spin_friction_m = {}\nfriction = \"{}\"\n{}",
       w.dt, model::solver_option_name(w.solver), w.quickstep_iterations,
-      model::leg_collisions_name(w.physical_leg_collisions), w.spin_friction_m, model::friction_name(w.friction));
+      model::leg_collisions_name(w.physical_leg_collisions), w.spin_friction_m, model::friction_name(w.friction),
+      contact_overrides_toml(w));
+}
+
+std::string contact_overrides_toml(const model::WorldOptions& w) {
+  // Written only when they differ from the model's contact, so files of the unchanged physics stay as they were.
+  const model::WorldOptions d{};
+  std::string s;
+  if (w.foot_friction != d.foot_friction) s += fmt::format("foot_friction = {}\n", w.foot_friction);
+  if (w.contact_stiffness_scale != d.contact_stiffness_scale)
+    s += fmt::format("contact_stiffness_scale = {}\n", w.contact_stiffness_scale);
+  if (w.contact_damping_scale != d.contact_damping_scale)
+    s += fmt::format("contact_damping_scale = {}\n", w.contact_damping_scale);
+  return s;
 }
 
 }  // namespace nw::engine

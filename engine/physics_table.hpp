@@ -24,6 +24,14 @@ struct PhysicsTableError : std::runtime_error {
 // or anchored friction together with spinning friction.
 void read_physics_table(const toml::table& t, model::WorldOptions& w);
 
+// The contact overrides' allowed ranges (foot_friction: 0 = the model's, else within the range).
+inline constexpr double kMinFootFriction = 0.05, kMaxFootFriction = 3.0;
+inline constexpr double kMinContactScale = 0.1, kMaxContactScale = 10.0;
+// Reads foot_friction, contact_stiffness_scale and contact_damping_scale (part of read_physics_table).
+void read_contact_overrides(const toml::table& t, model::WorldOptions& w);
+// Their lines, only those that differ from the model's contact (empty for the unchanged physics).
+std::string contact_overrides_toml(const model::WorldOptions& w);
+
 // "[physics]" and every key of `w`, one per line, in the order read_physics_table knows them.
 std::string physics_table_toml(const model::WorldOptions& w);
 

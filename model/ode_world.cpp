@@ -110,8 +110,21 @@ dSurfaceParameters contact_surface(const ContactSpec& cs, double h, double spin_
   return s;
 }
 
+ContactSpec effective_contact(const ContactSpec& model_contact, const WorldOptions& opt) {
+  ContactSpec c = model_contact;
+  if (opt.foot_friction > 0) c.friction = opt.foot_friction;
+  c.stiffness *= opt.contact_stiffness_scale;
+  c.damping *= opt.contact_damping_scale;
+  return c;
+}
+
 World::World(const RobotModel& model, const WorldOptions& opt, const TerrainSpec& terrain)
-    : model_(model), opt_(opt), ground_surface_(contact_surface(model.contact, opt.dt, opt.spin_friction_m)) {
+    : model_(model),
+      opt_(opt),
+      contact_(effective_contact(model.contact, opt)),
+      ground_surface_(contact_surface(contact_, opt.dt, opt.spin_friction_m)) {
+  if (!(opt_.foot_friction >= 0) || !(opt_.contact_stiffness_scale > 0) || !(opt_.contact_damping_scale > 0))
+    throw std::invalid_argument("contact overrides: foot_friction must be >= 0, the stiffness and damping scales > 0");
   if (opt_.friction == Friction::Anchored) {
     if (opt_.spin_friction_m > 0) throw std::invalid_argument("anchored friction: spin_friction_m must be 0");
     ground_surface_.mode = dContactSoftERP | dContactSoftCFM;  // normal rows only; the friction is ours
@@ -330,7 +343,7 @@ void World::near_callback(void* data, dGeomID a, dGeomID b) {
   const int side = self->collide_side_;
   if (dGeomGetBody(a) == nullptr) std::swap(a, b);  // the foot first, so feedback f1 acts on the foot
   dContactGeom cg[4];
-  const int maxc = std::min(4, self->model_.contact.max_points_per_foot);
+  const int maxc = std::min(4, self->contact_.max_points_per_foot);
   const int n = dCollide(a, b, maxc, cg, sizeof(dContactGeom));
   const dSurfaceParameters& surface = self->ground_surface_;
   for (int i = 0; i < n && self->n_slots_ < static_cast<int>(self->slots_.size()); ++i) {
@@ -393,7 +406,7 @@ Vec3 World::sole_corner_in_link(int k) const {
 // (filtered) normal force; when the spring alone exceeds the cap the corner slides and the anchor is
 // dragged along.
 void World::apply_anchored_friction() {
-  const ContactSpec& cs = model_.contact;
+  const ContactSpec& cs = contact_;
   for (int side = 0; side < 2; ++side) {
     const int body = side == 0 ? kRFootBody : kLFootBody;
     const LinkPose lp = link_pose(body);

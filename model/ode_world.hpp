@@ -50,7 +50,15 @@ struct WorldOptions {
   // MuJoCo's torsional friction coefficient). 0 = none (ODE's default; a point has no torsional grip).
   double spin_friction_m = 0.0;
   Friction friction = Friction::Solver;  // Anchored: spin_friction_m must be 0
+  // Foot-ground contact overrides (held-out physics and robust training, docs/physics.md "Contact
+  // variations"): the Coulomb coefficient (0 = the model's ContactSpec::friction) and factors on the
+  // model's contact stiffness and damping. The defaults leave the model's contact unchanged.
+  double foot_friction = 0.0;
+  double contact_stiffness_scale = 1.0;
+  double contact_damping_scale = 1.0;
 };
+// The model's foot-ground contact with the options' overrides applied.
+ContactSpec effective_contact(const ContactSpec& model_contact, const WorldOptions& opt);
 // The names configs ([physics]) and command-line flags give the two-valued physics options, indexed
 // by the option's value: Solver, physical_leg_collisions (false, true), Friction. One table, read by
 // engine/physics_table (files) and the CLI's PhysicsFlags (flags).
@@ -157,6 +165,7 @@ class World {
 
   const RobotModel& model_;
   WorldOptions opt_;
+  ContactSpec contact_;  // the model's foot-ground contact with the options' overrides
   dSurfaceParameters ground_surface_{};  // contact_surface() for this world's options, built once
   dThreadingImplementationID threading_ = nullptr;
   dWorldID world_ = nullptr;

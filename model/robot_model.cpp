@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace nw::model {
 namespace {
@@ -190,6 +192,27 @@ int RobotModel::joint_index(const std::string& name) const {
   for (int j = 0; j < static_cast<int>(joints.size()); ++j)
     if (joints[j].name == name) return j;
   return -1;
+}
+
+RobotModel with_link_mass_scales(const RobotModel& m, const std::vector<double>& scales) {
+  if (scales.size() != m.links.size())
+    throw std::invalid_argument("with_link_mass_scales: one scale per link (" + std::to_string(m.links.size()) + ")");
+  RobotModel out = m;
+  auto scale = [](Inertia& in, double s) {
+    in.ixx *= s, in.iyy *= s, in.izz *= s, in.ixy *= s, in.ixz *= s, in.iyz *= s;
+  };
+  for (std::size_t i = 0; i < out.links.size(); ++i) {
+    const double s = scales[i];
+    if (!(s > 0) || !std::isfinite(s)) throw std::invalid_argument("with_link_mass_scales: scales must be finite and > 0");
+    LinkSpec& l = out.links[i];
+    l.mass *= s;
+    scale(l.inertia, s);
+    for (LumpedMass& lm : l.lumped) {
+      lm.mass *= s;
+      scale(lm.inertia, s);
+    }
+  }
+  return out;
 }
 
 double RobotModel::total_mass() const {

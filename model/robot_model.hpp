@@ -139,6 +139,10 @@ struct RobotModel {
 // COMAN with the choices of docs/model.md (23 DOF, forearms lumped into the elbow links, rigid feet).
 const RobotModel& coman();
 
+// `m` with each link's mass and inertia (its lumped masses included) multiplied by scales[i]
+// (one per link, each > 0): a plant that differs from the controller's model (robust training).
+RobotModel with_link_mass_scales(const RobotModel& m, const std::vector<double>& scales);
+
 // Forward kinematics at joint angles q for a given root pose: link frame poses (rotation, origin).
 struct LinkPose {
   Mat3 R;

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <tuple>
+#include <utility>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -169,6 +171,20 @@ struct Reader {
   }
 };
 
+// A range [lo, hi] within [min, max]: a two-number list with lo <= hi.
+std::pair<double, double> range_pair(const Reader& r, const toml::node& n, const std::string& key, double min,
+                                     double max) {
+  const auto* arr = n.as_array();
+  if (!arr || arr->size() != 2 || !arr->get(0)->is_number() || !arr->get(1)->is_number())
+    r.fail(key, fmt::format("expected [lo, hi], two numbers within [{}, {}]", fmt_num(min), fmt_num(max)));
+  const double lo = arr->get(0)->value<double>().value(), hi = arr->get(1)->value<double>().value();
+  for (double v : {lo, hi})
+    if (!(v >= min && v <= max))
+      r.fail(key, fmt::format("{} outside the allowed range [{}, {}]", fmt_num(v), fmt_num(min), fmt_num(max)));
+  if (hi < lo) r.fail(key, fmt::format("hi = {} is below lo = {}", fmt_num(hi), fmt_num(lo)));
+  return {lo, hi};
+}
+
 // Values of one grid axis: a list, or { from, to, step }.
 std::vector<double> axis_values(const Reader& r, const toml::node& n, const std::string& key, double lo, double hi) {
   std::vector<double> out;
@@ -231,7 +247,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     throw CampaignError(fmt::format("{}:{}:{}: TOML syntax error: {}", source, e.source().begin.line,
                                     e.source().begin.column, e.description()));
   }
-  r.allow(root, "", {"campaign", "grid", "scenario", "physics", "controller", "free", "optimizer", "objective"});
+  r.allow(root, "", {"campaign", "grid", "scenario", "physics", "controller", "free", "optimizer", "objective",
+                     "robustness"});
 
   CampaignConfig c;
   c.source = source;
@@ -380,7 +397,21 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       r.allow(*t, "objective.", {"type", "trials", "training_seeds", "assist_weight", "assist_roll_weight", "assist_yaw_weight", "torso_weight", "torso_pitch_ref",
                                  "torso_roll_weight", "collision_weight", "heading_weight", "orbit_weight",
                                  "step_time_weight", "step_time_max", "scuff_weight", "speed_weight", "v_refs", "start_speeds",
-                                 "stride_time_jitter_weight", "stride_speed_jitter_weight"});
+                                 "stride_time_jitter_weight", "stride_speed_jitter_weight", "cost", "min_steps",
+                                 "torso_pitch_band", "max_stride_time_jitter_s", "max_leg_collisions"});
+      if (t->contains("cost")) o.tiered = r.choice(*t, "objective.", "cost", {"sum", "tiered"}, "") == "tiered";
+      const bool tier_keys = t->contains("min_steps") || t->contains("torso_pitch_band") ||
+                             t->contains("max_stride_time_jitter_s") || t->contains("max_leg_collisions");
+      if (tier_keys && !o.tiered)
+        r.fail("objective.cost", "the gait constraints (min_steps, torso_pitch_band, max_stride_time_jitter_s, "
+                                 "max_leg_collisions) need cost = \"tiered\"");
+      if (auto v = r.integer(*t, "objective.", "min_steps", 0, 100000)) o.min_steps = static_cast<std::size_t>(*v);
+      if (const toml::node* n = t->get("torso_pitch_band")) {
+        const auto band = range_pair(r, *n, "objective.torso_pitch_band", -1.0, 1.0);
+        o.torso_pitch_min = band.first, o.torso_pitch_max = band.second;
+      }
+      if (auto v = r.number(*t, "objective.", "max_stride_time_jitter_s", 0, 10)) o.max_stride_time_jitter_s = *v;
+      if (auto v = r.number(*t, "objective.", "max_leg_collisions", 0, 1e6)) o.max_leg_collisions = *v;
       if (auto v = r.number(*t, "objective.", "assist_weight", 0, 1e5)) o.assist_weight = *v;
       if (auto v = r.number(*t, "objective.", "assist_roll_weight", 0, 1e4)) o.assist_roll_weight = *v;
       if (auto v = r.number(*t, "objective.", "assist_yaw_weight", 0, 1e4)) o.assist_yaw_weight = *v;
@@ -461,6 +492,42 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     } catch (const PhysicsTableError& e) {
       r.fail(e.key, e.what());
     }
+  }
+
+  // [robustness]
+  if (const auto* t = r.table(root, "", "robustness", false)) {
+    if (!c.objective.needs_robot()) r.fail("robustness", "only for the walk and stand objectives");
+    RobustnessConfig& rb = c.robustness;
+    rb.enabled = true;
+    r.allow(*t, "robustness.", {"foot_friction", "contact_stiffness_scale", "contact_damping_scale", "link_mass_scale",
+                                "alternate_trials", "physics"});
+    if (const toml::node* n = t->get("foot_friction")) {
+      std::tie(rb.foot_friction_lo, rb.foot_friction_hi) =
+          range_pair(r, *n, "robustness.foot_friction", kMinFootFriction, kMaxFootFriction);
+    }
+    if (const toml::node* n = t->get("contact_stiffness_scale"))
+      std::tie(rb.stiffness_scale_lo, rb.stiffness_scale_hi) =
+          range_pair(r, *n, "robustness.contact_stiffness_scale", kMinContactScale, kMaxContactScale);
+    if (const toml::node* n = t->get("contact_damping_scale"))
+      std::tie(rb.damping_scale_lo, rb.damping_scale_hi) =
+          range_pair(r, *n, "robustness.contact_damping_scale", kMinContactScale, kMaxContactScale);
+    if (auto v = r.number(*t, "robustness.", "link_mass_scale", 0, 0.5)) rb.link_mass_scale = *v;
+    rb.alternate = c.physics;
+    if (const auto* p = r.table(*t, "robustness.", "physics", false)) {
+      try {
+        read_physics_table(*p, rb.alternate);
+      } catch (const PhysicsTableError& e) {
+        r.fail("robustness." + e.key, e.what());
+      }
+    }
+    if (auto v = r.integer(*t, "robustness.", "alternate_trials", 0, 1000)) rb.alternate_trials = static_cast<std::size_t>(*v);
+    if (rb.alternate_trials > c.objective.trials)
+      r.fail("robustness.alternate_trials", fmt::format("{} is more than the objective's {} trials", rb.alternate_trials,
+                                                        c.objective.trials));
+    if (rb.alternate_trials > 0 && !t->contains("physics"))
+      r.fail("robustness.alternate_trials", "needs a [robustness.physics] table (the alternate physics)");
+    if (t->contains("physics") && rb.alternate_trials == 0)
+      r.fail("robustness.physics", "no trial runs under it: set robustness.alternate_trials >= 1");
   }
 
   // [optimizer]

@@ -16,6 +16,8 @@
 //                type = "nlopt" (algorithm, budget, population, iteration_size, initial_step,
 //                failure_cost)
 //   [objective]  type = "walk" | "stand" | "analytic_sphere", trials, and the type's options
+//   [robustness] foot_friction, contact_stiffness_scale, contact_damping_scale ([lo, hi]),
+//                link_mass_scale, alternate_trials, and [robustness.physics] (walk and stand only)
 #pragma once
 
 #include <cstddef>
@@ -76,6 +78,8 @@ struct OptimizerConfig {
   std::size_t batch_size() const;
 };
 
+inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
 struct ObjectiveConfig {
   ObjectiveType type = ObjectiveType::walk;
   std::size_t trials = 1;  // episodes per candidate, costs averaged
@@ -131,12 +135,36 @@ struct ObjectiveConfig {
   std::size_t conditions() const {
     return std::max<std::size_t>(1, v_refs.size()) * std::max<std::size_t>(1, start_speeds.size());
   }
+  // walk only: the cost's form. false = the weighted sum above (walk_cost); true = tiered
+  // (tiered_walk_cost): a fall >> a gait constraint broken >> the weighted terms, each tier apart.
+  bool tiered = false;
+  // tiered only: the gait constraints of a walk that did not fall (each off at its default)
+  std::size_t min_steps = 0;  // touch-downs after 0.5 s (EpisodeResult::orbit_touchdowns) at least
+  double torso_pitch_min = -kInfinity, torso_pitch_max = kInfinity;  // band of the mean torso pitch [rad]
+  double max_stride_time_jitter_s = kInfinity;  // EpisodeResult::mean_stride_time_jitter_s at most
+  double max_leg_collisions = kInfinity;        // leg-leg collision events per episode at most
   // analytic_sphere only (a test objective, no robot)
   double centre = 0.3;  // optimum of every normalised coordinate
   double noise = 0.0;   // amplitude of a deterministic per-trial perturbation drawn from the seed
   double fail_threshold = std::numeric_limits<double>::infinity();  // x01[0] >= this: failure
   double delay_s = 0.0;  // sleep per evaluation (to test kills at arbitrary moments)
   bool needs_robot() const { return type != ObjectiveType::analytic_sphere; }
+};
+
+// [robustness]: conditions a gait cannot memorise, drawn afresh for every training and validation
+// trial from the trial's seed (so validation trials also run on physics no training trial had;
+// docs/campaigns.md "Robust training"). Off (every trial under [physics]) unless the table is given.
+struct RobustnessConfig {
+  bool enabled = false;
+  // Uniform ranges [lo, hi]; a degenerate range is a constant. foot_friction {0, 0}: the model's.
+  double foot_friction_lo = 0, foot_friction_hi = 0;
+  double stiffness_scale_lo = 1, stiffness_scale_hi = 1;
+  double damping_scale_lo = 1, damping_scale_hi = 1;
+  double link_mass_scale = 0;  // each link's mass and inertia x (1 + U(-a, a)), independently
+  // Trials of each candidate run under `alternate` (the [physics] with [robustness.physics] applied);
+  // which ones is drawn per candidate from its first trial's seed (consecutive, cyclically).
+  std::size_t alternate_trials = 0;
+  model::WorldOptions alternate;
 };
 
 struct CampaignConfig {
@@ -165,6 +193,7 @@ struct CampaignConfig {
 
   OptimizerConfig optimizer;
   ObjectiveConfig objective;
+  RobustnessConfig robustness;
 
   // FNV-1a 64 over the effective content: the config text, the scenario file and the base
   // controller file. Checkpoints carry it; resume refuses a different one unless forced.

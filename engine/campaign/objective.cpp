@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <thread>
 
 #include "model/robot.hpp"
@@ -53,6 +54,49 @@ double walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const 
   if (o.stride_speed_jitter_weight > 0)
     c += o.stride_speed_jitter_weight * measured_or(strides, r.mean_stride_speed_jitter_mps, 1.0);
   return c;
+}
+
+double tiered_walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const ObjectiveConfig& o) {
+  const bool fell = r.fell || r.status != EpisodeStatus::Ok || r.time_s < duration_s - 1e-9;
+  if (fell) return 10000.0 + 1000.0 * (1.0 - time_fraction(r, duration_s));
+  double v = 0;  // the constraints' relative violations
+  if (o.min_steps > 0 && r.orbit_touchdowns < o.min_steps)
+    v += static_cast<double>(o.min_steps - r.orbit_touchdowns) / static_cast<double>(o.min_steps);
+  const double pitch = r.mean_torso_pitch_rad;
+  if (pitch < o.torso_pitch_min) v += (o.torso_pitch_min - pitch) / 0.1;  // per 0.1 rad outside the band
+  if (pitch > o.torso_pitch_max) v += (pitch - o.torso_pitch_max) / 0.1;
+  if (std::isfinite(o.max_stride_time_jitter_s)) {
+    const double j = measured_or(r.strides_compared > 0, r.mean_stride_time_jitter_s, 1.0);
+    if (j > o.max_stride_time_jitter_s) v += (j - o.max_stride_time_jitter_s) / std::max(o.max_stride_time_jitter_s, 1e-3);
+  }
+  if (r.leg_collisions > o.max_leg_collisions) v += (r.leg_collisions - o.max_leg_collisions) / std::max(1.0, o.max_leg_collisions);
+  if (v > 0) return 1000.0 + std::min(8999.0, 1000.0 * v);
+  const double terms = walk_cost(r, v_ref, duration_s, o) - walk_cost(r, v_ref, duration_s);
+  return std::clamp(terms, 0.0, 999.0);
+}
+
+TrialPhysics draw_trial_physics(const RobustnessConfig& rb, const model::WorldOptions& base, std::size_t trials,
+                                std::size_t trial, std::uint64_t first_seed, std::uint64_t seed) {
+  TrialPhysics tp;
+  tp.world = base;
+  if (!rb.enabled) return tp;
+  if (rb.alternate_trials > 0 && trials > 0) {
+    const std::size_t first = mix_seed(first_seed, kAlternateStream) % trials;
+    tp.alternate = (trial + trials - first) % trials < rb.alternate_trials;
+    if (tp.alternate) tp.world = rb.alternate;
+  }
+  // One fixed draw order (friction, stiffness, damping, then the links), each from its own index.
+  const std::uint64_t s = mix_seed(seed, kRobustStream);
+  auto draw = [&](std::uint64_t k, double lo, double hi) { return lo + (hi - lo) * optim::uniform01(mix_seed(s, k)); };
+  if (rb.foot_friction_hi > 0) tp.world.foot_friction = draw(0, rb.foot_friction_lo, rb.foot_friction_hi);
+  tp.world.contact_stiffness_scale *= draw(1, rb.stiffness_scale_lo, rb.stiffness_scale_hi);
+  tp.world.contact_damping_scale *= draw(2, rb.damping_scale_lo, rb.damping_scale_hi);
+  if (rb.link_mass_scale > 0) {
+    tp.mass_scales.resize(model::coman().links.size());
+    for (std::size_t i = 0; i < tp.mass_scales.size(); ++i)
+      tp.mass_scales[i] = 1.0 + draw(16 + i, -rb.link_mass_scale, rb.link_mass_scale);
+  }
+  return tp;
 }
 
 double stand_cost(const EpisodeResult& r, double max_drift_m, double duration_s) {
@@ -143,13 +187,14 @@ std::vector<CandidateOutcome> JobEvaluator::run_trials(
   tasks.reserve(out.size());
   for (std::size_t k = 0; k < xs.size(); ++k) {
     if (obj.needs_robot()) specs[k] = make_controller(controller_for(xs[k]));
+    const std::uint64_t first_seed = seed_of(k, 0);
     for (std::size_t t = 0; t < trials; ++t) {
       const std::uint64_t seed = seed_of(k, t);
       Trial* slot = &out[k * trials + t];
       const optim::Point* x = &xs[k];
       const model::ControllerSpec* spec = specs[k].get();
       const std::size_t speed = (t + speed_offset) % setups_.size();
-      tasks.push_back([this, slot, x, spec, seed, speed, &obj] {
+      tasks.push_back([this, slot, x, spec, seed, first_seed, t, trials, speed, &obj] {
         if (obj.type == ObjectiveType::analytic_sphere) {
           if (obj.delay_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(obj.delay_s));
           bool failed = false;
@@ -158,6 +203,14 @@ std::vector<CandidateOutcome> JobEvaluator::run_trials(
           return;
         }
         EpisodeSetup s = setups_[speed];
+        // robust training: this trial's drawn physics and plant (the controller keeps the nominal model)
+        const TrialPhysics tp = draw_trial_physics(cfg_.robustness, s.robot.world, trials, t, first_seed, seed);
+        s.robot.world = tp.world;
+        std::optional<model::RobotModel> plant;
+        if (!tp.mass_scales.empty()) {
+          plant.emplace(model::with_link_mass_scales(model::coman(), tp.mass_scales));
+          s.plant = &*plant;
+        }
         bool have_origin = false;
         double x0 = 0, y0 = 0, drift2 = 0;
         if (obj.type == ObjectiveType::stand) {
@@ -174,7 +227,8 @@ std::vector<CandidateOutcome> JobEvaluator::run_trials(
         if (slot->diverged) {
           slot->cost = kInf;
         } else if (obj.type == ObjectiveType::walk) {
-          slot->cost = walk_cost(slot->r, v_refs_[speed], s.duration_s, cfg_.objective);
+          slot->cost = obj.tiered ? tiered_walk_cost(slot->r, v_refs_[speed], s.duration_s, obj)
+                                  : walk_cost(slot->r, v_refs_[speed], s.duration_s, obj);
         } else {
           slot->cost = stand_cost(slot->r, std::sqrt(drift2), s.duration_s);
         }

@@ -68,6 +68,26 @@ std::uint64_t validation_seed(std::uint64_t job_seed, std::size_t trial);
 inline constexpr std::uint64_t kFixedTrainingStream = 0x6669786564747261ull;  // "fixedtra"
 std::uint64_t fixed_training_seed(std::uint64_t job_seed, std::size_t trial);
 
+// One trial's drawn conditions: its physics and each link's mass factor (empty: the model's masses).
+struct TrialPhysics {
+  model::WorldOptions world;
+  std::vector<double> mass_scales;
+  bool alternate = false;
+};
+// The conditions of trial `trial` of a candidate whose trials number `trials`, whose first trial has
+// seed `first_seed` and this trial seed `seed`, under the campaign physics `base`. Deterministic.
+TrialPhysics draw_trial_physics(const RobustnessConfig& r, const model::WorldOptions& base, std::size_t trials,
+                                std::size_t trial, std::uint64_t first_seed, std::uint64_t seed);
+// The tiered walk cost (ObjectiveConfig::tiered, docs/campaigns.md "Tiered cost"): a walk that fell
+// costs 10000 + 1000 (1 - t / T); one that broke a gait constraint 1000 + min(8999, 1000 V), V the sum
+// of the constraints' relative violations; any other min(999, the weighted terms of walk_cost beyond
+// the authors' fitness).
+double tiered_walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const ObjectiveConfig& o);
+// The streams of the robustness draws (mixed into the trial seed).
+inline constexpr std::uint64_t kRobustStream = 0x726f627573747068ull;     // "robustph"
+inline constexpr std::uint64_t kAlternateStream = 0x616c7465726e6174ull;  // "alternat"
+
+
 // Evaluates candidates of one job on a farm. Immutable after construction; thread-safe.
 class JobEvaluator {
  public:

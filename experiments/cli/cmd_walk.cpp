@@ -172,6 +172,12 @@ void run_walk(const WalkFlags& f) {
   j["leg_collision_mode"] = model::leg_collisions_name(setup.robot.world.physical_leg_collisions);
   j["spin_friction_m"] = setup.robot.world.spin_friction_m;
   j["friction"] = model::friction_name(setup.robot.world.friction);
+  {
+    const model::ContactSpec c = model::effective_contact(model::coman().contact, setup.robot.world);
+    j["foot_friction"] = c.friction;
+    j["contact_stiffness_N_per_m"] = c.stiffness;
+    j["contact_damping_Ns_per_m"] = c.damping;
+  }
   j["torque_noise"] = setup.robot.torque_noise;
   j["trajectory_hash"] = fmt::format("{:016x}", r.trajectory_hash);
   j["wall_s"] = wall;

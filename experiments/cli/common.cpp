@@ -1,6 +1,7 @@
 #include "experiments/cli/common.hpp"
 
 #include "engine/controller_file.hpp"
+#include "engine/physics_table.hpp"
 
 namespace nw::cli {
 
@@ -52,6 +53,18 @@ void PhysicsFlags::add(CLI::App& app) {
                                  "the sole corners; docs/physics.md)")
                       ->check(one_of(model::kFrictionNames))
                       ->capture_default_str());
+  foot_friction_opt = (app.add_option("--foot-friction", foot_friction,
+                                      "foot-ground Coulomb coefficient (0 = the model's, 0.8; else in [0.05, 3])")
+                           ->check(finite_range(0.0, engine::kMaxFootFriction))
+                           ->capture_default_str());
+  stiffness_opt = (app.add_option("--contact-stiffness-scale", contact_stiffness_scale,
+                                  "factor on the foot-ground contact stiffness")
+                       ->check(finite_range(engine::kMinContactScale, engine::kMaxContactScale))
+                       ->capture_default_str());
+  damping_opt = (app.add_option("--contact-damping-scale", contact_damping_scale,
+                                "factor on the foot-ground contact damping")
+                     ->check(finite_range(engine::kMinContactScale, engine::kMaxContactScale))
+                     ->capture_default_str());
 }
 
 model::WorldOptions PhysicsFlags::options(const model::WorldOptions* declared) const {
@@ -65,6 +78,11 @@ model::WorldOptions PhysicsFlags::options(const model::WorldOptions* declared) c
   if (set(friction_opt)) o.friction = friction == model::kFrictionNames[1] ? model::Friction::Anchored : model::Friction::Solver;
   if (o.friction == model::Friction::Anchored && o.spin_friction_m > 0)
     throw CLI::ValidationError("--friction", "anchored friction has no --spin-friction (use 0)");
+  if (set(foot_friction_opt)) o.foot_friction = foot_friction;
+  if (o.foot_friction > 0 && o.foot_friction < engine::kMinFootFriction)
+    throw CLI::ValidationError("--foot-friction", "must be 0 (the model's) or in [0.05, 3]");
+  if (set(stiffness_opt)) o.contact_stiffness_scale = contact_stiffness_scale;
+  if (set(damping_opt)) o.contact_damping_scale = contact_damping_scale;
   return o;
 }
 }  // namespace nw::cli

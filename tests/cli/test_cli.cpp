@@ -97,6 +97,26 @@ TEST(Cli, SpinFrictionIsAPhysicsFlagThatChangesTheEpisode) {
   EXPECT_NE(bad.out.find("spin-friction"), std::string::npos) << bad.out;
 }
 
+// The contact overrides (issue 30's held-out physics): reported in the JSON, acting on the episode,
+// range-checked, and a controller file's declared physics keeps them unless a flag is given.
+TEST(Cli, FootFrictionAndContactScalesArePhysicsFlagsThatChangeTheEpisode) {
+  const auto off = json_of(run("walk --controller stand --duration 1 --seed 3 --json"));
+  EXPECT_EQ(off["foot_friction"], 0.8);
+  const auto mu = json_of(run("walk --controller stand --duration 1 --seed 3 --foot-friction 0.7 --json"));
+  EXPECT_EQ(mu["foot_friction"], 0.7);
+  const auto soft = json_of(run("walk --controller stand --duration 1 --seed 3 --contact-stiffness-scale 0.5 "
+                                "--contact-damping-scale 2 --json"));
+  EXPECT_EQ(soft["contact_stiffness_N_per_m"], 0.5 * off["contact_stiffness_N_per_m"].get<double>());
+  EXPECT_EQ(soft["contact_damping_Ns_per_m"], 2.0 * off["contact_damping_Ns_per_m"].get<double>());
+  EXPECT_NE(soft["trajectory_hash"], off["trajectory_hash"]);
+  for (const char* bad : {"walk --foot-friction 0.01", "walk --foot-friction 5", "walk --contact-stiffness-scale 0"}) {
+    const CmdResult r = run(bad);
+    EXPECT_NE(r.code, 0) << bad;
+    EXPECT_TRUE(r.out.find("--foot-friction") != std::string::npos || r.out.find("--contact-stiffness-scale") != std::string::npos)
+        << r.out;
+  }
+}
+
 TEST(Cli, FrictionIsAPhysicsFlagThatChangesTheEpisode) {
   const auto off = json_of(run("walk --controller stand --duration 1 --seed 3 --json"));
   EXPECT_EQ(off["friction"], "solver");

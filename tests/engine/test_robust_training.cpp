@@ -1,0 +1,337 @@
+// Robust training (issue 30): the foot-ground contact overrides of [physics] and the command line,
+// the per-trial draws of [robustness] (physics, plant masses, the alternate physics), the tiered walk
+// cost, and a robust campaign's identity across thread counts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+#include <toml++/toml.h>
+
+#include "engine/campaign/config.hpp"
+#include "engine/campaign/objective.hpp"
+#include "engine/campaign/runner.hpp"
+#include "engine/physics_table.hpp"
+#include "model/ode_world.hpp"
+
+using namespace nw;
+using namespace nw::engine;
+using namespace nw::engine::campaign;
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kStand = R"(
+[campaign]
+seed = 5
+[scenario]
+duration_s = 0.3
+torque_noise = true
+[controller]
+base = "stand"
+[free]
+gain_scale = [0.02, 1.5]
+[optimizer]
+type = "pso"
+swarm = 3
+iterations = 2
+[objective]
+type = "stand"
+trials = 4
+)";
+
+const char* kRobust = R"(
+[robustness]
+foot_friction = [0.6, 1.0]
+contact_stiffness_scale = [0.5, 1.5]
+contact_damping_scale = [0.5, 1.5]
+link_mass_scale = 0.03
+alternate_trials = 1
+[robustness.physics]
+solver = "worldstep"
+)";
+
+void expect_error(const std::string& text, std::initializer_list<std::string> fragments) {
+  try {
+    parse_campaign_config(text, "bad.toml", ".");
+    ADD_FAILURE() << "no error for:\n" << text;
+  } catch (const CampaignError& e) {
+    const std::string m = e.what();
+    for (const auto& f : fragments) EXPECT_NE(m.find(f), std::string::npos) << "'" << f << "' not in: " << m;
+  }
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The horizontal push at the standing robot's COM, joints held (as in the anchored-friction test),
+// under dWorldStep; returns the right foot's slide [m] after `seconds`.
+double slide_under_push(double mu_option, double force_N, double seconds) {
+  const model::RobotModel& m = model::coman();
+  model::WorldOptions o;
+  o.solver = model::Solver::WorldStep;
+  o.foot_friction = mu_option;
+  model::World w(m, o);
+  const auto q0 = model::stance_pose();
+  w.set_pose(q0);
+  const long settle = 300, steps = settle + std::lround(seconds / o.dt);
+  double x0 = 0;
+  for (long k = 0; k < steps; ++k) {
+    for (int j = 0; j < model::kNumJoints; ++j)
+      w.set_joint_velocity_drive(j, 20.0 * (q0[static_cast<std::size_t>(j)] - w.joint_angle(j)), 3000.0);
+    if (k == settle) x0 = w.link_pose(model::kRFootBody).p.x();
+    if (k >= settle) {
+      const model::LinkPose lp = w.link_pose(model::kWaistBody);
+      w.add_force_at_link_point(model::kWaistBody, model::Vec3(force_N, 0, 0), lp.R.transpose() * (w.com() - lp.p));
+    }
+    w.step();
+  }
+  return w.link_pose(model::kRFootBody).p.x() - x0;
+}
+
+}  // namespace
+
+// The override replaces the model's Coulomb coefficient: a push of 0.15 m g slides the robot at the
+// Coulomb rate (F - mu m g) / m on a floor of 0.1 and is held on one of 0.3; the stiffness and
+// damping factors scale the model's values; 0 and 1 leave the contact as it was.
+TEST(ContactOverrides, FootFrictionReplacesTheModelsCoefficientAndTheFactorsScale) {
+  const model::ContactSpec base = model::coman().contact;
+  model::WorldOptions o;
+  const model::ContactSpec same = model::effective_contact(base, o);
+  EXPECT_EQ(same.friction, base.friction);
+  EXPECT_EQ(same.stiffness, base.stiffness);
+  EXPECT_EQ(same.damping, base.damping);
+  o.foot_friction = 0.6, o.contact_stiffness_scale = 1.5, o.contact_damping_scale = 0.5;
+  const model::ContactSpec c = model::effective_contact(base, o);
+  EXPECT_EQ(c.friction, 0.6);
+  EXPECT_DOUBLE_EQ(c.stiffness, 1.5 * base.stiffness);
+  EXPECT_DOUBLE_EQ(c.damping, 0.5 * base.damping);
+
+  const double mg = model::coman().total_mass() * 9.81, f = 0.15 * mg, t = 0.4;
+  const double expected = 0.5 * (f / model::coman().total_mass() - 0.1 * 9.81) * t * t;  // 0.039 m
+  EXPECT_NEAR(slide_under_push(0.1, f, t), expected, 0.2 * expected);
+  EXPECT_LT(std::abs(slide_under_push(0.3, f, t)), 1e-3);  // above the push: held
+
+  o = {};
+  o.contact_damping_scale = 0;
+  EXPECT_THROW(model::World(model::coman(), o), std::invalid_argument);
+}
+
+// [physics] takes the overrides with their ranges, and writes them only when they differ from the
+// model's contact (files of the unchanged physics keep their text).
+TEST(ContactOverrides, PhysicsTableReadsAndWritesThemWithRanges) {
+  model::WorldOptions w;
+  EXPECT_EQ(physics_table_toml(w).find("foot_friction"), std::string::npos);
+  read_physics_table(toml::parse("foot_friction = 0.7\ncontact_stiffness_scale = 2.0\ncontact_damping_scale = 0.5\n"), w);
+  EXPECT_EQ(w.foot_friction, 0.7);
+  EXPECT_EQ(w.contact_stiffness_scale, 2.0);
+  EXPECT_EQ(w.contact_damping_scale, 0.5);
+  model::WorldOptions back;
+  read_physics_table(toml::parse(physics_table_toml(w).substr(std::string("[physics]\n").size())), back);
+  EXPECT_EQ(back.foot_friction, 0.7);
+  EXPECT_EQ(back.contact_stiffness_scale, 2.0);
+  EXPECT_EQ(back.contact_damping_scale, 0.5);
+  for (const char* bad : {"foot_friction = 0.01", "foot_friction = 4.0", "contact_stiffness_scale = 0.0",
+                          "contact_damping_scale = 20.0"}) {
+    model::WorldOptions x;
+    try {
+      read_physics_table(toml::parse(bad), x);
+      ADD_FAILURE() << "no error for " << bad;
+    } catch (const PhysicsTableError& e) {
+      EXPECT_NE(std::string(bad).find(e.key.substr(std::string("physics.").size())), std::string::npos) << e.key;
+      EXPECT_NE(std::string(e.what()).find("allowed range"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(RobustTraining, LinkMassScalesScaleEachLinksMassAndInertia) {
+  const model::RobotModel& m = model::coman();
+  std::vector<double> s(m.links.size(), 1.0);
+  s[model::kWaistBody] = 1.03;
+  const model::RobotModel p = model::with_link_mass_scales(m, s);
+  const double dm = p.links[model::kWaistBody].mass - m.links[model::kWaistBody].mass;
+  double lumped = 0;
+  for (const auto& l : m.links[model::kWaistBody].lumped) lumped += l.mass;
+  EXPECT_NEAR(p.total_mass() - m.total_mass(), dm + 0.03 * lumped, 1e-12);
+  EXPECT_NEAR(dm, 0.03 * m.links[model::kWaistBody].mass, 1e-12);
+  EXPECT_NEAR(p.links[model::kWaistBody].inertia.ixx, 1.03 * m.links[model::kWaistBody].inertia.ixx, 1e-15);
+  EXPECT_EQ(p.links[model::kRFootBody].mass, m.links[model::kRFootBody].mass);
+  EXPECT_THROW(model::with_link_mass_scales(m, {1.0}), std::invalid_argument);
+  s[0] = 0;
+  EXPECT_THROW(model::with_link_mass_scales(m, s), std::invalid_argument);
+}
+
+// The draws: within their ranges, deterministic in the seeds, different between seeds; exactly
+// `alternate_trials` of a candidate's trials run under the alternate physics, which ones drawn from
+// the first trial's seed; without [robustness] every trial runs under [physics] unchanged.
+TEST(RobustTraining, DrawsAreSeededWithinRangesAndTheAlternateTrialsNumberAsConfigured) {
+  const CampaignConfig plain = parse_campaign_config(kStand, "c.toml", ".");
+  EXPECT_FALSE(plain.robustness.enabled);
+  const TrialPhysics none = draw_trial_physics(plain.robustness, plain.physics, 4, 0, 1, 2);
+  EXPECT_EQ(none.world.foot_friction, 0.0);
+  EXPECT_EQ(none.world.contact_stiffness_scale, 1.0);
+  EXPECT_TRUE(none.mass_scales.empty());
+  EXPECT_FALSE(none.alternate);
+
+  const CampaignConfig c = parse_campaign_config(std::string(kStand) + kRobust, "c.toml", ".");
+  ASSERT_TRUE(c.robustness.enabled);
+  EXPECT_EQ(c.robustness.alternate.solver, model::Solver::WorldStep);
+  EXPECT_EQ(c.physics.solver, model::Solver::QuickStep);
+  std::set<double> frictions;
+  std::set<std::size_t> first_alternates;
+  for (std::uint64_t cand = 0; cand < 40; ++cand) {
+    const std::uint64_t first = 1000 + cand * 17;
+    std::size_t alternates = 0;
+    for (std::size_t t = 0; t < 4; ++t) {
+      const std::uint64_t seed = first + t;
+      const TrialPhysics d = draw_trial_physics(c.robustness, c.physics, 4, t, first, seed);
+      const TrialPhysics again = draw_trial_physics(c.robustness, c.physics, 4, t, first, seed);
+      EXPECT_EQ(d.world.foot_friction, again.world.foot_friction);
+      EXPECT_EQ(d.mass_scales, again.mass_scales);
+      EXPECT_GE(d.world.foot_friction, 0.6);
+      EXPECT_LE(d.world.foot_friction, 1.0);
+      EXPECT_GE(d.world.contact_stiffness_scale, 0.5);
+      EXPECT_LE(d.world.contact_stiffness_scale, 1.5);
+      EXPECT_GE(d.world.contact_damping_scale, 0.5);
+      EXPECT_LE(d.world.contact_damping_scale, 1.5);
+      ASSERT_EQ(d.mass_scales.size(), model::coman().links.size());
+      for (double s : d.mass_scales) {
+        EXPECT_GE(s, 0.97);
+        EXPECT_LE(s, 1.03);
+      }
+      EXPECT_EQ(d.world.solver, d.alternate ? model::Solver::WorldStep : model::Solver::QuickStep);
+      if (d.alternate) {
+        ++alternates;
+        first_alternates.insert(t);
+      }
+      frictions.insert(d.world.foot_friction);
+    }
+    EXPECT_EQ(alternates, 1u);
+  }
+  EXPECT_EQ(frictions.size(), 160u);        // every trial its own draw
+  EXPECT_EQ(first_alternates.size(), 4u);   // every trial index gets the alternate physics for some candidate
+}
+
+TEST(RobustTraining, ConfigErrorsNameTheKey) {
+  const std::string s = kStand;
+  expect_error(s + "\n[robustness]\nfoot_friction = [1.0, 0.6]\n", {"robustness.foot_friction", "below"});
+  expect_error(s + "\n[robustness]\nfoot_friction = [0.01, 0.6]\n", {"robustness.foot_friction", "0.01"});
+  expect_error(s + "\n[robustness]\nfoot_friction = 0.7\n", {"robustness.foot_friction", "[lo, hi]"});
+  expect_error(s + "\n[robustness]\nlink_mass_scale = 0.9\n", {"robustness.link_mass_scale", "0.9"});
+  expect_error(s + "\n[robustness]\nalternate_trials = 5\n[robustness.physics]\nsolver = \"worldstep\"\n",
+               {"robustness.alternate_trials", "4 trials"});
+  expect_error(s + "\n[robustness]\nalternate_trials = 1\n", {"robustness.alternate_trials", "robustness.physics"});
+  expect_error(s + "\n[robustness]\n[robustness.physics]\nsolver = \"worldstep\"\n", {"robustness.physics", "alternate_trials"});
+  expect_error(s + "\n[robustness]\n[robustness.physics]\nsolver = \"fast\"\n", {"robustness.physics.solver", "fast"});
+  expect_error(s + "\n[robustness]\nwobble = 1\n", {"robustness.wobble", "unknown key"});
+}
+
+// Tiers: any fall costs more than any walk that broke a constraint, which costs more than any walk
+// that kept them; within a tier the cost still orders (later falls, smaller violations, smaller terms).
+TEST(RobustTraining, TieredWalkCostKeepsItsTiersApart) {
+  ObjectiveConfig o;
+  o.tiered = true;
+  o.min_steps = 20;
+  o.torso_pitch_min = 0.0, o.torso_pitch_max = 0.2;
+  o.max_stride_time_jitter_s = 0.02;
+  o.speed_weight = 500;
+  EpisodeResult good;
+  good.time_s = 30, good.orbit_touchdowns = 50, good.mean_torso_pitch_rad = 0.1, good.strides_compared = 40;
+  good.mean_stride_time_jitter_s = 0.01, good.speed_windows = 29, good.mean_speed_error_mps = 0.04;
+  good.mean_speed_mps = 0.65;
+  const double c_good = tiered_walk_cost(good, 0.65, 30, o);
+  EXPECT_NEAR(c_good, 500 * 0.04, 1e-9);
+  EpisodeResult worse_speed = good;
+  worse_speed.mean_speed_error_mps = 0.1;
+  EXPECT_GT(tiered_walk_cost(worse_speed, 0.65, 30, o), c_good);
+  worse_speed.mean_speed_error_mps = 10;  // the terms are capped below the next tier
+  EXPECT_LT(tiered_walk_cost(worse_speed, 0.65, 30, o), 1000);
+
+  EpisodeResult leaning = good;
+  leaning.mean_torso_pitch_rad = 0.3;
+  EXPECT_NEAR(tiered_walk_cost(leaning, 0.65, 30, o), 2000, 1e-6);
+  EpisodeResult jittery = good;
+  jittery.mean_stride_time_jitter_s = 0.03;
+  EXPECT_NEAR(tiered_walk_cost(jittery, 0.65, 30, o), 1500, 1e-6);
+  EpisodeResult few = good;
+  few.orbit_touchdowns = 10;
+  EXPECT_NEAR(tiered_walk_cost(few, 0.65, 30, o), 1500, 1e-6);
+  EpisodeResult awful = leaning;
+  awful.mean_torso_pitch_rad = 5;
+  EXPECT_LT(tiered_walk_cost(awful, 0.65, 30, o), 10000);
+
+  EpisodeResult fell = good;
+  fell.fell = true, fell.status = EpisodeStatus::Fell, fell.time_s = 29.9;
+  EpisodeResult early = fell;
+  early.time_s = 3;
+  EXPECT_GT(tiered_walk_cost(fell, 0.65, 30, o), 10000);
+  EXPECT_GT(tiered_walk_cost(early, 0.65, 30, o), tiered_walk_cost(fell, 0.65, 30, o));
+  EXPECT_NEAR(tiered_walk_cost(early, 0.65, 30, o), 10900, 1e-6);
+
+}
+
+TEST(RobustTraining, TieredCostIsAWalkOptionWithItsConstraints) {
+  const std::string walk = R"(
+[campaign]
+seed = 1
+[scenario]
+duration_s = 1.0
+v_ref = 0.5
+[controller]
+base = "stand"
+[free]
+gain_scale = [0.02, 1.5]
+[optimizer]
+type = "pso"
+swarm = 2
+iterations = 1
+[objective]
+type = "walk"
+)";
+  const CampaignConfig c = parse_campaign_config(
+      walk + "cost = \"tiered\"\nmin_steps = 12\ntorso_pitch_band = [-0.05, 0.25]\nmax_stride_time_jitter_s = 0.03\n",
+      "c.toml", ".");
+  EXPECT_TRUE(c.objective.tiered);
+  EXPECT_EQ(c.objective.min_steps, 12u);
+  EXPECT_EQ(c.objective.torso_pitch_min, -0.05);
+  EXPECT_EQ(c.objective.torso_pitch_max, 0.25);
+  EXPECT_EQ(c.objective.max_stride_time_jitter_s, 0.03);
+  EXPECT_FALSE(parse_campaign_config(walk, "c.toml", ".").objective.tiered);
+  expect_error(walk + "min_steps = 12\n", {"objective.cost", "tiered"});
+  expect_error(walk + "cost = \"product\"\n", {"objective.cost", "product"});
+  expect_error(walk + "cost = \"tiered\"\ntorso_pitch_band = [0.3, 0.1]\n", {"objective.torso_pitch_band", "below"});
+}
+
+// A robust campaign of real episodes (draws of friction, contact, masses, one trial of each candidate
+// under dWorldStep) gives the same tables with one thread and with two, and differs from the same
+// campaign without [robustness] (the draws act).
+TEST(RobustTraining, RobustCampaignIsIdenticalWithOneAndTwoThreadsAndTheDrawsAct) {
+  const fs::path d = fs::temp_directory_path() / ("nw_test_robust_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::string robust = (d / "r.toml").string(), plain = (d / "p.toml").string();
+  std::ofstream(robust) << kStand << kRobust;
+  std::ofstream(plain) << kStand;
+  std::ostringstream msg;
+  RunOptions o;
+  o.messages = &msg;
+  o.threads = 1;
+  run_campaign(robust, (d / "t1").string(), o);
+  o.threads = 2;
+  run_campaign(robust, (d / "t2").string(), o);
+  run_campaign(plain, (d / "p").string(), o);
+  for (const char* f : {"final.csv", "history.csv"}) {
+    EXPECT_EQ(read_file(d / "t1" / f), read_file(d / "t2" / f)) << f;
+    EXPECT_NE(read_file(d / "t1" / f), read_file(d / "p" / f)) << f;
+  }
+  fs::remove_all(d);
+}
