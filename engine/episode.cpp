@@ -220,6 +220,9 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     res.strides_compared = orbit.strides_compared();
     res.mean_stride_time_jitter_s = orbit.mean_stride_time_jitter_s();
     res.mean_stride_speed_jitter_mps = orbit.mean_stride_speed_jitter_mps();
+    res.late_strides = orbit.late_strides();
+    res.late_stride_time_change_max = orbit.late_stride_time_change_max();
+    res.late_stride_length_change_max = orbit.late_stride_length_change_max();
     res.speed_windows = speed.windows();
     res.mean_speed_error_mps = speed.mean_abs_error_mps();
     if (res.steps > 0) {

@@ -105,6 +105,11 @@ struct EpisodeResult {
   // previous|; 0 on a limit cycle, NaN without a compared stride.
   std::size_t strides_compared = 0;
   double mean_stride_time_jitter_s = 0, mean_stride_speed_jitter_mps = 0;
+  // Convergence to a limit cycle (LateralOrbitMeter): over each foot's strides after its 20th, the
+  // largest relative change of stride time and stride length from the same foot's previous stride
+  // (NaN without such a stride). Issue 30's limit-cycle test: both below 1 % without noise.
+  std::size_t late_strides = 0;
+  double late_stride_time_change_max = 0, late_stride_length_change_max = 0;
   // Speed tracking (engine/metrics/speed.hpp): over 1 s windows from 1 s on, the mean |COM speed
   // along the initial heading - the mean commanded v_ref| (NaN without a complete window).
   std::size_t speed_windows = 0;

@@ -131,8 +131,29 @@ void LateralOrbitMeter::step(double t, const std::array<bool, 2>& contact,
         ++n_;
       }
     }
+    if (last_strike_t_[ks] > kNever) {  // a stride of this foot: its last strike to this one
+      const double T = t - last_strike_t_[ks];
+      const double L = std::hypot(foot[ks][0] - last_strike_p_[ks][0], foot[ks][1] - last_strike_p_[ks][1]);
+      ++foot_strides_[ks];
+      if (foot_strides_[ks] > o_.late_after_strides && last_stride_t_[ks] > 0 && last_stride_l_[ks] > 0) {
+        max_dT_ = std::max(max_dT_, std::abs(T - last_stride_t_[ks]) / last_stride_t_[ks]);
+        max_dL_ = std::max(max_dL_, std::abs(L - last_stride_l_[ks]) / last_stride_l_[ks]);
+        ++n_late_;
+      }
+      last_stride_t_[ks] = T;
+      last_stride_l_[ks] = L;
+    }
     last_strike_t_[ks] = t;
+    last_strike_p_[ks] = {foot[ks][0], foot[ks][1]};
   }
+}
+
+double LateralOrbitMeter::late_stride_time_change_max() const {
+  return n_late_ > 0 ? max_dT_ : std::numeric_limits<double>::quiet_NaN();
+}
+
+double LateralOrbitMeter::late_stride_length_change_max() const {
+  return n_late_ > 0 ? max_dL_ : std::numeric_limits<double>::quiet_NaN();
 }
 
 double LateralOrbitMeter::mean_abs_speed_error_mps() const {

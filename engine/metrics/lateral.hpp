@@ -77,6 +77,9 @@ class LateralOrbitMeter {
     double from_s = 0.5;
     double ankle_height_m = kAnkleHeightM;
     double gravity = 9.81;
+    // Convergence: strides (a foot's strike to its next) of each foot after its first this many
+    // are the "late" ones (issue 30: a limit cycle's strides repeat after 20 strides).
+    std::size_t late_after_strides = 20;
   };
   LateralOrbitMeter() = default;
   explicit LateralOrbitMeter(const Options& o) : o_(o) {}
@@ -105,6 +108,13 @@ class LateralOrbitMeter {
   std::size_t strides_compared() const { return n_strides_; }
   double mean_stride_time_jitter_s() const;
   double mean_stride_speed_jitter_mps() const;
+  // Convergence to a limit cycle: over each foot's strides after its first late_after_strides (a
+  // stride: the foot's strike to its next, its time and the horizontal distance between the two
+  // strike points), the largest relative change of stride time and of stride length from the same
+  // foot's previous stride. NaN without a late stride. A walk on a limit cycle drives both to 0.
+  std::size_t late_strides() const { return n_late_; }
+  double late_stride_time_change_max() const;
+  double late_stride_length_change_max() const;
 
  private:
   Options o_;
@@ -120,6 +130,12 @@ class LateralOrbitMeter {
   std::array<double, 2> last_step_v_{0.0, 0.0};      // forward COM speed at its touch-down
   std::size_t n_strides_ = 0;
   double sum_dt_ = 0.0, sum_dv_ = 0.0;
+  // convergence: each foot's strides so far, its last strike point and last stride
+  std::array<std::size_t, 2> foot_strides_{0, 0};
+  std::array<std::array<double, 2>, 2> last_strike_p_{};
+  std::array<double, 2> last_stride_t_{0.0, 0.0}, last_stride_l_{0.0, 0.0};
+  std::size_t n_late_ = 0;
+  double max_dT_ = 0.0, max_dL_ = 0.0;
 };
 
 }  // namespace nw::engine::metrics

@@ -144,6 +144,9 @@ void run_walk(const WalkFlags& f) {
   j["mean_step_time_s"] = finite_or_null(r.mean_step_time_s);
   j["strides_compared"] = r.strides_compared;
   j["mean_stride_time_jitter_s"] = finite_or_null(r.mean_stride_time_jitter_s);
+  j["late_strides"] = r.late_strides;
+  j["late_stride_time_change_max"] = finite_or_null(r.late_stride_time_change_max);
+  j["late_stride_length_change_max"] = finite_or_null(r.late_stride_length_change_max);
   j["mean_stride_speed_jitter_mps"] = finite_or_null(r.mean_stride_speed_jitter_mps);
   j["speed_windows"] = r.speed_windows;
   j["mean_speed_error_mps"] = finite_or_null(r.mean_speed_error_mps);

@@ -710,6 +710,47 @@ TEST(MetricsLateral, OnlineMeterComparesEachStrideWithTheSameFootsLast) {
   EXPECT_TRUE(std::isnan(LateralOrbitMeter{}.mean_stride_speed_jitter_mps()));
 }
 
+// Convergence (issue 30's limit-cycle test): each foot's strides after its first `late_after_strides`
+// are compared with the same foot's previous stride, in time and in length. Alternating strikes
+// every 0.5 s, 0.3 m apart (strides of 1 s and 0.6 m), with one right stride of foot 0 lengthened
+// to 0.66 m and 1.05 s among the late ones: changes 10 % in length, 5 % in time (then back:
+// |0.6 - 0.66| / 0.66 = 9.1 % and 4.8 %, smaller); none among the first strides counts.
+TEST(MetricsLateral, OnlineMeterMeasuresTheLateStridesChange) {
+  LateralOrbitMeter::Options o;
+  o.late_after_strides = 3;
+  LateralOrbitMeter m(o);
+  double t = 0.2, x = 0.0;
+  std::array<double, 2> foot_x{0.0, 0.0};
+  auto strike = [&](std::size_t f, double dt, double dx) {
+    t += dt, x += dx;
+    foot_x[f] = x;
+    std::array<bool, 2> c{false, false};
+    c[f] = true;
+    std::array<std::array<double, 3>, 2> feet{};
+    feet[f] = {x, f == 0 ? -0.05 : 0.05, 0.0};
+    m.step(t, c, feet, {x, 0.0, 0.5}, {0.6, 0.0, 0.0}, 0.0);
+  };
+  EXPECT_TRUE(std::isnan(m.late_stride_time_change_max()));
+  for (int k = 0; k < 12; ++k) strike(static_cast<std::size_t>(k % 2), 0.5, 0.3);  // strides 1 s, 0.6 m
+  EXPECT_GT(m.late_strides(), 0u);
+  EXPECT_NEAR(m.late_stride_time_change_max(), 0.0, 1e-9);
+  EXPECT_NEAR(m.late_stride_length_change_max(), 0.0, 1e-9);
+  strike(0, 0.55, 0.36);  // foot 0's stride: 1.05 s, 0.66 m
+  strike(1, 0.5, 0.3);    // foot 1's: 1.05 s, 0.66 m too (it follows foot 0's late strike)
+  strike(0, 0.5, 0.3);    // foot 0's: 1.0 s, 0.6 m
+  EXPECT_NEAR(m.late_stride_time_change_max(), 0.05, 1e-9);
+  EXPECT_NEAR(m.late_stride_length_change_max(), 0.1, 1e-9);
+  // a stride among each foot's first ones never counts, however irregular
+  LateralOrbitMeter early(o);
+  std::swap(m, early);
+  t = 0.2, x = 0.0;
+  strike(0, 0.5, 0.3);
+  strike(1, 0.5, 0.3);
+  strike(0, 0.9, 0.8);
+  EXPECT_EQ(m.late_strides(), 0u);
+  EXPECT_TRUE(std::isnan(m.late_stride_length_change_max()));
+}
+
 // Scuffs (engine/metrics/scuff.hpp): a contact onset counts when the foot is more than 5 cm behind
 // the COM along the heading, after 0.2 s, and once per chatter (onsets within 20 ms of the foot's
 // last contact are the same touch); a step landing in front never counts.
