@@ -4,18 +4,22 @@
 # (`walk --start auto`), plus the 0.4 <-> 0.9 m/s speed-switch profile on the same seeds.
 # Per episode one JSON line (fell, time, speed after 5 s, heading change, leg collisions, stride
 # length and period, swing ratio, torso pitch, metabolic cost of transport); then one summary line
-# per speed and a Markdown table. Runs two episodes at a time.
+# per speed and a Markdown table. Runs two episodes at a time. NW_WALK_FLAGS adds walk flags to every
+# episode: the held-out physics of issue 30's acceptance, e.g.
+#   NW_WALK_FLAGS="--solver quickstep --iterations 100" scripts/acceptance.sh C 10 60 "0.40 0.65 0.90"
+#   NW_WALK_FLAGS="--foot-friction 0.7" scripts/acceptance.sh C 10 60 "0.40 0.65 0.90"
 #   scripts/acceptance.sh CONTROLLER [SEEDS] [DURATION] [SPEEDS]
 set -euo pipefail
 C=$1; N=${2:-10}; D=${3:-60}; SPEEDS=${4:-"0.40 0.50 0.60 0.65 0.70 0.80 0.90"}
 BIN=${NW_BIN:-build/neurowalk}
+read -r -a EXTRA <<< "${NW_WALK_FLAGS:-}"
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 MASS=$("$BIN" model info --json | python3 -c "import json,sys; print(json.load(sys.stdin)['mass_kg'])")
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 one() {  # v seed -> one JSON line in $tmp/v_seed.json
   local v=$1 s=$2 tag=$1_$2 args
   if [ "$v" = switch ]; then args="--scenario $ROOT/experiments/scenarios/speed_switch.toml"; else args="--v-ref $v --h-ref 0"; fi
-  "$BIN" walk --controller "$C" $args --duration "$D" --seed "$s" --record "$tmp/$tag.csv" --record-rate 100 --json > "$tmp/$tag.walk.json" 2>/dev/null || true
+  "$BIN" walk --controller "$C" $args "${EXTRA[@]}" --duration "$D" --seed "$s" --record "$tmp/$tag.csv" --record-rate 100 --json > "$tmp/$tag.walk.json" 2>/dev/null || true
   "$BIN" metrics "$tmp/$tag.csv" --from 5 --json > "$tmp/$tag.metrics.json" 2>/dev/null || echo '{}' > "$tmp/$tag.metrics.json"
   python3 - "$tmp/$tag" "$v" "$s" "$MASS" <<'PY' > "$tmp/$tag.json"
 import csv, json, sys
