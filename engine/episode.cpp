@@ -225,6 +225,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     res.late_stride_length_change_max = orbit.late_stride_length_change_max();
     res.speed_windows = speed.windows();
     res.mean_speed_error_mps = speed.mean_abs_error_mps();
+    controller->summary(res.controller_summary);
     if (res.steps > 0) {
       const double n = static_cast<double>(res.steps);
       res.mean_assist_force_N = sum_f / n;

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "model/assist.hpp"
 #include "model/controller.hpp"
@@ -114,6 +116,9 @@ struct EpisodeResult {
   // along the initial heading - the mean commanded v_ref| (NaN without a complete window).
   std::size_t speed_windows = 0;
   double mean_speed_error_mps = 0;
+  // The controller's own figures over the episode (model::Controller::summary), e.g. the nms
+  // controller's "stance_glu_saturation".
+  std::vector<std::pair<std::string, double>> controller_summary;
   long steps = 0;
   double controller_s = 0;            // wall time spent in the controller's update()
   std::uint64_t trajectory_hash = 0;  // FNV-1a over the state after every step

@@ -4,6 +4,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "model/robot_model.hpp"
@@ -36,6 +37,9 @@ class Controller {
   /// names once, values after every update, same order and count. None by default.
   virtual std::vector<std::string> probe_names() const { return {}; }
   virtual void probe(std::vector<double>& values) const { values.clear(); }
+  /// Named figures gathered over the episode so far (e.g. how often a muscle's drive was at its
+  /// ceiling), copied into the episode's result at its end. None by default.
+  virtual void summary(std::vector<std::pair<std::string, double>>& out) const { out.clear(); }
 };
 
 // Immutable description of a controller; makes fresh instances for episodes.

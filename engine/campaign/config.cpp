@@ -398,13 +398,15 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
                                  "torso_roll_weight", "collision_weight", "heading_weight", "orbit_weight",
                                  "step_time_weight", "step_time_max", "scuff_weight", "speed_weight", "v_refs", "start_speeds",
                                  "stride_time_jitter_weight", "stride_speed_jitter_weight", "cost", "min_steps",
-                                 "torso_pitch_band", "max_stride_time_jitter_s", "max_leg_collisions"});
+                                 "torso_pitch_band", "max_stride_time_jitter_s", "max_leg_collisions",
+                                 "max_hip_extensor_saturation"});
       if (t->contains("cost")) o.tiered = r.choice(*t, "objective.", "cost", {"sum", "tiered"}, "") == "tiered";
       const bool tier_keys = t->contains("min_steps") || t->contains("torso_pitch_band") ||
-                             t->contains("max_stride_time_jitter_s") || t->contains("max_leg_collisions");
+                             t->contains("max_stride_time_jitter_s") || t->contains("max_leg_collisions") ||
+                             t->contains("max_hip_extensor_saturation");
       if (tier_keys && !o.tiered)
         r.fail("objective.cost", "the gait constraints (min_steps, torso_pitch_band, max_stride_time_jitter_s, "
-                                 "max_leg_collisions) need cost = \"tiered\"");
+                                 "max_leg_collisions, max_hip_extensor_saturation) need cost = \"tiered\"");
       if (auto v = r.integer(*t, "objective.", "min_steps", 0, 100000)) o.min_steps = static_cast<std::size_t>(*v);
       if (const toml::node* n = t->get("torso_pitch_band")) {
         const auto band = range_pair(r, *n, "objective.torso_pitch_band", -1.0, 1.0);
@@ -412,6 +414,7 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       }
       if (auto v = r.number(*t, "objective.", "max_stride_time_jitter_s", 0, 10)) o.max_stride_time_jitter_s = *v;
       if (auto v = r.number(*t, "objective.", "max_leg_collisions", 0, 1e6)) o.max_leg_collisions = *v;
+      if (auto v = r.number(*t, "objective.", "max_hip_extensor_saturation", 0, 1)) o.max_hip_extensor_saturation = *v;
       if (auto v = r.number(*t, "objective.", "assist_weight", 0, 1e5)) o.assist_weight = *v;
       if (auto v = r.number(*t, "objective.", "assist_roll_weight", 0, 1e4)) o.assist_roll_weight = *v;
       if (auto v = r.number(*t, "objective.", "assist_yaw_weight", 0, 1e4)) o.assist_yaw_weight = *v;

@@ -143,6 +143,9 @@ struct ObjectiveConfig {
   double torso_pitch_min = -kInfinity, torso_pitch_max = kInfinity;  // band of the mean torso pitch [rad]
   double max_stride_time_jitter_s = kInfinity;  // EpisodeResult::mean_stride_time_jitter_s at most
   double max_leg_collisions = kInfinity;        // leg-leg collision events per episode at most
+  // the controller's "stance_glu_saturation" (EpisodeResult::controller_summary) at most: the stance
+  // hip extensor not pinned at its ceiling (1 when the controller reports none)
+  double max_hip_extensor_saturation = kInfinity;
   // analytic_sphere only (a test objective, no robot)
   double centre = 0.3;  // optimum of every normalised coordinate
   double noise = 0.0;   // amplitude of a deterministic per-trial perturbation drawn from the seed

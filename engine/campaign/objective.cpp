@@ -69,6 +69,12 @@ double tiered_walk_cost(const EpisodeResult& r, double v_ref, double duration_s,
     const double j = measured_or(r.strides_compared > 0, r.mean_stride_time_jitter_s, 1.0);
     if (j > o.max_stride_time_jitter_s) v += (j - o.max_stride_time_jitter_s) / std::max(o.max_stride_time_jitter_s, 1e-3);
   }
+  if (std::isfinite(o.max_hip_extensor_saturation)) {
+    double s = 1.0;
+    for (const auto& [name, value] : r.controller_summary)
+      if (name == "stance_glu_saturation" && std::isfinite(value)) s = value;
+    if (s > o.max_hip_extensor_saturation) v += (s - o.max_hip_extensor_saturation) / std::max(o.max_hip_extensor_saturation, 0.05);
+  }
   if (r.leg_collisions > o.max_leg_collisions) v += (r.leg_collisions - o.max_leg_collisions) / std::max(1.0, o.max_leg_collisions);
   if (v > 0) return 1000.0 + std::min(8999.0, 1000.0 * v);
   const double terms = walk_cost(r, v_ref, duration_s, o) - walk_cost(r, v_ref, duration_s);

@@ -145,6 +145,7 @@ void run_walk(const WalkFlags& f) {
   j["strides_compared"] = r.strides_compared;
   j["mean_stride_time_jitter_s"] = finite_or_null(r.mean_stride_time_jitter_s);
   j["late_strides"] = r.late_strides;
+  for (const auto& [name, value] : r.controller_summary) j["controller_summary"][name] = finite_or_null(value);
   j["late_stride_time_change_max"] = finite_or_null(r.late_stride_time_change_max);
   j["late_stride_length_change_max"] = finite_or_null(r.late_stride_length_change_max);
   j["mean_stride_speed_jitter_mps"] = finite_or_null(r.mean_stride_speed_jitter_mps);

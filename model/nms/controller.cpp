@@ -137,6 +137,7 @@ NmsController::NmsController(const RobotModel& model, const NmsParams& p)
 
 void NmsController::reset(const SensorData& s) {
   initialized_ = true;
+  stance_ticks_ = glu_ceiling_ticks_ = 0;
   t0_ = t_prev_ = s.t;
   q0_ = s.q;
   gait_ = initial_gait_state(p_.start.first_swing);
@@ -373,6 +374,12 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
   const SagittalSpeedValues sv{tel_.speed[kSpThetaRef], tel_.speed[kSpGSOL], tel_.speed[kSpGVAS]};
   sagittal_stimulations(p_.sagittal, sv, d, ph, y, hip, leg);
   add_swing_placement(p_.placement, d, ph, gait_.supporting, v_ref, leg);
+  if (tel_.walking)
+    for (std::size_t i = 0; i < 2; ++i)
+      if (ph.stance[i]) {
+        ++stance_ticks_;
+        if (leg[i][kGLU] >= 1.0) ++glu_ceiling_ticks_;
+      }
   if (p_.lateral_torque_mode) {
     tel_.lateral = lateral_demands(p_.lateral, tel_.refs, d, gait_.supporting);
     for (auto& l : leg)
@@ -542,6 +549,12 @@ std::vector<std::string> NmsController::probe_names() const {
   for (const auto& m : muscles_) n.push_back("S_" + m.name);
   for (const auto& m : muscles_) n.push_back("F_" + m.name);
   return n;
+}
+
+void NmsController::summary(std::vector<std::pair<std::string, double>>& out) const {
+  out.clear();
+  if (stance_ticks_ > 0)
+    out.emplace_back("stance_glu_saturation", static_cast<double>(glu_ceiling_ticks_) / static_cast<double>(stance_ticks_));
 }
 
 void NmsController::probe(std::vector<double>& v) const {

@@ -155,6 +155,10 @@ class NmsController final : public Controller {
   /// forces (F_<muscle>, N), metabolic energy.
   std::vector<std::string> probe_names() const override;
   void probe(std::vector<double>& values) const override;
+  // "stance_glu_saturation": the fraction of the walking stance ticks (both legs) in which the
+  // stance leg's GLU stimulation, before the muscle clamps it to 1, was at or above 1 (the hip
+  // extensor at its ceiling; absent before any stance).
+  void summary(std::vector<std::pair<std::string, double>>& out) const override;
   const NmsParams& params() const { return p_; }
 
  private:
@@ -203,6 +207,7 @@ class NmsController final : public Controller {
   std::array<double, kNumMuscleInstances> noise_a_{}, noise_b_{};
   double noise_t0_ = 0;
   NmsTelemetry tel_;
+  long stance_ticks_ = 0, glu_ceiling_ticks_ = 0;  // summary(): walking stance ticks, GLU drive >= 1
 };
 
 class NmsSpec final : public ControllerSpec {

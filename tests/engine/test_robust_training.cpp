@@ -16,6 +16,8 @@
 #include "engine/campaign/config.hpp"
 #include "engine/campaign/objective.hpp"
 #include "engine/campaign/runner.hpp"
+#include "engine/controller_file.hpp"
+#include "engine/scenario_setup.hpp"
 #include "engine/physics_table.hpp"
 #include "model/ode_world.hpp"
 
@@ -269,6 +271,15 @@ TEST(RobustTraining, TieredWalkCostKeepsItsTiersApart) {
   awful.mean_torso_pitch_rad = 5;
   EXPECT_LT(tiered_walk_cost(awful, 0.65, 30, o), 10000);
 
+  o.max_hip_extensor_saturation = 0.5;
+  EpisodeResult pinned = good;
+  pinned.controller_summary = {{"stance_glu_saturation", 0.75}};
+  EXPECT_NEAR(tiered_walk_cost(pinned, 0.65, 30, o), 1500, 1e-6);
+  pinned.controller_summary = {{"stance_glu_saturation", 0.25}};
+  EXPECT_NEAR(tiered_walk_cost(pinned, 0.65, 30, o), c_good, 1e-9);
+  EXPECT_NEAR(tiered_walk_cost(good, 0.65, 30, o), 2000, 1e-6);  // not reported: charged as pinned
+  o.max_hip_extensor_saturation = kInfinity;
+
   EpisodeResult fell = good;
   fell.fell = true, fell.status = EpisodeStatus::Fell, fell.time_s = 29.9;
   EpisodeResult early = fell;
@@ -334,4 +345,26 @@ TEST(RobustTraining, RobustCampaignIsIdenticalWithOneAndTwoThreadsAndTheDrawsAct
     EXPECT_NE(read_file(d / "t1" / f), read_file(d / "p" / f)) << f;
   }
   fs::remove_all(d);
+}
+
+// The nms controller's episode summary: the share of walking stance ticks whose stance GLU drive is
+// at its ceiling follows the stance hip gains (the CPG's GLU gain and the trunk gain): near none
+// with both at 0, most of the stance with both high. Two seconds of the assisted reference walking.
+TEST(RobustTraining, NmsSummaryReportsTheStanceHipExtensorsCeiling) {
+  auto saturation = [](double k_glu, double xi1) {
+    ControllerConfig c = load_controller_config(std::string(NW_SOURCE_DIR) + "/results/reference/straight_assisted.toml");
+    apply_params(c, {{"speed.k_GLU.K", k_glu}, {"reflex.xi1", xi1}}, "test");
+    Scenario sc = default_scenario(0.65, 0.0, 2.0);
+    sc.options.start_state = "walking";
+    sc.options.lateral_assist = true;
+    const EpisodeResult r = run_episode(model::coman(), *make_controller(c), episode_setup(sc), 7);
+    for (const auto& [name, value] : r.controller_summary)
+      if (name == "stance_glu_saturation") return value;
+    return -1.0;
+  };
+  const double low = saturation(0.0, 0.0), high = saturation(3.1, 20.0);
+  EXPECT_GE(low, 0.0);
+  EXPECT_LT(low, 0.1);
+  EXPECT_GT(high, 0.5);
+  EXPECT_LE(high, 1.0);
 }
