@@ -49,6 +49,16 @@ if(_t STREQUAL "INTERFACE_LIBRARY")
 else()
   target_link_libraries(nw_model PUBLIC PkgConfig::ODE Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt Threads::Threads)
 endif()
+# SuiteSparse's CHOLMOD: one of the bilateral-block factorizations of the exact solver's LCP
+# (model/exact_lcp.cpp; Debian's libsuitesparse-dev has no pkg-config file for it). dlsym finds
+# libode's own LCP solver behind the interposed one.
+find_path(NW_CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(NW_CHOLMOD_LIBRARY cholmod REQUIRED)
+target_include_directories(nw_model SYSTEM PUBLIC ${NW_CHOLMOD_INCLUDE_DIR})
+target_link_libraries(nw_model PUBLIC ${NW_CHOLMOD_LIBRARY} ${CMAKE_DL_LIBS})
+if(NOT ODE_VERSION VERSION_EQUAL "0.16.2")
+  message(WARNING "ODE ${ODE_VERSION}: the exact solver's fast LCP is written for ODE 0.16.2 and will fall back to ODE's solver")
+endif()
 # glibc's vector math library (libc6): a 2-lane exp for the muscle batch (model/nms/muscle_batch.cpp).
 find_library(NW_LIBMVEC mvec)
 if(NW_LIBMVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
@@ -101,6 +111,7 @@ file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/bench/*.cpp)
 if(bench_srcs)
   add_executable(nw_bench ${bench_srcs})
   target_link_libraries(nw_bench PRIVATE nw_engine benchmark::benchmark)
+  target_compile_definitions(nw_bench PRIVATE NW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 
 # Heavy scenario checks (`make check-long`, label "long"; not in `make test`).
@@ -111,3 +122,6 @@ set_tests_properties(long.AssistedStraightWalk20s PROPERTIES LABELS long PASS_RE
 add_test(NAME long.FarmBench COMMAND neurowalk bench --farm --json)
 set_tests_properties(long.FarmBench PROPERTIES LABELS long WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      PASS_REGULAR_EXPRESSION "\"results_identical_1_vs_all_threads\": true")
+# The exact solver's LCP against ODE's Dantzig on >= 2000 recorded LCPs (tests/engine/test_exact_lcp.cpp).
+add_test(NAME long.ExactLcpCorpus COMMAND test_engine --gtest_filter=ExactLcpLong.*)
+set_tests_properties(long.ExactLcpCorpus PROPERTIES LABELS long ENVIRONMENT NW_LONG_TESTS=1 FAIL_REGULAR_EXPRESSION "SKIPPED")

@@ -7,7 +7,9 @@
 #include <chrono>
 #include <vector>
 
+#include "engine/controller_file.hpp"
 #include "engine/episode.hpp"
+#include "engine/scenario_setup.hpp"
 #include "model/stand_controller.hpp"
 
 namespace nw::engine {
@@ -63,6 +65,32 @@ double full_step_us(const model::WorldOptions& opt, const model::ControllerSpec&
   }
   if (controller_us) *controller_us = median(ctrl);
   return median(times);
+}
+
+WalkBench walk_step_us(const std::string& controller_file, const model::WorldOptions& opt, double v_ref, double seconds,
+                       int reps) {
+  const ControllerConfig cfg = load_controller_config(controller_file);
+  const auto spec = make_controller(cfg);
+  EpisodeSetup setup;
+  setup.duration_s = seconds;
+  setup.robot.world = opt;
+  setup.command = [v_ref](double) { return model::Command{v_ref, 0.0}; };
+  apply_declared_start(setup, cfg.start);
+  WalkBench out;
+  std::vector<double> times;
+  for (int r = 0; r < reps; ++r) {
+    model::reset_lcp_counters();
+    const auto t0 = Clock::now();
+    const EpisodeResult res = run_episode(model::coman(), *spec, setup, 1);
+    const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    times.push_back(us / std::max(1L, res.steps));
+    out.lcp = model::lcp_counters();
+    out.steps = res.steps;
+    out.fell = res.fell;
+  }
+  out.step_us = median(times);
+  out.lcp_us = 1e6 * out.lcp.seconds / static_cast<double>(std::max(1L, out.steps));
+  return out;
 }
 
 namespace {

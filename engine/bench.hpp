@@ -2,8 +2,10 @@
 #pragma once
 
 #include "model/controller.hpp"
+#include "model/exact_lcp.hpp"
 #include "model/ode_world.hpp"
 
+#include <string>
 #include <vector>
 
 namespace nw::engine {
@@ -16,6 +18,19 @@ double bare_step_us(const model::WorldOptions& opt, int steps, int reps);
 // `controller_us`, if given, receives the median time per step spent in the controller's update().
 double full_step_us(const model::WorldOptions& opt, const model::ControllerSpec& controller, int steps, int reps,
                     double* controller_us = nullptr);
+
+// A walking step: the controller file's walker (results/reference/straight.toml in `bench`) from its
+// declared start, commanded v_ref, for `seconds` under `opt`; median over `reps` episodes. Also the
+// interposed LCP's counters over the last episode (model/exact_lcp.hpp) and its time per step.
+struct WalkBench {
+  double step_us = 0;        // full step (sensors, controller, actuators, physics, metrics)
+  double lcp_us = 0;         // of which in the LCP (dWorldStep's solvers; 0 under QuickStep)
+  long steps = 0;            // steps walked in the last episode (it may fall before `seconds`)
+  bool fell = false;
+  model::LcpCounters lcp;    // the last episode's
+};
+WalkBench walk_step_us(const std::string& controller_file, const model::WorldOptions& opt, double v_ref, double seconds,
+                       int reps);
 
 // Accuracy versus cost of ODE step settings on a squat-and-sway stance motion (5 s, no noise), against a
 // dWorldStep reference at dt = 0.25 ms. Errors are RMS over samples every 10 ms.

@@ -38,15 +38,29 @@ bool number(const toml::table& t, const char* key, double lo, double hi, double&
   return true;
 }
 
-// true = names[1]; absent keys leave `out` alone.
-bool choice(const toml::table& t, const char* key, const std::array<std::string_view, 2>& names, bool& out) {
+// The index of the name given in `names`; absent keys leave `out` alone (returns false).
+template <std::size_t N>
+bool choice_index(const toml::table& t, const char* key, const std::array<std::string_view, N>& names, std::size_t& out) {
   const toml::node* n = get(t, key);
   if (!n) return false;
-  const std::string allowed = fmt::format("(allowed: {}, {})", names[0], names[1]);
+  std::string allowed = "(allowed: ";
+  for (std::size_t k = 0; k < N; ++k) allowed += (k ? ", " : "") + std::string(names[k]);
+  allowed += ")";
   if (!n->is_string()) fail(key, "expected a string " + allowed);
   const std::string v = n->value<std::string>().value();
-  if (v != names[0] && v != names[1]) fail(key, "'" + v + "' is not allowed " + allowed);
-  out = v == names[1];
+  for (std::size_t k = 0; k < N; ++k)
+    if (v == names[k]) {
+      out = k;
+      return true;
+    }
+  fail(key, "'" + v + "' is not allowed " + allowed);
+}
+
+// true = names[1]; absent keys leave `out` alone.
+bool choice(const toml::table& t, const char* key, const std::array<std::string_view, 2>& names, bool& out) {
+  std::size_t k = out ? 1 : 0;
+  if (!choice_index(t, key, names, k)) return false;
+  out = k == 1;
   return true;
 }
 
@@ -57,8 +71,8 @@ void read_physics_table(const toml::table& t, model::WorldOptions& w) {
     if (!keys().count(std::string(k.str())))
       fail(std::string(k.str()), "unknown key (allowed: " + join(keys()) + ")");
   number(t, "dt_s", 1e-5, 0.005, w.dt);
-  bool b = w.solver == model::Solver::WorldStep;
-  if (choice(t, "solver", model::kSolverNames, b)) w.solver = b ? model::Solver::WorldStep : model::Solver::QuickStep;
+  std::size_t solver = static_cast<std::size_t>(w.solver);
+  if (choice_index(t, "solver", model::kSolverNames, solver)) w.solver = static_cast<model::Solver>(solver);
   if (const toml::node* n = get(t, "quickstep_iterations")) {
     if (!n->is_integer()) fail("quickstep_iterations", "expected an integer");
     const std::int64_t v = n->value<std::int64_t>().value();
@@ -67,7 +81,7 @@ void read_physics_table(const toml::table& t, model::WorldOptions& w) {
   }
   choice(t, "leg_collisions", model::kLegCollisionNames, w.physical_leg_collisions);
   number(t, "spin_friction_m", 0.0, 0.05, w.spin_friction_m);
-  b = w.friction == model::Friction::Anchored;
+  bool b = w.friction == model::Friction::Anchored;
   if (choice(t, "friction", model::kFrictionNames, b)) w.friction = b ? model::Friction::Anchored : model::Friction::Solver;
   if (w.friction == model::Friction::Anchored && w.spin_friction_m > 0)
     fail("friction", "\"anchored\" has no spinning friction (physics.spin_friction_m must be 0)");

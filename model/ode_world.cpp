@@ -1,5 +1,7 @@
 #include "model/ode_world.hpp"
 
+#include "model/exact_lcp.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
@@ -89,7 +91,14 @@ std::uint64_t ode_thread_rng_state() { return dRandGetSeed(); }
 
 std::string solver_name(const WorldOptions& o) {
   if (o.solver == Solver::WorldStep) return "dWorldStep";
+  if (o.solver == Solver::Exact) return "dWorldStep-exact";
   return "dWorldQuickStep-" + std::to_string(o.quickstep_iterations);
+}
+
+Solver solver_from_name(std::string_view name) {
+  for (std::size_t k = 0; k < kSolverNames.size(); ++k)
+    if (kSolverNames[k] == name) return static_cast<Solver>(k);
+  throw std::invalid_argument("unknown solver '" + std::string(name) + "'");
 }
 
 std::string friction_name(Friction f) { return std::string(kFrictionNames[static_cast<std::size_t>(f)]); }
@@ -444,6 +453,9 @@ void World::step() {
   collide_feet();
   if (opt_.friction == Friction::Anchored) apply_anchored_friction();
   if (opt_.solver == Solver::WorldStep) {
+    dWorldStep(world_, opt_.dt);
+  } else if (opt_.solver == Solver::Exact) {
+    const ExactLcpScope exact;  // libode's LCP call takes the fast path on this thread
     dWorldStep(world_, opt_.dt);
   } else {
     const unsigned long saved = dRandGetSeed();

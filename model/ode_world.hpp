@@ -30,7 +30,9 @@ void ode_thread_init();
 void ode_seed_thread_rng(std::uint64_t seed);
 std::uint64_t ode_thread_rng_state();
 
-enum class Solver { QuickStep, WorldStep };
+// QuickStep: ODE's iterative solver. WorldStep: dWorldStep with ODE's dense Dantzig LCP (the exact
+// reference). Exact: dWorldStep with the fast LCP of model/exact_lcp.hpp (the same answer to rounding).
+enum class Solver { QuickStep, WorldStep, Exact };
 // Foot-ground friction: in ODE's constraint solver (pyramid Coulomb rows; QuickStep does not converge
 // them under load, docs/physics.md "Friction in walking"), or anchored: explicit stick-slip springs at
 // the sole corners (ContactSpec::anchor_*), with frictionless contact rows for the normal force only.
@@ -51,10 +53,10 @@ struct WorldOptions {
   double spin_friction_m = 0.0;
   Friction friction = Friction::Solver;  // Anchored: spin_friction_m must be 0
 };
-// The names configs ([physics]) and command-line flags give the two-valued physics options, indexed
-// by the option's value: Solver, physical_leg_collisions (false, true), Friction. One table, read by
+// The names configs ([physics]) and command-line flags give the physics choices, indexed by the
+// option's value: Solver, physical_leg_collisions (false, true), Friction. One table, read by
 // engine/physics_table (files) and the CLI's PhysicsFlags (flags).
-inline constexpr std::array<std::string_view, 2> kSolverNames{"quickstep", "worldstep"};
+inline constexpr std::array<std::string_view, 3> kSolverNames{"quickstep", "worldstep", "exact"};
 inline constexpr std::array<std::string_view, 2> kLegCollisionNames{"counted", "physical"};
 inline constexpr std::array<std::string_view, 2> kFrictionNames{"solver", "anchored"};
 std::string friction_name(Friction f);  // kFrictionNames[f]
@@ -62,6 +64,10 @@ inline std::string_view solver_option_name(Solver s) { return kSolverNames[stati
 inline std::string_view leg_collisions_name(bool physical) { return kLegCollisionNames[physical ? 1 : 0]; }
 
 std::string solver_name(const WorldOptions& o);
+// The Solver named `name` (one of kSolverNames); throws std::invalid_argument otherwise.
+Solver solver_from_name(std::string_view name);
+// dWorldStep or the exact solver: the solvers that pose the whole LCP.
+inline bool exact_lcp_solver(Solver s) { return s != Solver::QuickStep; }
 
 // The compliant ground contact: a linear spring-damper per contact point (stiffness, damping) realised
 // with ODE's soft ERP/CFM for step dt, pyramid Coulomb friction, and (spin_friction_m > 0) spinning

@@ -26,8 +26,21 @@ struct BenchFlags {
   bool json = false, study = false, farm = false;
   int threads = 0;
   std::string campaign = "experiments/smoke.toml";
+  std::string walker = "results/reference/straight.toml";
+  double walk_s = 2.0;
   PhysicsFlags physics;
 };
+nlohmann::json lcp_counters_json(const model::LcpCounters& c) {
+  return {{"calls", c.calls},
+          {"exact_calls", c.exact_calls},
+          {"fast", c.fast},
+          {"fallbacks", c.fallbacks},
+          {"fallback_unavailable", c.fallback_unavailable},
+          {"fallback_shape", c.fallback_shape},
+          {"fallback_factorization", c.fallback_factorization},
+          {"pattern_analyses", c.analyses},
+          {"lcp_s", c.seconds}};
+}
 nlohmann::json farm_bench(const BenchFlags& f) {
   using Clock = std::chrono::steady_clock;
   const std::size_t T = f.threads > 0 ? static_cast<std::size_t>(f.threads) : std::max(1u, std::thread::hardware_concurrency());
@@ -109,6 +122,11 @@ void add_bench_command(CLI::App& app) {
   b->add_option("--reps", f->reps, "repetitions")->check(CLI::Range(1, 100))->capture_default_str();
   b->add_option("--controller", f->controller, "controller for the full step (type or file)")->capture_default_str();
   b->add_flag("--json", f->json, "print JSON");
+  b->add_option("--walker", f->walker,
+                "controller file walked from its declared start for the walking step (\"\" = none); its declared "
+                "physics, with the physics flags given overriding")
+      ->capture_default_str();
+  b->add_option("--walk-seconds", f->walk_s, "seconds walked per repetition")->check(CLI::Range(0.1, 60.0))->capture_default_str();
   b->add_flag("--farm", f->farm,
               "farm efficiency (all threads over 1), dispatch overhead, checkpoint share and campaign throughput");
   b->add_option("--threads", f->threads, "farm threads for --farm (0 = all hardware threads)")->check(CLI::Range(0, 1024));
@@ -167,10 +185,17 @@ void add_bench_command(CLI::App& app) {
       return;
     }
     const model::WorldOptions opt = f->physics.options();
+    model::reset_lcp_counters();
     const double bare = engine::bare_step_us(opt, f->steps, f->reps);
+    const model::LcpCounters bare_lcp = model::lcp_counters();
     double ctrl = 0;
     const double full = engine::full_step_us(opt, *spec, f->steps, f->reps, &ctrl);
     nlohmann::json j;
+    // The bare step's LCP: every step is one LCP (one island) under dWorldStep and exact.
+    const double lcp_us = bare_lcp.calls ? 1e6 * bare_lcp.seconds / static_cast<double>(bare_lcp.calls) : 0.0;
+    j["physics_lcp_us"] = lcp_us;
+    j["physics_lcp_share"] = lcp_us / bare;
+    j["lcp_counters"] = lcp_counters_json(bare_lcp);
     j["dt_s"] = opt.dt;
     j["solver"] = model::solver_name(opt);
     j["controller"] = spec->name();
@@ -183,6 +208,28 @@ void add_bench_command(CLI::App& app) {
     j["full_over_physics"] = full / bare;
     j["rtf_physics_per_core"] = opt.dt / (bare * 1e-6);
     j["rtf_per_core"] = opt.dt / (full * 1e-6);
+    if (!f->walker.empty()) {
+      engine::ControllerConfig wc;
+      try {
+        wc = engine::load_controller_config(f->walker);
+      } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        throw CLI::RuntimeError(2);
+      }
+      const model::WorldOptions wopt = f->physics.options(wc.physics.declared ? &wc.physics.world : nullptr);
+      const engine::WalkBench w = engine::walk_step_us(f->walker, wopt, 0.9, f->walk_s, std::min(f->reps, 3));
+      j["walk"] = {{"controller", f->walker},
+                   {"solver", model::solver_name(wopt)},
+                   {"seconds", f->walk_s},
+                   {"v_ref", 0.9},
+                   {"steps", w.steps},
+                   {"fell", w.fell},
+                   {"full_step_us", w.step_us},
+                   {"lcp_us", w.lcp_us},
+                   {"lcp_share_of_step", w.lcp_us / w.step_us},
+                   {"rtf_per_core", wopt.dt / (w.step_us * 1e-6)},
+                   {"lcp_counters", lcp_counters_json(w.lcp)}};
+    }
     j["peak_rss_mb"] = engine::peak_rss_mb();
     if (f->json)
       std::cout << j.dump(2) << "\n";

@@ -6,8 +6,9 @@ namespace nw::cli {
 
 namespace {
 // A flag's check against one of ode_world's name tables.
-CLI::IsMember one_of(const std::array<std::string_view, 2>& names) {
-  return CLI::IsMember(std::vector<std::string>{std::string(names[0]), std::string(names[1])});
+template <std::size_t N>
+CLI::IsMember one_of(const std::array<std::string_view, N>& names) {
+  return CLI::IsMember(std::vector<std::string>(names.begin(), names.end()));
 }
 }  // namespace
 
@@ -33,7 +34,7 @@ std::map<std::string, double> parse_set_flags(const std::vector<std::string>& se
 
 void PhysicsFlags::add(CLI::App& app) {
   dt_opt = (app.add_option("--dt", dt, "physics step [s]")->check(finite_range(1e-5, 0.005))->capture_default_str());
-  solver_opt = (app.add_option("--solver", solver, "ODE solver: quickstep or worldstep")
+  solver_opt = (app.add_option("--solver", solver, "ODE solver: quickstep, worldstep (dWorldStep, ODE's Dantzig LCP) or exact (dWorldStep with the fast exact LCP)")
                       ->check(one_of(model::kSolverNames))
                       ->capture_default_str());
   iterations_opt = (
@@ -58,7 +59,7 @@ model::WorldOptions PhysicsFlags::options(const model::WorldOptions* declared) c
   model::WorldOptions o = declared ? *declared : model::WorldOptions{};
   auto set = [&](const CLI::Option* flag) { return !declared || !flag || flag->count() > 0; };
   if (set(dt_opt)) o.dt = dt;
-  if (set(solver_opt)) o.solver = solver == model::kSolverNames[1] ? model::Solver::WorldStep : model::Solver::QuickStep;
+  if (set(solver_opt)) o.solver = model::solver_from_name(solver);
   if (set(iterations_opt)) o.quickstep_iterations = iterations;
   if (set(leg_opt)) o.physical_leg_collisions = leg_collisions == model::kLegCollisionNames[1];
   if (set(spin_opt)) o.spin_friction_m = spin_friction_m;

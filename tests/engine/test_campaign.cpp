@@ -597,6 +597,24 @@ TEST(CampaignRun, OneAndTwoThreadsGiveIdenticalTables) {
   expect_same_tables(d / "t1", d / "t2");
 }
 
+// A campaign under the exact solver (dWorldStep with the fast LCP, per-thread caches): byte-identical
+// tables with 1 and 2 threads.
+TEST(CampaignRun, ExactSolverCampaignOneAndTwoThreadsIdentical) {
+  const fs::path d = test_dir();
+  std::string text = replace(replace(kRealStand, "duration_s = 0.3", "duration_s = 1.0"), "iterations = 2", "iterations = 1");
+  text = replace(text, "swarm = 4", "swarm = 3") + "\n[physics]\nsolver = \"exact\"\n";
+  EXPECT_EQ(parse_campaign_config(text, "c.toml", ".").physics.solver, nw::model::Solver::Exact);
+  const std::string cfg = write_file(d / "c.toml", text);
+  std::ostringstream msg;
+  const RunSummary s1 = run_campaign(cfg, (d / "t1").string(), quiet(msg, 1));
+  const RunSummary s2 = run_campaign(cfg, (d / "t2").string(), quiet(msg, 2));
+  EXPECT_GE(s1.episodes, 4u);
+  EXPECT_EQ(s1.sim_s, s2.sim_s);
+  expect_same_tables(d / "t1", d / "t2");
+  expect_config_error(std::string(kAnalytic) + "\n[physics]\nsolver = \"dantzig\"\n",
+                      {"physics.solver", "'dantzig' is not allowed", "exact"});
+}
+
 TEST(CampaignRun, RealStandEpisodesOneAndTwoThreadsIdentical) {
   const fs::path d = test_dir();
   const std::string cfg = write_file(d / "c.toml", kRealStand);

@@ -177,13 +177,17 @@ TEST(Sensors, StandingReadings) {
 // can bear about mu m g x 0.1 m = 24 N m. dWorldStep (exact LCP) holds 15 N m to contact compliance
 // (measured 0.13 mrad in 1 s) and gives way at 40 N m (1.07 rad); QuickStep's unconverged friction
 // creeps at any moment (10 iterations: 0.075 rad in 1 s at 10 N m; `bench --solver-study`).
+// The same under `exact` (dWorldStep with the fast LCP, model/exact_lcp.hpp).
 TEST(Physics, ExactSolverHoldsAStandingRobotBelowTheFeetsFrictionAndLetsGoAbove) {
-  nw::model::WorldOptions o;
-  o.solver = nw::model::Solver::WorldStep;
-  const double held = nw::engine::yaw_under_couple(o, 15.0, 1.0);
-  EXPECT_LT(std::abs(held), 1e-3);
-  EXPECT_GT(nw::engine::yaw_under_couple(o, 40.0, 1.0), 0.3);  // turns the way it is pushed
-  EXPECT_LT(nw::engine::yaw_under_couple(o, -40.0, 1.0), -0.3);
+  for (nw::model::Solver s : {nw::model::Solver::WorldStep, nw::model::Solver::Exact}) {
+    SCOPED_TRACE(std::string(nw::model::solver_option_name(s)));
+    nw::model::WorldOptions o;
+    o.solver = s;
+    const double held = nw::engine::yaw_under_couple(o, 15.0, 1.0);
+    EXPECT_LT(std::abs(held), 1e-3);
+    EXPECT_GT(nw::engine::yaw_under_couple(o, 40.0, 1.0), 0.3);  // turns the way it is pushed
+    EXPECT_LT(nw::engine::yaw_under_couple(o, -40.0, 1.0), -0.3);
+  }
 }
 
 // Anchored friction (stick-slip springs at the sole corners): the same couple is held by the
@@ -198,9 +202,12 @@ TEST(Physics, AnchoredFrictionHoldsAYawMomentWithoutCreepAndGivesWayBeyondTheFee
   EXPECT_LT(std::abs(full - half), 2e-3);  // no creep (the solver's friction: 0.075 rad in 1 s)
   EXPECT_LT(std::abs(full), 0.03);
   EXPECT_GT(nw::engine::yaw_under_couple(o, 40.0, 1.0), 0.3);
-  o.solver = nw::model::Solver::WorldStep;
   const double k_sum_r2 = 4.1e4 * 4 * (2 * 0.095 * 0.095 + 0.028 * 0.028 + 0.118 * 0.118);
-  EXPECT_NEAR(nw::engine::yaw_under_couple(o, 10.0, 1.0), 10.0 / k_sum_r2, 0.3 * 10.0 / k_sum_r2);
+  for (nw::model::Solver s : {nw::model::Solver::WorldStep, nw::model::Solver::Exact}) {
+    o.solver = s;
+    EXPECT_NEAR(nw::engine::yaw_under_couple(o, 10.0, 1.0), 10.0 / k_sum_r2, 0.3 * 10.0 / k_sum_r2)
+        << nw::model::solver_option_name(s);
+  }
 }
 
 // A horizontal push at the whole-body COM of the standing robot, joints held, on a floor of friction
@@ -232,13 +239,15 @@ TEST(Physics, AnchoredFrictionHoldsAPushBelowMuMgAndSlidesAtTheCoulombRateAbove)
     }
     return w.link_pose(nw::model::kRFootBody).p.x() - x0;
   };
-  const auto ws = nw::model::Solver::WorldStep;
+  const auto ws = nw::model::Solver::WorldStep, ex = nw::model::Solver::Exact;
   EXPECT_LT(std::abs(slide(0.5, 0.5, ws)), 5e-4);  // measured 0.12 mm
+  EXPECT_LT(std::abs(slide(0.5, 0.5, ex)), 5e-4);
   // QuickStep-10's unconverged joints let the pushed robot lean (its COM moves 2.5 cm), the feet rock,
   // a corner that lifts loses its anchor, and the feet creep: measured 4.9 mm in 0.5 s (none unpushed).
   EXPECT_LT(std::abs(slide(0.5, 0.5)), 0.01);
   EXPECT_LT(std::abs(slide(0.0, 0.5)), 5e-4);
   const double t = 0.5, expected = 0.5 * (2.0 - 1.0) * m.contact.friction * 9.81 * t * t;  // 0.123 m
   EXPECT_NEAR(slide(2.0, t, ws), expected, 0.15 * expected);  // measured 0.127 m
+  EXPECT_NEAR(slide(2.0, t, ex), expected, 0.15 * expected);
   EXPECT_NEAR(slide(2.0, t), expected, 0.15 * expected);
 }

@@ -1,0 +1,237 @@
+// The exact solver's fast LCP (model/exact_lcp.hpp): libode calls it, it gives ODE's Dantzig answer
+// on LCPs recorded from walking and standing, its episodes are deterministic, and it counts what it does.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
+#include "engine/controller_file.hpp"
+#include "engine/episode.hpp"
+#include "engine/scenario_setup.hpp"
+#include "model/exact_lcp.hpp"
+#include "model/ode_world.hpp"
+#include "model/stand_controller.hpp"
+
+using namespace nw;
+
+namespace {
+
+constexpr std::array<model::LcpFactorization, 3> kFactorizations{
+    model::LcpFactorization::Cholmod, model::LcpFactorization::EigenSimplicial, model::LcpFactorization::Dense};
+
+// Agreement of the fast path with ODE's Dantzig over a corpus of recorded LCPs. The error of one
+// problem is max_i |x_i - x_ode_i| / max_i |x_ode_i| (the solution's scale: the rows mix newton
+// impulses of hinges, motors and contacts, many of them zero).
+struct Corpus {
+  std::size_t problems = 0, fast = 0;
+  std::array<double, 3> max_rel{};  // per factorization
+  std::size_t max_rows = 0, min_bilateral = SIZE_MAX, max_bounded = 0;
+  std::size_t friction_at_cap = 0;    // friction rows at mu x normal (sliding)
+  std::size_t friction_rows = 0;
+  std::size_t upper_stops = 0;        // rows bounded above by 0 (a hinge at its upper stop), active
+  std::size_t motor_rows_at_bound = 0;  // two-sided finite rows at a bound (a drive at its torque cap)
+  void add(const model::LcpProblem& p) {
+    const std::vector<double> ref = model::solve_lcp_ode(p);
+    double scale = 0;
+    for (double v : ref) scale = std::max(scale, std::abs(v));
+    for (std::size_t k = 0; k < kFactorizations.size(); ++k) {
+      std::vector<double> x;
+      const bool took = model::solve_lcp_exact(p, kFactorizations[k], x);
+      if (k == 0) fast += took;
+      double err = 0;
+      for (std::size_t i = 0; i < x.size(); ++i) err = std::max(err, std::abs(x[i] - ref[i]));
+      max_rel[k] = std::max(max_rel[k], scale > 0 ? err / scale : err);
+    }
+    ++problems;
+    std::size_t bilateral = 0;
+    for (int i = 0; i < p.n; ++i) {
+      const std::size_t u = static_cast<std::size_t>(i);
+      const int fi = p.findex.empty() ? -1 : p.findex[u];
+      if (fi < 0 && p.lo[u] == -INFINITY && p.hi[u] == INFINITY) ++bilateral;
+      if (fi >= 0) {
+        ++friction_rows;
+        const double cap = std::abs(p.hi[u] * ref[static_cast<std::size_t>(fi)]);
+        if (cap > 0 && std::abs(ref[u]) >= cap * (1 - 1e-9)) ++friction_at_cap;
+      } else if (p.hi[u] == 0 && p.lo[u] < 0 && ref[u] != 0) {
+        ++upper_stops;
+      } else if (std::isfinite(p.lo[u]) && std::isfinite(p.hi[u]) && p.lo[u] < 0 && p.hi[u] > 0 &&
+                 (ref[u] == p.lo[u] || ref[u] == p.hi[u])) {
+        ++motor_rows_at_bound;
+      }
+    }
+    max_rows = std::max(max_rows, static_cast<std::size_t>(p.n));
+    min_bilateral = std::min(min_bilateral, bilateral);
+    max_bounded = std::max(max_bounded, static_cast<std::size_t>(p.n) - bilateral);
+  }
+  std::string summary() const {
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "%zu LCPs (%zu fast), up to %zu rows, >= %zu bilateral, <= %zu bounded; %zu friction rows, %zu at "
+                  "their cap; %zu rows at an upper stop; %zu drive rows at their torque cap; max relative error "
+                  "cholmod %.3g, eigen %.3g, dense %.3g",
+                  problems, fast, max_rows, min_bilateral, max_bounded, friction_rows, friction_at_cap, upper_stops,
+                  motor_rows_at_bound, max_rel[0], max_rel[1], max_rel[2]);
+    return buf;
+  }
+};
+
+// Records every `stride`-th LCP of an episode (solved by ODE on its way, under the episode's solver)
+// into the corpus. Returns the episode's result.
+engine::EpisodeResult record_episode(const model::ControllerSpec& spec, const engine::EpisodeSetup& setup,
+                                     std::uint64_t seed, int stride, Corpus& corpus) {
+  long k = 0;
+  model::record_lcps([&](const model::LcpProblem& p) {
+    if (k++ % stride == 0) corpus.add(p);
+  });
+  const engine::EpisodeResult r = engine::run_episode(model::coman(), spec, setup, seed);
+  model::record_lcps({});
+  return r;
+}
+
+// The reference walker from its declared walking start, under its declared physics (dWorldStep,
+// solid leg contacts).
+engine::EpisodeResult record_walk(double seconds, std::uint64_t seed, int stride, Corpus& corpus) {
+  const std::string file = std::string(NW_SOURCE_DIR) + "/results/reference/straight.toml";
+  const engine::ControllerConfig cfg = engine::load_controller_config(file);
+  const auto spec = engine::make_controller(cfg);
+  engine::EpisodeSetup setup;
+  setup.duration_s = seconds;
+  setup.robot.torque_noise = true;
+  setup.robot.world = cfg.physics.world;
+  setup.command = [](double) { return model::Command{0.9, 0.0}; };
+  engine::apply_declared_start(setup, cfg.start);
+  return record_episode(*spec, setup, seed, stride, corpus);
+}
+
+// The moving stance (squat and sway) under dWorldStep.
+engine::EpisodeResult record_stand(double seconds, std::uint64_t seed, int stride, Corpus& corpus) {
+  model::StandParams p;
+  p.squat_amplitude = 0.2;
+  p.sway_amplitude = 0.05;
+  const model::StandSpec moving(p);
+  engine::EpisodeSetup setup;
+  setup.duration_s = seconds;
+  setup.robot.world.solver = model::Solver::WorldStep;
+  return record_episode(moving, setup, seed, stride, corpus);
+}
+
+}  // namespace
+
+TEST(ExactLcp, IsAvailableWithThisOde) {
+  std::string why;
+  EXPECT_TRUE(model::exact_lcp_available(&why)) << why;
+}
+
+// libode's dWorldStep reaches the executable's dxSolveLCP: under `exact` every LCP of a standing
+// episode takes the fast path; under `worldstep` the interposer passes them all to ODE.
+TEST(ExactLcp, LibodeCallsTheInterposedSolver) {
+  model::ode_thread_init();
+  for (model::Solver s : {model::Solver::Exact, model::Solver::WorldStep}) {
+    model::WorldOptions o;
+    o.solver = s;
+    model::World w(model::coman(), o);
+    w.set_pose(model::stance_pose());
+    model::reset_lcp_counters();
+    for (int k = 0; k < 200; ++k) w.step();
+    const model::LcpCounters c = model::lcp_counters();
+    EXPECT_EQ(c.calls, 200u) << model::solver_option_name(s);
+    if (s == model::Solver::Exact) {
+      EXPECT_EQ(c.exact_calls, 200u);
+      EXPECT_EQ(c.fast, 200u);
+      EXPECT_EQ(c.fallbacks, 0u);
+      EXPECT_GE(c.analyses, 1u);
+      EXPECT_LE(c.analyses, 4u);  // one pattern per contact configuration, cached
+    } else {
+      EXPECT_EQ(c.exact_calls, 0u);
+      EXPECT_EQ(c.fast, 0u);
+    }
+    EXPECT_GT(c.seconds, 0.0);
+  }
+  // QuickStep has no LCP to interpose.
+  model::WorldOptions q;
+  model::World w(model::coman(), q);
+  w.set_pose(model::stance_pose());
+  model::reset_lcp_counters();
+  for (int k = 0; k < 10; ++k) w.step();
+  EXPECT_EQ(model::lcp_counters().calls, 0u);
+}
+
+// A problem without bilateral rows is not the fast path's: ODE solves it, and the fallback is counted.
+TEST(ExactLcp, ProblemsWithoutBilateralRowsFallBackToOde) {
+  model::LcpProblem p;
+  p.n = 2;
+  p.A = {2.0, 0.5, 0.5, 1.0};
+  p.b = {1.0, -1.0};
+  p.lo = {0.0, 0.0};
+  p.hi = {INFINITY, INFINITY};
+  std::vector<double> x;
+  EXPECT_FALSE(model::solve_lcp_exact(p, model::LcpFactorization::Dense, x));
+  EXPECT_NEAR(x[0], 0.5, 1e-12);  // x1 at its bound 0, x0 = b0 / A00
+  EXPECT_EQ(x[1], 0.0);
+  // With one bilateral row the fast path takes it and agrees.
+  p.lo[1] = -INFINITY;
+  const std::vector<double> ref = model::solve_lcp_ode(p);
+  for (model::LcpFactorization f : kFactorizations) {
+    EXPECT_TRUE(model::solve_lcp_exact(p, f, x));
+    EXPECT_NEAR(x[0], ref[0], 1e-12);
+    EXPECT_NEAR(x[1], ref[1], 1e-12);
+  }
+}
+
+// A few hundred LCPs of a short walk and a moving stance: the fast path's x matches ODE's Dantzig
+// to 1e-8 of the solution's scale with each factorization.
+TEST(ExactLcp, MatchesOdeOnRecordedWalkingAndStandingLcps) {
+  Corpus c;
+  record_walk(0.6, 1, 3, c);
+  record_stand(0.5, 1, 5, c);
+  EXPECT_GE(c.problems, 250u);
+  EXPECT_EQ(c.fast, c.problems);
+  for (double e : c.max_rel) EXPECT_LE(e, 1e-8) << c.summary();
+  std::printf("%s\n", c.summary().c_str());
+}
+
+// The long corpus (ctest label `long`, run by `make check-long`): >= 2000 LCPs of the reference
+// walker (seeds 1 and 2, 2 s each, solid leg contacts) and of the moving stance, every one compared.
+TEST(ExactLcpLong, MatchesOdeOnALongCorpus) {
+  if (!std::getenv("NW_LONG_TESTS")) GTEST_SKIP() << "set NW_LONG_TESTS=1 (make check-long)";
+  Corpus c;
+  int leg_collisions = 0;
+  for (std::uint64_t seed : {1, 2}) leg_collisions += record_walk(2.0, seed, 1, c).leg_collisions;
+  record_stand(1.0, 2, 1, c);
+  EXPECT_GE(c.problems, 2000u);
+  EXPECT_EQ(c.fast, c.problems);
+  for (double e : c.max_rel) EXPECT_LE(e, 1e-8) << c.summary();
+  EXPECT_GT(c.friction_at_cap, 0u) << c.summary();
+  std::printf("%s; %d leg-leg collisions in the walks\n", c.summary().c_str(), leg_collisions);
+}
+
+// An exact episode is deterministic: the same trajectory twice, and alone as beside concurrent
+// episodes (exact and worldstep) on other threads.
+TEST(ExactLcp, EpisodesAreDeterministicAloneAndBesideOthers) {
+  model::StandParams p;
+  p.squat_amplitude = 0.2;
+  p.sway_amplitude = 0.05;
+  const model::StandSpec moving(p);
+  engine::EpisodeSetup s;
+  s.duration_s = 1.0;
+  s.robot.world.solver = model::Solver::Exact;
+  const std::uint64_t alone = engine::run_episode(model::coman(), moving, s, 11).trajectory_hash;
+  EXPECT_EQ(engine::run_episode(model::coman(), moving, s, 11).trajectory_hash, alone);
+  std::uint64_t in_crowd = 0;
+  std::vector<std::thread> others;
+  for (int k = 0; k < 2; ++k)
+    others.emplace_back([&, k] {
+      engine::EpisodeSetup o = s;
+      o.duration_s = 1.5;
+      if (k == 1) o.robot.world.solver = model::Solver::WorldStep;
+      (void)engine::run_episode(model::coman(), moving, o, 100 + static_cast<std::uint64_t>(k));
+    });
+  std::thread mine([&] { in_crowd = engine::run_episode(model::coman(), moving, s, 11).trajectory_hash; });
+  mine.join();
+  for (auto& t : others) t.join();
+  EXPECT_EQ(alone, in_crowd);
+}
