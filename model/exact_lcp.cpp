@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
@@ -53,7 +54,7 @@ using Clock = std::chrono::steady_clock;
 // The interposer's mode and counters, per thread.
 thread_local bool t_exact = false;
 thread_local LcpCounters t_counters;
-thread_local LcpFactorization t_factorization = LcpFactorization::Dense;
+thread_local LcpFactorization t_factorization = LcpFactorization::Ldl;
 thread_local LcpSink t_record;
 
 struct Availability {
@@ -246,26 +247,220 @@ class CholmodSolver final : public BilateralSolver {
   cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;
 };
 
-// The symbolic analyses of the patterns met, most recently used first.
+// Our own sparse LDL^T of A_BB, up-looking (one row of L per step: a sparse triangular solve along
+// the elimination tree), in a fill-reducing AMD order found once per pattern. The same row solve,
+// applied to a bounded row j without storing it into L, gives that row of the partial elimination:
+// L_jB = (L_BB D)^-1 A_Bj. Then, with y = L_BB^-1 b_B,
+//   S = A_NN - L_NB D L_NB^T,  r = b_N - L_NB y,  x_B = L_BB^-T (D^-1 y - L_NB^T x_N).
+class PartialLdl {
+ public:
+  // `colptr`/`rowind`: A_BB's upper triangle by columns in the local B order. Rows flagged in
+  // `boundary` (coupled to a bounded row) are ordered last, so that the bounded rows' elimination
+  // (L_NB) only reaches the trailing block of the factor.
+  void analyze(int nb, const std::vector<int>& colptr, const std::vector<int>& rowind, const std::vector<char>& boundary) {
+    nb_ = nb;
+    // The full symmetric pattern for AMD.
+    Eigen::SparseMatrix<double> sym(nb, nb);
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(2 * rowind.size());
+    for (int r = 0; r < nb; ++r)
+      for (int k = colptr[static_cast<std::size_t>(r)]; k < colptr[static_cast<std::size_t>(r) + 1]; ++k) {
+        t.emplace_back(rowind[static_cast<std::size_t>(k)], r, 1.0);
+        t.emplace_back(r, rowind[static_cast<std::size_t>(k)], 1.0);
+      }
+    sym.setFromTriplets(t.begin(), t.end());
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> amd;
+    Eigen::AMDOrdering<int>()(sym, amd);
+    // Take whichever reading of the permutation (it or its inverse) fills less.
+    std::vector<int> a(static_cast<std::size_t>(nb)), b(static_cast<std::size_t>(nb));
+    for (int k = 0; k < nb; ++k) {
+      a[static_cast<std::size_t>(k)] = amd.indices()[k];
+      b[static_cast<std::size_t>(amd.indices()[k])] = k;
+    }
+    auto boundary_last = [&](std::vector<int>& order) {
+      std::stable_partition(order.begin(), order.end(), [&](int r) { return !boundary[static_cast<std::size_t>(r)]; });
+    };
+    boundary_last(a);
+    boundary_last(b);
+    const std::size_t fa = symbolic(a, colptr, rowind), fb = symbolic(b, colptr, rowind);
+    if (fb < fa) symbolic(b, colptr, rowind);
+    else symbolic(a, colptr, rowind);
+    if (std::getenv("NW_LCP_DEBUG")) { int nbd = 0; for (char c : boundary) nbd += c; std::fprintf(stderr, "analyze nb %d nnzA %zu boundary %d fill a %zu b %zu\n", nb, rowind.size(), nbd, fa, fb); }
+    lx_.resize(li_.size());
+    d_.resize(static_cast<std::size_t>(nb));
+    y_.assign(static_cast<std::size_t>(nb), 0.0);
+    flag_.resize(static_cast<std::size_t>(nb));
+    stack_.resize(static_cast<std::size_t>(nb));
+    pattern_.resize(static_cast<std::size_t>(nb));
+  }
+  std::size_t nnz_l() const { return li_.size(); }
+
+  // Numeric factorization from A_BB's values in the analyzed local order; false if not positive definite.
+  [[gnu::noinline]] bool factorize(const double* values) {
+    std::fill(flag_.begin(), flag_.end(), -1);
+    for (int k = 0; k < nb_; ++k) {
+      const std::size_t uk = static_cast<std::size_t>(k);
+      int top = nb_;
+      flag_[uk] = k;
+      lnz_[uk] = 0;
+      for (int e = ap_[uk]; e < ap_[uk + 1]; ++e) {
+        int i = ai_[static_cast<std::size_t>(e)];
+        y_[static_cast<std::size_t>(i)] += values[src_[static_cast<std::size_t>(e)]];
+        top = reach(i, k, top);
+      }
+      double dk = y_[uk];
+      y_[uk] = 0;
+      for (int t = top; t < nb_; ++t) {
+        const std::size_t i = static_cast<std::size_t>(pattern_[static_cast<std::size_t>(t)]);
+        const double yi = y_[i];
+        y_[i] = 0;
+        const int p0 = lp_[i], p1 = p0 + lnz_[i];
+        for (int p = p0; p < p1; ++p) y_[static_cast<std::size_t>(li_[static_cast<std::size_t>(p)])] -= lx_[static_cast<std::size_t>(p)] * yi;
+        const double lki = yi / d_[i];
+        dk -= lki * yi;
+        li_[static_cast<std::size_t>(p1)] = k;
+        lx_[static_cast<std::size_t>(p1)] = lki;
+        ++lnz_[i];
+      }
+      if (!(dk > 0) || !std::isfinite(dk)) return false;
+      d_[uk] = dk;
+    }
+    return true;
+  }
+
+  // One bounded row: `a` holds A_Bj in the local B order (dense, length nb). Appends the nonzeros of
+  // L_jB (positions in the factor's order) to idx/val. `mark` must differ from every earlier mark.
+  [[gnu::noinline]] void bounded_row(const double* a, int mark, std::vector<int>& idx, std::vector<double>& val) {
+    int top = nb_;
+    for (int r = 0; r < nb_; ++r) {
+      if (a[r] == 0) continue;
+      const int i = pinv_[static_cast<std::size_t>(r)];
+      y_[static_cast<std::size_t>(i)] += a[r];
+      top = reach(i, mark, top);
+    }
+    for (int t = top; t < nb_; ++t) {
+      const std::size_t i = static_cast<std::size_t>(pattern_[static_cast<std::size_t>(t)]);
+      const double yi = y_[i];
+      y_[i] = 0;
+      const int p0 = lp_[i], p1 = p0 + lnz_[i];
+      for (int p = p0; p < p1; ++p) y_[static_cast<std::size_t>(li_[static_cast<std::size_t>(p)])] -= lx_[static_cast<std::size_t>(p)] * yi;
+      idx.push_back(static_cast<int>(i));
+      val.push_back(yi / d_[i]);
+    }
+  }
+  // v (local B order) -> L^-1 P v (factor order), in place through `out`.
+  void forward(const double* v, double* out) const {
+    for (int r = 0; r < nb_; ++r) out[pinv_[static_cast<std::size_t>(r)]] = v[r];
+    for (int i = 0; i < nb_; ++i) {
+      const double yi = out[i];
+      if (yi == 0) continue;
+      for (int p = lp_[static_cast<std::size_t>(i)]; p < lp_[static_cast<std::size_t>(i) + 1]; ++p)
+        out[li_[static_cast<std::size_t>(p)]] -= lx_[static_cast<std::size_t>(p)] * yi;
+    }
+  }
+  // t (factor order) -> P^T L^-T t (local B order), t destroyed.
+  void backward(double* t, double* out) const {
+    for (int i = nb_ - 1; i >= 0; --i) {
+      double ti = t[i];
+      for (int p = lp_[static_cast<std::size_t>(i)]; p < lp_[static_cast<std::size_t>(i) + 1]; ++p)
+        ti -= lx_[static_cast<std::size_t>(p)] * t[li_[static_cast<std::size_t>(p)]];
+      t[i] = ti;
+    }
+    for (int r = 0; r < nb_; ++r) out[r] = t[pinv_[static_cast<std::size_t>(r)]];
+  }
+  double d(int i) const { return d_[static_cast<std::size_t>(i)]; }
+
+ private:
+  // Pushes the not yet marked ancestors of i (up to the root or a marked node) on the pattern stack,
+  // in an order where each node comes after its descendants.
+  int reach(int i, int mark, int top) {
+    int len = 0;
+    while (flag_[static_cast<std::size_t>(i)] != mark) {
+      stack_[static_cast<std::size_t>(len++)] = i;
+      flag_[static_cast<std::size_t>(i)] = mark;
+      i = parent_[static_cast<std::size_t>(i)];
+      if (i < 0) break;
+    }
+    while (len > 0) pattern_[static_cast<std::size_t>(--top)] = stack_[static_cast<std::size_t>(--len)];
+    return top;
+  }
+  // Elimination tree and column counts for the order perm (position -> local index); returns nnz(L).
+  std::size_t symbolic(const std::vector<int>& perm, const std::vector<int>& colptr, const std::vector<int>& rowind) {
+    const std::size_t n = static_cast<std::size_t>(nb_);
+    perm_ = perm;
+    pinv_.assign(n, 0);
+    for (std::size_t k = 0; k < n; ++k) pinv_[static_cast<std::size_t>(perm_[k])] = static_cast<int>(k);
+    // The permuted upper triangle by columns; src maps each entry to the caller's value index.
+    std::vector<int> count(n + 1, 0);
+    for (std::size_t r = 0; r < n; ++r)
+      for (int e = colptr[r]; e < colptr[r + 1]; ++e) {
+        const int a = pinv_[static_cast<std::size_t>(rowind[static_cast<std::size_t>(e)])], b = pinv_[r];
+        ++count[static_cast<std::size_t>(std::max(a, b)) + 1];
+      }
+    ap_.assign(n + 1, 0);
+    for (std::size_t k = 0; k < n; ++k) ap_[k + 1] = ap_[k] + count[k + 1];
+    ai_.assign(rowind.size(), 0);
+    src_.assign(rowind.size(), 0);
+    std::vector<int> next(ap_.begin(), ap_.end() - 1);
+    for (std::size_t r = 0; r < n; ++r)
+      for (int e = colptr[r]; e < colptr[r + 1]; ++e) {
+        const int a = pinv_[static_cast<std::size_t>(rowind[static_cast<std::size_t>(e)])], b = pinv_[r];
+        const int q = next[static_cast<std::size_t>(std::max(a, b))]++;
+        ai_[static_cast<std::size_t>(q)] = std::min(a, b);
+        src_[static_cast<std::size_t>(q)] = e;
+      }
+    parent_.assign(n, -1);
+    lnz_.assign(n, 0);
+    std::vector<int> flag(n, -1);
+    for (std::size_t k = 0; k < n; ++k) {
+      flag[k] = static_cast<int>(k);
+      for (int e = ap_[k]; e < ap_[k + 1]; ++e) {
+        int i = ai_[static_cast<std::size_t>(e)];
+        while (i < static_cast<int>(k) && flag[static_cast<std::size_t>(i)] != static_cast<int>(k)) {
+          if (parent_[static_cast<std::size_t>(i)] < 0) parent_[static_cast<std::size_t>(i)] = static_cast<int>(k);
+          ++lnz_[static_cast<std::size_t>(i)];
+          flag[static_cast<std::size_t>(i)] = static_cast<int>(k);
+          i = parent_[static_cast<std::size_t>(i)];
+        }
+      }
+    }
+    lp_.assign(n + 1, 0);
+    for (std::size_t k = 0; k < n; ++k) lp_[k + 1] = lp_[k] + lnz_[k];
+    li_.assign(static_cast<std::size_t>(lp_[n]), 0);
+    return li_.size();
+  }
+
+  int nb_ = 0;
+  std::vector<int> perm_, pinv_, ap_, ai_, src_, parent_, lp_, lnz_, li_, flag_, stack_, pattern_;
+  std::vector<double> lx_, d_, y_;
+};
+
+// The symbolic analyses of the patterns met, most recently used first. A pattern is A_BB's upper
+// triangle and the set of bilateral rows coupled to bounded rows.
 struct PatternEntry {
   std::uint64_t hash = 0;
   std::vector<int> colptr, rowind;
-  std::unique_ptr<BilateralSolver> solver;
+  std::vector<char> boundary;
+  std::unique_ptr<BilateralSolver> solver;  // Cholmod, EigenSimplicial, Dense
+  std::unique_ptr<PartialLdl> ldl;          // Ldl
 };
 constexpr std::size_t kMaxPatterns = 32;
 
 // The per-thread workspace: buffers reused from call to call, and the caches.
 struct Workspace {
   CholmodContext cholmod;  // before the caches: they free their factors through it
-  std::array<std::vector<PatternEntry>, 3> caches;
-  std::vector<int> bidx, nidx, local;
-  std::vector<char> bilateral;
+  std::array<std::vector<PatternEntry>, 4> caches;
+  std::vector<int> bidx, nidx, local, spec;  // spec: local B indices of speculated two-sided rows
+  std::vector<char> kind, boundary;          // kind per row: 0 bounded, 1 bilateral, 2 speculated
   std::vector<int> colptr, rowind;
   std::vector<double> values;
-  std::vector<double> abn, z;  // A_BN (nb x nn), then A_BB^-1 [A_BN | b_B] (nb x (nn + 1)), column-major
-  Eigen::MatrixXd g;           // A_NB A_BB^-1 [A_BN | b_B]
-  std::vector<double> s, pbx, plh, wr;
-  std::vector<int> fr;
+  std::vector<double> abn, z;  // A_BN (nb x nn), A_BB^-1 [A_BN | b_B] (nb x (nn + 1)), column-major
+  Eigen::MatrixXd g;
+  std::vector<int> lrow_ptr, lrow_i;  // L_NB by rows (Ldl)
+  std::vector<double> lrow_v, yb, tb, xb, dense;
+  std::vector<double> s, s0, pbx, plh, wr, xn;  // the reduced problem (s0: a copy Dantzig leaves intact)
+  std::vector<double> plh1;
+  std::vector<int> fr, sub;
   // Offline solves: a temporary arena, its size.
   dxWorldProcessMemArena* arena = nullptr;
   std::size_t arena_size = 0;
@@ -285,28 +480,30 @@ std::unique_ptr<BilateralSolver> make_solver(LcpFactorization f, Workspace& ws) 
     case LcpFactorization::EigenSimplicial:
       return std::make_unique<EigenSimplicialSolver>();
     case LcpFactorization::Dense:
+    case LcpFactorization::Ldl:
       break;
   }
   return std::make_unique<DenseSolver>();
 }
 
-std::uint64_t pattern_hash(const std::vector<int>& colptr, const std::vector<int>& rowind) {
+std::uint64_t pattern_hash(const Workspace& ws) {
   std::uint64_t h = 1469598103934665603ull;
   auto mix = [&](int v) { h = (h ^ static_cast<std::uint32_t>(v)) * 1099511628211ull; };
-  for (int v : colptr) mix(v);
-  for (int v : rowind) mix(v);
+  for (int v : ws.colptr) mix(v);
+  for (int v : ws.rowind) mix(v);
+  for (char v : ws.boundary) mix(v);
   return h;
 }
 
-BilateralSolver& solver_for_pattern(Workspace& ws, LcpFactorization f, int nb) {
+[[gnu::noinline]] PatternEntry& entry_for_pattern(Workspace& ws, LcpFactorization f, int nb) {
   std::vector<PatternEntry>& cache = ws.caches[static_cast<std::size_t>(f)];
-  const std::uint64_t h = pattern_hash(ws.colptr, ws.rowind);
+  const std::uint64_t h = pattern_hash(ws);
   for (std::size_t k = 0; k < cache.size(); ++k) {
     PatternEntry& e = cache[k];
-    if (e.hash == h && e.colptr == ws.colptr && e.rowind == ws.rowind) {
+    if (e.hash == h && e.colptr == ws.colptr && e.rowind == ws.rowind && e.boundary == ws.boundary) {
       if (k > 0) std::rotate(cache.begin(), cache.begin() + static_cast<std::ptrdiff_t>(k),
                              cache.begin() + static_cast<std::ptrdiff_t>(k) + 1);
-      return *cache.front().solver;
+      return cache.front();
     }
   }
   ++t_counters.analyses;
@@ -315,116 +512,285 @@ BilateralSolver& solver_for_pattern(Workspace& ws, LcpFactorization f, int nb) {
   e.hash = h;
   e.colptr = ws.colptr;
   e.rowind = ws.rowind;
-  e.solver = make_solver(f, ws);
-  e.solver->analyze(nb, e.colptr, e.rowind);
+  e.boundary = ws.boundary;
+  if (f == LcpFactorization::Ldl) {
+    e.ldl = std::make_unique<PartialLdl>();
+    e.ldl->analyze(nb, e.colptr, e.rowind, e.boundary);
+  } else {
+    e.solver = make_solver(f, ws);
+    e.solver->analyze(nb, e.colptr, e.rowind);
+  }
   cache.insert(cache.begin(), std::move(e));
-  return *cache.front().solver;
+  return cache.front();
 }
 
-enum class Outcome { Fast, Shape, Factorization };
+enum class Outcome { Fast, Shape, Factorization, Speculation };
 
-// The fast path. Reads A (lower triangle, row stride nskip), b and the bounds; on Outcome::Fast
-// writes x into pairsbx (and w where asked); otherwise leaves every argument untouched.
-Outcome solve_fast(dxWorldProcessMemArena* arena, OdeSolveLcp dantzig, unsigned n_, const double* A, unsigned nskip,
-                   double* pairsbx, double* outer_w, const double* pairslh, const int* findex, LcpFactorization f) {
-  Workspace& ws = workspace();
-  const int n = static_cast<int>(n_);
+// Splits the rows: bilateral (lo = -inf, hi = +inf, no friction index) and, if `speculate`, the
+// two-sided rows with finite bounds (lo < 0 < hi, no friction index: the drives' motor rows, whose
+// torque cap is rarely reached) go into B; the rest (contacts, friction, stops) into N. False if
+// the fast path cannot take the problem.
+[[gnu::noinline]] bool classify(Workspace& ws, int n, const double* pairslh, const int* findex, bool speculate) {
   ws.bidx.clear();
   ws.nidx.clear();
+  ws.spec.clear();
   ws.local.resize(static_cast<std::size_t>(n));
-  ws.bilateral.resize(static_cast<std::size_t>(n));
+  ws.kind.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     const double lo = pairslh[2 * i], hi = pairslh[2 * i + 1];
-    const bool bil = lo == -dInfinity && hi == dInfinity && (!findex || findex[i] < 0);
-    ws.bilateral[static_cast<std::size_t>(i)] = bil;
-    std::vector<int>& set = bil ? ws.bidx : ws.nidx;
+    const bool friction = findex && findex[i] >= 0;
+    char kind = 0;
+    if (!friction && lo == -dInfinity && hi == dInfinity) kind = 1;
+    else if (speculate && !friction && lo < 0 && hi > 0) kind = 2;
+    ws.kind[static_cast<std::size_t>(i)] = kind;
+    std::vector<int>& set = kind ? ws.bidx : ws.nidx;
     ws.local[static_cast<std::size_t>(i)] = static_cast<int>(set.size());
+    if (kind == 2) ws.spec.push_back(static_cast<int>(ws.bidx.size()));
     set.push_back(i);
   }
-  const int nb = static_cast<int>(ws.bidx.size()), nn = static_cast<int>(ws.nidx.size());
-  if (nb == 0) return Outcome::Shape;
+  if (ws.bidx.size() == ws.spec.size()) return false;  // no bilateral rows
+  const int nn = static_cast<int>(ws.nidx.size());
   ws.fr.resize(static_cast<std::size_t>(nn));
   for (int j = 0; j < nn; ++j) {
     const int fi = findex ? findex[ws.nidx[static_cast<std::size_t>(j)]] : -1;
-    if (fi >= n || (fi >= 0 && ws.bilateral[static_cast<std::size_t>(fi)])) return Outcome::Shape;
+    if (fi >= n || (fi >= 0 && ws.kind[static_cast<std::size_t>(fi)])) return false;  // friction on a B row
     ws.fr[static_cast<std::size_t>(j)] = fi >= 0 ? ws.local[static_cast<std::size_t>(fi)] : -1;
   }
+  return true;
+}
 
-  // The bilateral block's pattern and values (upper triangle by columns = ODE's lower by rows).
-  ws.colptr.resize(static_cast<std::size_t>(nb) + 1);
-  ws.rowind.clear();
-  ws.values.clear();
+// A_BB's pattern and values (its upper triangle by columns = ODE's lower triangle by rows), and
+// A_BN densely by columns with the boundary flags (B rows coupled to any N row).
+[[gnu::noinline]] void gather(Workspace& ws, const double* A, unsigned nskip) {
+  const int nb = static_cast<int>(ws.bidx.size()), nn = static_cast<int>(ws.nidx.size());
+  const std::size_t nbz = static_cast<std::size_t>(nb);
+  ws.colptr.resize(nbz + 1);
+  ws.rowind.resize(nbz * (nbz + 1) / 2);
+  ws.values.resize(ws.rowind.size());
+  int* ri = ws.rowind.data();
+  double* va = ws.values.data();
+  std::size_t cnt = 0;
   for (int r = 0; r < nb; ++r) {
     const double* row = A + static_cast<std::size_t>(ws.bidx[static_cast<std::size_t>(r)]) * nskip;
-    ws.colptr[static_cast<std::size_t>(r)] = static_cast<int>(ws.rowind.size());
-    for (int c = 0; c < r; ++c) {
+    ws.colptr[static_cast<std::size_t>(r)] = static_cast<int>(cnt);
+    for (int c = 0; c < r; ++c) {  // branch-free compaction of the nonzeros
       const double v = row[ws.bidx[static_cast<std::size_t>(c)]];
-      if (v != 0) {
-        ws.rowind.push_back(c);
-        ws.values.push_back(v);
-      }
+      ri[cnt] = c;
+      va[cnt] = v;
+      cnt += v != 0;
     }
-    ws.rowind.push_back(r);
-    ws.values.push_back(row[ws.bidx[static_cast<std::size_t>(r)]]);
+    ri[cnt] = r;
+    va[cnt] = row[ws.bidx[static_cast<std::size_t>(r)]];
+    ++cnt;
   }
-  ws.colptr[static_cast<std::size_t>(nb)] = static_cast<int>(ws.rowind.size());
-  BilateralSolver& solver = solver_for_pattern(ws, f, nb);
-  if (!solver.factorize(ws.values.data())) return Outcome::Factorization;
-
-  // Z = A_BB^-1 [A_BN | b_B].
-  const std::size_t nbz = static_cast<std::size_t>(nb);
+  ws.colptr[nbz] = static_cast<int>(cnt);
+  ws.rowind.resize(cnt);
+  ws.values.resize(cnt);
   ws.abn.resize(nbz * static_cast<std::size_t>(nn));
-  ws.z.resize(nbz * static_cast<std::size_t>(nn + 1));
+  ws.boundary.assign(nbz, 0);
   for (int j = 0; j < nn; ++j) {
     const int gi = ws.nidx[static_cast<std::size_t>(j)];
     const double* rowi = A + static_cast<std::size_t>(gi) * nskip;
     double* col = ws.abn.data() + static_cast<std::size_t>(j) * nbz;
     for (int r = 0; r < nb; ++r) {
       const int gb = ws.bidx[static_cast<std::size_t>(r)];
-      col[r] = gb < gi ? rowi[gb] : A[static_cast<std::size_t>(gb) * nskip + static_cast<std::size_t>(gi)];
+      const double v = gb < gi ? rowi[gb] : A[static_cast<std::size_t>(gb) * nskip + static_cast<std::size_t>(gi)];
+      col[r] = v;
+      ws.boundary[static_cast<std::size_t>(r)] |= v != 0;
     }
   }
+}
+
+// The elimination of B for the generic factorizations: Z = A_BB^-1 [A_BN | b_B], S = A_NN - A_NB Z_N.
+bool eliminate_generic(Workspace& ws, BilateralSolver& solver, const double* A, unsigned nskip, const double* pairsbx) {
+  if (!solver.factorize(ws.values.data())) return false;
+  const int nb = static_cast<int>(ws.bidx.size()), nn = static_cast<int>(ws.nidx.size());
+  const std::size_t nbz = static_cast<std::size_t>(nb);
+  ws.z.resize(nbz * static_cast<std::size_t>(nn + 1));
   std::copy(ws.abn.begin(), ws.abn.end(), ws.z.begin());
   for (int r = 0; r < nb; ++r)
     ws.z[static_cast<std::size_t>(nn) * nbz + static_cast<std::size_t>(r)] = pairsbx[2 * ws.bidx[static_cast<std::size_t>(r)]];
   solver.solve(ws.z.data(), nn + 1);
-
-  // The Schur complement S = A_NN - A_NB Z_N and its right-hand side b_N - A_NB z_b, solved by ODE.
   const Eigen::Map<const Eigen::MatrixXd> abn(ws.abn.data(), nb, nn), z(ws.z.data(), nb, nn + 1);
   ws.g.noalias() = abn.transpose() * z;
   const int nskr = dPAD(nn);
-  ws.s.resize(static_cast<std::size_t>(nn) * static_cast<std::size_t>(std::max(nskr, 1)));
-  ws.pbx.resize(2 * static_cast<std::size_t>(nn));
-  ws.plh.resize(2 * static_cast<std::size_t>(nn));
-  ws.wr.resize(static_cast<std::size_t>(nn));
   for (int j = 0; j < nn; ++j) {
     const int gj = ws.nidx[static_cast<std::size_t>(j)];
     const double* rowj = A + static_cast<std::size_t>(gj) * nskip;
     double* srow = ws.s.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(nskr);
     for (int k = 0; k <= j; ++k) srow[k] = rowj[ws.nidx[static_cast<std::size_t>(k)]] - ws.g(j, k);
     ws.pbx[2 * static_cast<std::size_t>(j)] = pairsbx[2 * gj] - ws.g(j, nn);
-    ws.pbx[2 * static_cast<std::size_t>(j) + 1] = 0;
-    ws.plh[2 * static_cast<std::size_t>(j)] = pairslh[2 * gj];
-    ws.plh[2 * static_cast<std::size_t>(j) + 1] = pairslh[2 * gj + 1];
+  }
+  return true;
+}
+// x_B = z_b - Z_N x_N (local B order).
+void back_generic(Workspace& ws, const double* xn, double* xb) {
+  const int nb = static_cast<int>(ws.bidx.size()), nn = static_cast<int>(ws.nidx.size());
+  const Eigen::Map<const Eigen::MatrixXd> z(ws.z.data(), nb, nn + 1);
+  const Eigen::Map<const Eigen::VectorXd> x(xn, nn);
+  Eigen::Map<Eigen::VectorXd>(xb, nb).noalias() = z.col(nn) - z.leftCols(nn) * x;
+}
+
+// The elimination with PartialLdl: L_NB row by row, y = L^-1 P b_B, S = A_NN - L_NB D L_NB^T,
+// r = b_N - L_NB y.
+[[gnu::noinline]] bool eliminate_ldl(Workspace& ws, PartialLdl& ldl, const double* A, unsigned nskip, const double* pairsbx) {
+  if (!ldl.factorize(ws.values.data())) return false;
+  const int nb = static_cast<int>(ws.bidx.size()), nn = static_cast<int>(ws.nidx.size());
+  const std::size_t nbz = static_cast<std::size_t>(nb);
+  ws.lrow_ptr.assign(1, 0);
+  ws.lrow_i.clear();
+  ws.lrow_v.clear();
+  for (int j = 0; j < nn; ++j) {
+    ldl.bounded_row(ws.abn.data() + static_cast<std::size_t>(j) * nbz, nb + j, ws.lrow_i, ws.lrow_v);
+    ws.lrow_ptr.push_back(static_cast<int>(ws.lrow_i.size()));
+  }
+  ws.yb.resize(nbz);
+  ws.tb.resize(nbz);
+  for (int r = 0; r < nb; ++r) ws.tb[static_cast<std::size_t>(r)] = pairsbx[2 * ws.bidx[static_cast<std::size_t>(r)]];
+  ldl.forward(ws.tb.data(), ws.yb.data());
+  const int nskr = dPAD(nn);
+  ws.dense.assign(nbz, 0.0);
+  for (int j = 0; j < nn; ++j) {
+    const int gj = ws.nidx[static_cast<std::size_t>(j)];
+    const double* rowj = A + static_cast<std::size_t>(gj) * nskip;
+    double* srow = ws.s.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(nskr);
+    const int q0 = ws.lrow_ptr[static_cast<std::size_t>(j)], q1 = ws.lrow_ptr[static_cast<std::size_t>(j) + 1];
+    double rj = pairsbx[2 * gj];
+    for (int q = q0; q < q1; ++q) {
+      const int i = ws.lrow_i[static_cast<std::size_t>(q)];
+      const double l = ws.lrow_v[static_cast<std::size_t>(q)];
+      ws.dense[static_cast<std::size_t>(i)] = l * ldl.d(i);
+      rj -= l * ws.yb[static_cast<std::size_t>(i)];
+    }
+    for (int k = 0; k <= j; ++k) {
+      double acc = rowj[ws.nidx[static_cast<std::size_t>(k)]];
+      for (int q = ws.lrow_ptr[static_cast<std::size_t>(k)]; q < ws.lrow_ptr[static_cast<std::size_t>(k) + 1]; ++q)
+        acc -= ws.dense[static_cast<std::size_t>(ws.lrow_i[static_cast<std::size_t>(q)])] * ws.lrow_v[static_cast<std::size_t>(q)];
+      srow[k] = acc;
+    }
+    for (int q = q0; q < q1; ++q) ws.dense[static_cast<std::size_t>(ws.lrow_i[static_cast<std::size_t>(q)])] = 0;
+    ws.pbx[2 * static_cast<std::size_t>(j)] = rj;
+  }
+  return true;
+}
+// x_B = P^T L^-T (D^-1 y - L_NB^T x_N) (local B order).
+[[gnu::noinline]] void back_ldl(Workspace& ws, const PartialLdl& ldl, const double* xn, double* xb) {
+  const int nb = static_cast<int>(ws.bidx.size()), nn = static_cast<int>(ws.nidx.size());
+  for (int i = 0; i < nb; ++i) ws.tb[static_cast<std::size_t>(i)] = ws.yb[static_cast<std::size_t>(i)] / ldl.d(i);
+  for (int j = 0; j < nn; ++j) {
+    const double xj = xn[j];
+    if (xj == 0) continue;
+    for (int q = ws.lrow_ptr[static_cast<std::size_t>(j)]; q < ws.lrow_ptr[static_cast<std::size_t>(j) + 1]; ++q)
+      ws.tb[static_cast<std::size_t>(ws.lrow_i[static_cast<std::size_t>(q)])] -= ws.lrow_v[static_cast<std::size_t>(q)] * xj;
+  }
+  ldl.backward(ws.tb.data(), xb);
+}
+
+// True if every speculated row of x_B (local order) lies within its bounds.
+bool speculation_holds(const Workspace& ws, const double* xb, const double* pairslh) {
+  for (int r : ws.spec) {
+    const int g = ws.bidx[static_cast<std::size_t>(r)];
+    const double x = xb[r];
+    if (!(x >= pairslh[2 * g] && x <= pairslh[2 * g + 1])) return false;
+  }
+  return true;
+}
+
+// One attempt with the current classification.
+Outcome solve_partition(Workspace& ws, dxWorldProcessMemArena* arena, OdeSolveLcp dantzig, const double* A,
+                        unsigned nskip, double* pairsbx, double* outer_w, const double* pairslh, const int* findex,
+                        LcpFactorization f) {
+  const int nb = static_cast<int>(ws.bidx.size()), nn = static_cast<int>(ws.nidx.size());
+  gather(ws, A, nskip);
+  PatternEntry& entry = entry_for_pattern(ws, f, nb);
+  const std::size_t nskr = static_cast<std::size_t>(std::max(dPAD(nn), 1));
+  ws.s.resize(static_cast<std::size_t>(nn) * nskr);
+  ws.pbx.resize(2 * static_cast<std::size_t>(nn));
+  ws.plh.resize(2 * static_cast<std::size_t>(nn));
+  ws.wr.resize(static_cast<std::size_t>(nn));
+  ws.xn.resize(static_cast<std::size_t>(nn));
+  ws.xb.resize(static_cast<std::size_t>(nb));
+  const bool ok = entry.ldl ? eliminate_ldl(ws, *entry.ldl, A, nskip, pairsbx)
+                            : eliminate_generic(ws, *entry.solver, A, nskip, pairsbx);
+  if (!ok) return Outcome::Factorization;
+  auto back = [&](const double* xn, double* xb) {
+    if (entry.ldl) back_ldl(ws, *entry.ldl, xn, xb);
+    else back_generic(ws, xn, xb);
+  };
+  auto load_bounds = [&](const std::vector<int>& rows, double* plh) {
+    for (std::size_t j = 0; j < rows.size(); ++j) {
+      const int g = ws.nidx[static_cast<std::size_t>(rows[j])];
+      plh[2 * j] = pairslh[2 * g];
+      plh[2 * j + 1] = pairslh[2 * g + 1];
+    }
+  };
+  bool friction = false;
+  for (int j = 0; j < nn; ++j) friction |= ws.fr[static_cast<std::size_t>(j)] >= 0;
+  if (!ws.spec.empty() && friction) {
+    // ODE's Dantzig sets the friction bounds from the normal impulses of the problem without the
+    // friction rows; the speculation must hold there too. Solve that sub-problem (its rows of S).
+    ws.sub.clear();
+    for (int j = 0; j < nn; ++j)
+      if (ws.fr[static_cast<std::size_t>(j)] < 0) ws.sub.push_back(j);
+    const std::size_t m = ws.sub.size(), msk = static_cast<std::size_t>(std::max(dPAD(static_cast<int>(m)), 1));
+    ws.s0.resize(m * msk);
+    std::vector<double>& pbx1 = ws.dense;  // free at this point
+    pbx1.assign(2 * m, 0.0);
+    std::vector<double>& plh1 = ws.plh1;
+    plh1.resize(2 * m);
+    for (std::size_t a = 0; a < m; ++a) {
+      const std::size_t ja = static_cast<std::size_t>(ws.sub[a]);
+      for (std::size_t c = 0; c <= a; ++c) ws.s0[a * msk + c] = ws.s[ja * nskr + static_cast<std::size_t>(ws.sub[c])];
+      pbx1[2 * a] = ws.pbx[2 * ja];
+    }
+    load_bounds(ws.sub, plh1.data());
+    if (m > 0) dantzig(arena, static_cast<unsigned>(m), ws.s0.data(), pbx1.data(), nullptr, 0, plh1.data(), nullptr);
+    std::fill(ws.xn.begin(), ws.xn.end(), 0.0);
+    for (std::size_t a = 0; a < m; ++a) ws.xn[static_cast<std::size_t>(ws.sub[a])] = pbx1[2 * a + 1];
+    back(ws.xn.data(), ws.xb.data());
+    if (!speculation_holds(ws, ws.xb.data(), pairslh)) return Outcome::Speculation;
+  }
+  // The reduced problem: S x_N = r + w_N within N's bounds, friction indices remapped.
+  for (int j = 0; j < nn; ++j) ws.pbx[2 * static_cast<std::size_t>(j) + 1] = 0;
+  for (int j = 0; j < nn; ++j) {
+    const int g = ws.nidx[static_cast<std::size_t>(j)];
+    ws.plh[2 * static_cast<std::size_t>(j)] = pairslh[2 * g];
+    ws.plh[2 * static_cast<std::size_t>(j) + 1] = pairslh[2 * g + 1];
   }
   if (nn > 0)
     dantzig(arena, static_cast<unsigned>(nn), ws.s.data(), ws.pbx.data(), outer_w ? ws.wr.data() : nullptr, 0,
             ws.plh.data(), findex ? ws.fr.data() : nullptr);
-
-  // Back-substitution: x_B = z_b - Z_N x_N.
+  for (int j = 0; j < nn; ++j) ws.xn[static_cast<std::size_t>(j)] = ws.pbx[2 * static_cast<std::size_t>(j) + 1];
+  back(ws.xn.data(), ws.xb.data());
+  if (!speculation_holds(ws, ws.xb.data(), pairslh)) return Outcome::Speculation;
   for (int j = 0; j < nn; ++j) {
-    const int gj = ws.nidx[static_cast<std::size_t>(j)];
-    pairsbx[2 * gj + 1] = ws.pbx[2 * static_cast<std::size_t>(j) + 1];
-    if (outer_w) outer_w[gj] = ws.wr[static_cast<std::size_t>(j)];
+    const int g = ws.nidx[static_cast<std::size_t>(j)];
+    pairsbx[2 * g + 1] = ws.xn[static_cast<std::size_t>(j)];
+    if (outer_w) outer_w[g] = ws.wr[static_cast<std::size_t>(j)];
   }
   for (int r = 0; r < nb; ++r) {
-    double xb = z(r, nn);
-    for (int j = 0; j < nn; ++j) xb -= z(r, j) * ws.pbx[2 * static_cast<std::size_t>(j) + 1];
-    const int gb = ws.bidx[static_cast<std::size_t>(r)];
-    pairsbx[2 * gb + 1] = xb;
-    if (outer_w) outer_w[gb] = 0;
+    const int g = ws.bidx[static_cast<std::size_t>(r)];
+    pairsbx[2 * g + 1] = ws.xb[static_cast<std::size_t>(r)];
+    if (outer_w) outer_w[g] = 0;
   }
   return Outcome::Fast;
+}
+
+// The fast path. Reads A (lower triangle, row stride nskip), b and the bounds; on Outcome::Fast
+// writes x into pairsbx (and w where asked); otherwise leaves every argument untouched. Tries the
+// drives' rows in B first and, if one of them would leave its bounds, solves again with them in N.
+Outcome solve_fast(dxWorldProcessMemArena* arena, OdeSolveLcp dantzig, unsigned n, const double* A, unsigned nskip,
+                   double* pairsbx, double* outer_w, const double* pairslh, const int* findex, LcpFactorization f) {
+  Workspace& ws = workspace();
+  if (!classify(ws, static_cast<int>(n), pairslh, findex, true)) return Outcome::Shape;
+  const bool speculated = !ws.spec.empty();
+  Outcome out = solve_partition(ws, arena, dantzig, A, nskip, pairsbx, outer_w, pairslh, findex, f);
+  if (out == Outcome::Speculation || (speculated && out == Outcome::Factorization)) {
+    ++t_counters.respeculated;
+    if (!classify(ws, static_cast<int>(n), pairslh, findex, false)) return Outcome::Shape;
+    out = solve_partition(ws, arena, dantzig, A, nskip, pairsbx, outer_w, pairslh, findex, f);
+  }
+  return out;
 }
 
 void record(unsigned n, const double* A, const double* pairsbx, unsigned nub, const double* pairslh, const int* findex) {
@@ -512,6 +878,7 @@ LcpCounters& LcpCounters::operator+=(const LcpCounters& o) {
   fallback_shape += o.fallback_shape;
   fallback_factorization += o.fallback_factorization;
   analyses += o.analyses;
+  respeculated += o.respeculated;
   seconds += o.seconds;
   exact_seconds += o.exact_seconds;
   return *this;
@@ -528,7 +895,7 @@ bool exact_lcp_available(std::string* why) {
   return a.ok;
 }
 
-LcpFactorization default_lcp_factorization() { return LcpFactorization::Dense; }
+LcpFactorization default_lcp_factorization() { return LcpFactorization::Ldl; }
 void set_lcp_factorization(LcpFactorization f) { t_factorization = f; }
 LcpFactorization lcp_factorization() { return t_factorization; }
 

@@ -4,9 +4,10 @@
 // dWorldStep builds one mixed LCP per island, A x = b + w with lo <= x <= hi, and hands it to ODE's
 // internal dxSolveLCP through libode's PLT. The executable defines that function (exact_lcp.cpp), so
 // libode's call lands here. Under Solver::Exact (an ExactLcpScope on the stepping thread) the rows
-// without bounds (the hinges' 5 rows each) are eliminated with a sparse LDL^T whose symbolic analysis
-// is cached per sparsity pattern, ODE's Dantzig solves the small bounded part (contacts, friction,
-// motors, limits) on the Schur complement, and the bilateral rows are back-substituted. Any other
+// without bounds (the hinges' 5 rows each; and, tentatively, the drives' rows, whose wide bounds are
+// checked afterwards) are eliminated with a sparse LDL^T whose symbolic analysis is cached per
+// sparsity pattern, ODE's Dantzig solves the small bounded part (contacts, friction, stops) on the
+// Schur complement, and the eliminated rows are back-substituted. Any other
 // thread, and any problem the fast path does not take, runs ODE's original unchanged.
 //
 // All state is per thread (workspace, caches, counters, mode): results do not depend on threads.
@@ -23,9 +24,13 @@
 namespace nw::model {
 
 // How the bilateral block is factorized: CHOLMOD (SuiteSparse, simplicial LDL^T), Eigen's
-// SimplicialLDLT, or a dense Cholesky of the block (Eigen LLT). The default is the fastest measured.
-enum class LcpFactorization { Cholmod, EigenSimplicial, Dense };
-inline constexpr std::array<std::string_view, 3> kLcpFactorizationNames{"cholmod", "eigen", "dense"};
+// SimplicialLDLT, a dense Cholesky of the block (Eigen LLT), each solving A_BB^-1 [A_BN | b_B] for
+// the Schur complement; or our own up-looking sparse LDL^T (AMD order) that factorizes A_BB and
+// carries the elimination into the bounded rows (L_NB), so that S = A_NN - L_NB D L_NB^T comes from
+// sparse rows without any multi-column solve. The default (Ldl) is the fastest measured
+// (docs/physics.md, "The exact solver's fast LCP").
+enum class LcpFactorization { Cholmod, EigenSimplicial, Dense, Ldl };
+inline constexpr std::array<std::string_view, 4> kLcpFactorizationNames{"cholmod", "eigen", "dense", "ldl"};
 
 // Per-thread counters of the interposed solver (since the thread started or the last reset).
 struct LcpCounters {
@@ -37,6 +42,7 @@ struct LcpCounters {
   std::uint64_t fallback_shape = 0;        // no bilateral rows, or a friction row indexes a bilateral row
   std::uint64_t fallback_factorization = 0;  // the bilateral block is not numerically positive definite
   std::uint64_t analyses = 0;     // symbolic analyses (sparsity patterns not in the cache)
+  std::uint64_t respeculated = 0;  // fast calls solved twice: a drive's row left its bounds (see exact_lcp.cpp)
   double seconds = 0;             // wall time in the LCP, all calls
   double exact_seconds = 0;       // of which under Solver::Exact
   LcpCounters& operator+=(const LcpCounters& o);

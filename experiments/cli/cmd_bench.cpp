@@ -39,6 +39,7 @@ nlohmann::json lcp_counters_json(const model::LcpCounters& c) {
           {"fallback_shape", c.fallback_shape},
           {"fallback_factorization", c.fallback_factorization},
           {"pattern_analyses", c.analyses},
+          {"respeculated", c.respeculated},
           {"lcp_s", c.seconds}};
 }
 nlohmann::json farm_bench(const BenchFlags& f) {

@@ -98,6 +98,6 @@ static void BM_Lcp(benchmark::State& st) {
   }
   st.SetLabel(f < 0 ? "ode-dantzig" : std::string(model::kLcpFactorizationNames[static_cast<std::size_t>(f)]));
 }
-BENCHMARK(BM_Lcp)->Arg(-1)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Lcp)->Arg(-1)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

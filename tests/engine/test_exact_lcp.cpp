@@ -20,15 +20,16 @@ using namespace nw;
 
 namespace {
 
-constexpr std::array<model::LcpFactorization, 3> kFactorizations{
-    model::LcpFactorization::Cholmod, model::LcpFactorization::EigenSimplicial, model::LcpFactorization::Dense};
+constexpr std::array<model::LcpFactorization, 4> kFactorizations{
+    model::LcpFactorization::Cholmod, model::LcpFactorization::EigenSimplicial, model::LcpFactorization::Dense,
+    model::LcpFactorization::Ldl};
 
 // Agreement of the fast path with ODE's Dantzig over a corpus of recorded LCPs. The error of one
 // problem is max_i |x_i - x_ode_i| / max_i |x_ode_i| (the solution's scale: the rows mix newton
 // impulses of hinges, motors and contacts, many of them zero).
 struct Corpus {
   std::size_t problems = 0, fast = 0;
-  std::array<double, 3> max_rel{};  // per factorization
+  std::array<double, 4> max_rel{};  // per factorization
   std::size_t max_rows = 0, min_bilateral = SIZE_MAX, max_bounded = 0;
   std::size_t friction_at_cap = 0;    // friction rows at mu x normal (sliding)
   std::size_t friction_rows = 0;
@@ -41,7 +42,7 @@ struct Corpus {
     for (std::size_t k = 0; k < kFactorizations.size(); ++k) {
       std::vector<double> x;
       const bool took = model::solve_lcp_exact(p, kFactorizations[k], x);
-      if (k == 0) fast += took;
+      if (kFactorizations[k] == model::default_lcp_factorization()) fast += took;
       double err = 0;
       for (std::size_t i = 0; i < x.size(); ++i) err = std::max(err, std::abs(x[i] - ref[i]));
       max_rel[k] = std::max(max_rel[k], scale > 0 ? err / scale : err);
@@ -72,9 +73,9 @@ struct Corpus {
     std::snprintf(buf, sizeof buf,
                   "%zu LCPs (%zu fast), up to %zu rows, >= %zu bilateral, <= %zu bounded; %zu friction rows, %zu at "
                   "their cap; %zu rows at an upper stop; %zu drive rows at their torque cap; max relative error "
-                  "cholmod %.3g, eigen %.3g, dense %.3g",
+                  "cholmod %.3g, eigen %.3g, dense %.3g, ldl %.3g",
                   problems, fast, max_rows, min_bilateral, max_bounded, friction_rows, friction_at_cap, upper_stops,
-                  motor_rows_at_bound, max_rel[0], max_rel[1], max_rel[2]);
+                  motor_rows_at_bound, max_rel[0], max_rel[1], max_rel[2], max_rel[3]);
     return buf;
   }
 };
