@@ -261,14 +261,14 @@ class PartialLdl {
     nb_ = nb;
     // The full symmetric pattern for AMD.
     Eigen::SparseMatrix<double> sym(nb, nb);
-    std::vector<Eigen::Triplet<double>> t;
-    t.reserve(2 * rowind.size());
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(2 * rowind.size());
     for (int r = 0; r < nb; ++r)
       for (int k = colptr[static_cast<std::size_t>(r)]; k < colptr[static_cast<std::size_t>(r) + 1]; ++k) {
-        t.emplace_back(rowind[static_cast<std::size_t>(k)], r, 1.0);
-        t.emplace_back(r, rowind[static_cast<std::size_t>(k)], 1.0);
+        trip.emplace_back(rowind[static_cast<std::size_t>(k)], r, 1.0);
+        trip.emplace_back(r, rowind[static_cast<std::size_t>(k)], 1.0);
       }
-    sym.setFromTriplets(t.begin(), t.end());
+    sym.setFromTriplets(trip.begin(), trip.end());
     Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> amd;
     Eigen::AMDOrdering<int>()(sym, amd);
     // Take whichever reading of the permutation (it or its inverse) fills less.
@@ -289,48 +289,71 @@ class PartialLdl {
     lx_.resize(li_.size());
     d_.resize(static_cast<std::size_t>(nb));
     y_.assign(static_cast<std::size_t>(nb), 0.0);
-    flag_.resize(static_cast<std::size_t>(nb));
+    flag_.assign(static_cast<std::size_t>(nb), -1);
     stack_.resize(static_cast<std::size_t>(nb));
     pattern_.resize(static_cast<std::size_t>(nb));
+    // The row patterns of L (each row's columns in an order where a column comes after those it
+    // depends on) and where each entry lands in its column.
+    rowptr_.assign(1, 0);
+    rowpat_.clear();
+    wpos_.clear();
+    std::vector<int> fill(lp_.begin(), lp_.end() - 1);
+    for (int k = 0; k < nb; ++k) {
+      const std::size_t uk = static_cast<std::size_t>(k);
+      int top = nb;
+      flag_[uk] = k;
+      for (int e = ap_[uk]; e < ap_[uk + 1]; ++e) top = reach(ai_[static_cast<std::size_t>(e)], k, top);
+      for (int t = top; t < nb; ++t) {
+        const int i = pattern_[static_cast<std::size_t>(t)];
+        const int w = fill[static_cast<std::size_t>(i)]++;
+        li_[static_cast<std::size_t>(w)] = k;
+        rowpat_.push_back(i);
+        wpos_.push_back(w);
+      }
+      rowptr_.push_back(static_cast<int>(rowpat_.size()));
+    }
   }
   std::size_t nnz_l() const { return li_.size(); }
 
   // Numeric factorization from A_BB's values in the analyzed local order; false if not positive definite.
+  // Numeric factorization from A_BB's values in the analyzed local order; false if not positive
+  // definite. Follows the row patterns recorded at analysis: no tree walks here.
   [[gnu::noinline]] bool factorize(const double* values) {
-    std::fill(flag_.begin(), flag_.end(), -1);
+    double* y = y_.data();
+    double* lx = lx_.data();
+    double* d = d_.data();
+    const int* li = li_.data();
     for (int k = 0; k < nb_; ++k) {
       const std::size_t uk = static_cast<std::size_t>(k);
-      int top = nb_;
-      flag_[uk] = k;
-      lnz_[uk] = 0;
-      for (int e = ap_[uk]; e < ap_[uk + 1]; ++e) {
-        int i = ai_[static_cast<std::size_t>(e)];
-        y_[static_cast<std::size_t>(i)] += values[src_[static_cast<std::size_t>(e)]];
-        top = reach(i, k, top);
-      }
-      double dk = y_[uk];
-      y_[uk] = 0;
-      for (int t = top; t < nb_; ++t) {
-        const std::size_t i = static_cast<std::size_t>(pattern_[static_cast<std::size_t>(t)]);
-        const double yi = y_[i];
-        y_[i] = 0;
-        const int p0 = lp_[i], p1 = p0 + lnz_[i];
-        for (int p = p0; p < p1; ++p) y_[static_cast<std::size_t>(li_[static_cast<std::size_t>(p)])] -= lx_[static_cast<std::size_t>(p)] * yi;
-        const double lki = yi / d_[i];
+      for (int e = ap_[uk]; e < ap_[uk + 1]; ++e) y[ai_[static_cast<std::size_t>(e)]] += values[src_[static_cast<std::size_t>(e)]];
+      double dk = y[k];
+      y[k] = 0;
+      for (int t = rowptr_[uk]; t < rowptr_[uk + 1]; ++t) {
+        const int i = rowpat_[static_cast<std::size_t>(t)], w = wpos_[static_cast<std::size_t>(t)];
+        const double yi = y[i];
+        y[i] = 0;
+        for (int p = lp_[static_cast<std::size_t>(i)]; p < w; ++p) y[li[p]] -= lx[p] * yi;
+        const double lki = yi / d[i];
         dk -= lki * yi;
-        li_[static_cast<std::size_t>(p1)] = k;
-        lx_[static_cast<std::size_t>(p1)] = lki;
-        ++lnz_[i];
+        lx[w] = lki;
       }
-      if (!(dk > 0) || !std::isfinite(dk)) return false;
-      d_[uk] = dk;
+      if (!(dk > 0) || !std::isfinite(dk)) {
+        std::fill(y_.begin(), y_.end(), 0.0);
+        return false;
+      }
+      d[k] = dk;
     }
     return true;
   }
 
   // One bounded row: `a` holds A_Bj in the local B order (dense, length nb). Appends the nonzeros of
-  // L_jB (positions in the factor's order) to idx/val. `mark` must differ from every earlier mark.
-  [[gnu::noinline]] void bounded_row(const double* a, int mark, std::vector<int>& idx, std::vector<double>& val) {
+  // L_jB (positions in the factor's order) to idx/val.
+  [[gnu::noinline]] void bounded_row(const double* a, std::vector<int>& idx, std::vector<double>& val) {
+    if (mark_ == INT_MAX) {
+      std::fill(flag_.begin(), flag_.end(), -1);
+      mark_ = nb_;
+    }
+    const int mark = ++mark_;
     int top = nb_;
     for (int r = 0; r < nb_; ++r) {
       if (a[r] == 0) continue;
@@ -342,8 +365,7 @@ class PartialLdl {
       const std::size_t i = static_cast<std::size_t>(pattern_[static_cast<std::size_t>(t)]);
       const double yi = y_[i];
       y_[i] = 0;
-      const int p0 = lp_[i], p1 = p0 + lnz_[i];
-      for (int p = p0; p < p1; ++p) y_[static_cast<std::size_t>(li_[static_cast<std::size_t>(p)])] -= lx_[static_cast<std::size_t>(p)] * yi;
+      for (int p = lp_[i]; p < lp_[i + 1]; ++p) y_[static_cast<std::size_t>(li_[static_cast<std::size_t>(p)])] -= lx_[static_cast<std::size_t>(p)] * yi;
       idx.push_back(static_cast<int>(i));
       val.push_back(yi / d_[i]);
     }
@@ -432,6 +454,8 @@ class PartialLdl {
 
   int nb_ = 0;
   std::vector<int> perm_, pinv_, ap_, ai_, src_, parent_, lp_, lnz_, li_, flag_, stack_, pattern_;
+  std::vector<int> rowptr_, rowpat_, wpos_;  // L's row patterns and their positions in L's columns
+  int mark_ = INT_MAX;                        // the last tree-walk mark used by bounded_row
   std::vector<double> lx_, d_, y_;
 };
 
@@ -452,6 +476,7 @@ struct Workspace {
   std::array<std::vector<PatternEntry>, 4> caches;
   std::vector<int> bidx, nidx, local, spec;  // spec: local B indices of speculated two-sided rows
   std::vector<char> kind, boundary;          // kind per row: 0 bounded, 1 bilateral, 2 speculated
+  std::vector<std::array<int, 3>> runs;      // B rows in contiguous stretches: local start, global start, length
   std::vector<int> colptr, rowind;
   std::vector<double> values;
   std::vector<double> abn, z;  // A_BN (nb x nn), A_BB^-1 [A_BN | b_B] (nb x (nn + 1)), column-major
@@ -549,6 +574,12 @@ enum class Outcome { Fast, Shape, Factorization, Speculation };
     set.push_back(i);
   }
   if (ws.bidx.size() == ws.spec.size()) return false;  // no bilateral rows
+  ws.runs.clear();
+  for (std::size_t r = 0; r < ws.bidx.size(); ++r) {
+    if (ws.runs.empty() || ws.runs.back()[1] + ws.runs.back()[2] != ws.bidx[r])
+      ws.runs.push_back({static_cast<int>(r), ws.bidx[r], 0});
+    ++ws.runs.back()[2];
+  }
   const int nn = static_cast<int>(ws.nidx.size());
   ws.fr.resize(static_cast<std::size_t>(nn));
   for (int j = 0; j < nn; ++j) {
@@ -559,10 +590,9 @@ enum class Outcome { Fast, Shape, Factorization, Speculation };
   return true;
 }
 
-// A_BB's pattern and values (its upper triangle by columns = ODE's lower triangle by rows), and
-// A_BN densely by columns with the boundary flags (B rows coupled to any N row).
-[[gnu::noinline]] void gather(Workspace& ws, const double* A, unsigned nskip) {
-  const int nb = static_cast<int>(ws.bidx.size()), nn = static_cast<int>(ws.nidx.size());
+// A_BB's pattern and values: its upper triangle by columns = ODE's lower triangle by rows.
+[[gnu::noinline]] void gather_bb(Workspace& ws, const double* A, unsigned nskip) {
+  const int nb = static_cast<int>(ws.bidx.size());
   const std::size_t nbz = static_cast<std::size_t>(nb);
   ws.colptr.resize(nbz + 1);
   ws.rowind.resize(nbz * (nbz + 1) / 2);
@@ -586,6 +616,43 @@ enum class Outcome { Fast, Shape, Factorization, Speculation };
   ws.colptr[nbz] = static_cast<int>(cnt);
   ws.rowind.resize(cnt);
   ws.values.resize(cnt);
+}
+
+// The most recently used pattern, if A_BB still has exactly that pattern (each row's count of
+// nonzeros matches and each of the pattern's entries is nonzero); its values then land in ws.values.
+[[gnu::noinline]] PatternEntry* try_last_pattern(Workspace& ws, LcpFactorization f, const double* A, unsigned nskip) {
+  std::vector<PatternEntry>& cache = ws.caches[static_cast<std::size_t>(f)];
+  if (cache.empty()) return nullptr;
+  PatternEntry& e = cache.front();
+  const int nb = static_cast<int>(ws.bidx.size());
+  if (e.colptr.size() != static_cast<std::size_t>(nb) + 1 || e.boundary != ws.boundary) return nullptr;
+  ws.values.resize(e.rowind.size());
+  for (int r = 0; r < nb; ++r) {
+    const double* row = A + static_cast<std::size_t>(ws.bidx[static_cast<std::size_t>(r)]) * nskip;
+    int cnt = 0;
+    for (const auto& run : ws.runs) {  // contiguous stretches of B rows: the count vectorizes
+      if (run[0] >= r) break;
+      const double* src = row + run[1];
+      const int m = std::min(run[2], r - run[0]);
+      for (int q = 0; q < m; ++q) cnt += src[q] != 0;
+    }
+    const int e0 = e.colptr[static_cast<std::size_t>(r)], e1 = e.colptr[static_cast<std::size_t>(r) + 1];
+    if (cnt != e1 - e0 - 1) return nullptr;
+    bool nonzero = true;
+    for (int k = e0; k < e1; ++k) {
+      const double v = row[ws.bidx[static_cast<std::size_t>(e.rowind[static_cast<std::size_t>(k)])]];
+      ws.values[static_cast<std::size_t>(k)] = v;
+      nonzero &= v != 0 || k == e1 - 1;
+    }
+    if (!nonzero) return nullptr;
+  }
+  return &e;
+}
+
+// A_BN densely by columns, and the boundary flags (B rows coupled to any N row).
+[[gnu::noinline]] void gather_bn(Workspace& ws, const double* A, unsigned nskip) {
+  const int nb = static_cast<int>(ws.bidx.size()), nn = static_cast<int>(ws.nidx.size());
+  const std::size_t nbz = static_cast<std::size_t>(nb);
   ws.abn.resize(nbz * static_cast<std::size_t>(nn));
   ws.boundary.assign(nbz, 0);
   for (int j = 0; j < nn; ++j) {
@@ -641,7 +708,7 @@ void back_generic(Workspace& ws, const double* xn, double* xb) {
   ws.lrow_i.clear();
   ws.lrow_v.clear();
   for (int j = 0; j < nn; ++j) {
-    ldl.bounded_row(ws.abn.data() + static_cast<std::size_t>(j) * nbz, nb + j, ws.lrow_i, ws.lrow_v);
+    ldl.bounded_row(ws.abn.data() + static_cast<std::size_t>(j) * nbz, ws.lrow_i, ws.lrow_v);
     ws.lrow_ptr.push_back(static_cast<int>(ws.lrow_i.size()));
   }
   ws.yb.resize(nbz);
@@ -701,8 +768,10 @@ Outcome solve_partition(Workspace& ws, dxWorldProcessMemArena* arena, OdeSolveLc
                         unsigned nskip, double* pairsbx, double* outer_w, const double* pairslh, const int* findex,
                         LcpFactorization f) {
   const int nb = static_cast<int>(ws.bidx.size()), nn = static_cast<int>(ws.nidx.size());
-  gather(ws, A, nskip);
-  PatternEntry& entry = entry_for_pattern(ws, f, nb);
+  gather_bn(ws, A, nskip);
+  PatternEntry* cached = try_last_pattern(ws, f, A, nskip);
+  if (!cached) gather_bb(ws, A, nskip);
+  PatternEntry& entry = cached ? *cached : entry_for_pattern(ws, f, nb);
   const std::size_t nskr = static_cast<std::size_t>(std::max(dPAD(nn), 1));
   ws.s.resize(static_cast<std::size_t>(nn) * nskr);
   ws.pbx.resize(2 * static_cast<std::size_t>(nn));
