@@ -30,11 +30,13 @@ constexpr std::array<model::LcpFactorization, 4> kFactorizations{
 struct Corpus {
   std::size_t problems = 0, fast = 0;
   std::array<double, 4> max_rel{};  // per factorization
+  double ode_backward = 0, fast_backward = 0;  // max backward error of A_B x = b_B
   std::size_t max_rows = 0, min_bilateral = SIZE_MAX, max_bounded = 0;
   std::size_t friction_at_cap = 0;    // friction rows at mu x normal (sliding)
   std::size_t friction_rows = 0;
   std::size_t upper_stops = 0;        // rows bounded above by 0 (a hinge at its upper stop), active
   std::size_t motor_rows_at_bound = 0;  // two-sided finite rows at a bound (a drive at its torque cap)
+  std::size_t lower_stops = 0;        // one-sided rows [0, inf) active outside the contacts' normal rows
   void add(const model::LcpProblem& p) {
     const std::vector<double> ref = model::solve_lcp_ode(p);
     double scale = 0;
@@ -46,6 +48,30 @@ struct Corpus {
       double err = 0;
       for (std::size_t i = 0; i < x.size(); ++i) err = std::max(err, std::abs(x[i] - ref[i]));
       max_rel[k] = std::max(max_rel[k], scale > 0 ? err / scale : err);
+    }
+    // Backward error of the bilateral rows (A x = b there): ODE's and the default fast path's.
+    {
+      std::vector<double> x;
+      (void)model::solve_lcp_exact(p, model::default_lcp_factorization(), x);
+      auto backward_error = [&](const std::vector<double>& v) {
+        double res = 0, anorm = 0, xn = 0, bn = 0;
+        for (int i = 0; i < p.n; ++i) {
+          const std::size_t u = static_cast<std::size_t>(i);
+          xn = std::max(xn, std::abs(v[u]));
+          bn = std::max(bn, std::abs(p.b[u]));
+          double row = 0, ax = 0;
+          for (int k = 0; k < p.n; ++k) {
+            row += std::abs(p.A[u * static_cast<std::size_t>(p.n) + static_cast<std::size_t>(k)]);
+            ax += p.A[u * static_cast<std::size_t>(p.n) + static_cast<std::size_t>(k)] * v[static_cast<std::size_t>(k)];
+          }
+          anorm = std::max(anorm, row);
+          const bool bil = (p.findex.empty() || p.findex[u] < 0) && p.lo[u] == -INFINITY && p.hi[u] == INFINITY;
+          if (bil) res = std::max(res, std::abs(ax - p.b[u]));
+        }
+        return res / (anorm * xn + bn);
+      };
+      ode_backward = std::max(ode_backward, backward_error(ref));
+      fast_backward = std::max(fast_backward, backward_error(x));
     }
     ++problems;
     std::size_t bilateral = 0;
@@ -59,6 +85,8 @@ struct Corpus {
         if (cap > 0 && std::abs(ref[u]) >= cap * (1 - 1e-9)) ++friction_at_cap;
       } else if (p.hi[u] == 0 && p.lo[u] < 0 && ref[u] != 0) {
         ++upper_stops;
+      } else if (p.lo[u] == 0 && p.hi[u] > 0 && ref[u] != 0 && i < p.n - 3 * static_cast<int>(contact_rows(p))) {
+        ++lower_stops;
       } else if (std::isfinite(p.lo[u]) && std::isfinite(p.hi[u]) && p.lo[u] < 0 && p.hi[u] > 0 &&
                  (ref[u] == p.lo[u] || ref[u] == p.hi[u])) {
         ++motor_rows_at_bound;
@@ -68,14 +96,20 @@ struct Corpus {
     min_bilateral = std::min(min_bilateral, bilateral);
     max_bounded = std::max(max_bounded, static_cast<std::size_t>(p.n) - bilateral);
   }
+  // Contacts come last in ODE's rows, three per point (normal and two friction rows).
+  static std::size_t contact_rows(const model::LcpProblem& p) {
+    std::size_t f = 0;
+    for (int v : p.findex) f += v >= 0;
+    return f / 2;
+  }
   std::string summary() const {
     char buf[512];
     std::snprintf(buf, sizeof buf,
                   "%zu LCPs (%zu fast), up to %zu rows, >= %zu bilateral, <= %zu bounded; %zu friction rows, %zu at "
-                  "their cap; %zu rows at an upper stop; %zu drive rows at their torque cap; max relative error "
-                  "cholmod %.3g, eigen %.3g, dense %.3g, ldl %.3g",
+                  "their cap; %zu rows at an upper stop, %zu at a lower stop; %zu drive rows at their torque cap; max relative error "
+                  "cholmod %.3g, eigen %.3g, dense %.3g, ldl %.3g; bilateral backward error ode %.3g, fast %.3g",
                   problems, fast, max_rows, min_bilateral, max_bounded, friction_rows, friction_at_cap, upper_stops,
-                  motor_rows_at_bound, max_rel[0], max_rel[1], max_rel[2], max_rel[3]);
+                  lower_stops, motor_rows_at_bound, max_rel[0], max_rel[1], max_rel[2], max_rel[3], ode_backward, fast_backward);
     return buf;
   }
 };
@@ -118,6 +152,38 @@ engine::EpisodeResult record_stand(double seconds, std::uint64_t seed, int strid
   setup.duration_s = seconds;
   setup.robot.world.solver = model::Solver::WorldStep;
   return record_episode(moving, setup, seed, stride, corpus);
+}
+
+// Every joint driven past its stops (upper for the first half, then lower; the left hip's abduction
+// mirrored), solid leg contacts: the robot crumples with its hinges on their stops and its legs
+// against each other.
+int record_stress(double seconds, int stride, Corpus& corpus) {
+  model::ode_thread_init();
+  model::WorldOptions o;
+  o.solver = model::Solver::WorldStep;
+  o.physical_leg_collisions = true;
+  model::World w(model::coman(), o);
+  w.set_pose(model::stance_pose());
+  const auto& js = model::coman().joints;
+  long k = 0;
+  model::record_lcps([&](const model::LcpProblem& p) {
+    if (k++ % stride == 0) corpus.add(p);
+  });
+  int legs = 0;
+  const long steps = std::lround(seconds / o.dt);
+  for (long t = 0; t < steps; ++t) {
+    for (int j = 0; j < model::kNumJoints; ++j) {
+      const auto& spec = js[static_cast<std::size_t>(j)];
+      // the left hip's abduction the other way: one of the halves swings the legs into each other
+      const bool up = (t < steps / 2) != (j == model::LHipLat);
+      const double target = up ? spec.upper + 0.3 : spec.lower - 0.3;
+      w.set_joint_velocity_drive(j, 3.0 * (target - w.joint_angle(j)), 300.0);
+    }
+    w.step();
+    legs += w.leg_collision();
+  }
+  model::record_lcps({});
+  return legs;
 }
 
 }  // namespace
@@ -189,10 +255,14 @@ TEST(ExactLcp, MatchesOdeOnRecordedWalkingAndStandingLcps) {
   Corpus c;
   record_walk(0.6, 1, 3, c);
   record_stand(0.5, 1, 5, c);
-  EXPECT_GE(c.problems, 250u);
+  const int legs = record_stress(0.6, 6, c);
+  EXPECT_GE(c.problems, 350u);
   EXPECT_EQ(c.fast, c.problems);
   for (double e : c.max_rel) EXPECT_LE(e, 1e-8) << c.summary();
-  std::printf("%s\n", c.summary().c_str());
+  EXPECT_LE(c.fast_backward, 1e-15) << c.summary();
+  EXPECT_GT(c.friction_at_cap, 0u) << c.summary();
+  EXPECT_GT(c.upper_stops + c.lower_stops, 0u) << c.summary();
+  std::printf("%s; %d steps with leg-leg contact\n", c.summary().c_str(), legs);
 }
 
 // The long corpus (ctest label `long`, run by `make check-long`): >= 2000 LCPs of the reference
@@ -203,11 +273,19 @@ TEST(ExactLcpLong, MatchesOdeOnALongCorpus) {
   int leg_collisions = 0;
   for (std::uint64_t seed : {1, 2}) leg_collisions += record_walk(2.0, seed, 1, c).leg_collisions;
   record_stand(1.0, 2, 1, c);
+  const int legs = record_stress(1.0, 1, c);
   EXPECT_GE(c.problems, 2000u);
   EXPECT_EQ(c.fast, c.problems);
-  for (double e : c.max_rel) EXPECT_LE(e, 1e-8) << c.summary();
+  // Both solutions are backward stable (residual ~1e-16 of |A| |x|); their difference is the
+  // problems' conditioning times rounding (measured up to 1.9e-8 with every factorization, dense
+  // Cholesky included): docs/physics.md.
+  for (double e : c.max_rel) EXPECT_LE(e, 5e-8) << c.summary();
+  EXPECT_LE(c.fast_backward, 1e-15) << c.summary();
   EXPECT_GT(c.friction_at_cap, 0u) << c.summary();
-  std::printf("%s; %d leg-leg collisions in the walks\n", c.summary().c_str(), leg_collisions);
+  EXPECT_GT(c.upper_stops + c.lower_stops, 0u) << c.summary();
+  EXPECT_GT(legs, 0) << c.summary();
+  std::printf("%s; %d leg-leg collisions in the walks, %d steps with leg-leg contact in the crumple\n",
+              c.summary().c_str(), leg_collisions, legs);
 }
 
 // An exact episode is deterministic: the same trajectory twice, and alone as beside concurrent
@@ -235,4 +313,50 @@ TEST(ExactLcp, EpisodesAreDeterministicAloneAndBesideOthers) {
   mine.join();
   for (auto& t : others) t.join();
   EXPECT_EQ(alone, in_crowd);
+}
+
+// Drive rows are eliminated tentatively; where one would leave its bounds (here: bounds shrunk to
+// half of ODE's answer) the fast path solves again with them bounded, and still agrees with ODE.
+TEST(ExactLcp, DriveRowsThatHitTheirBoundsAreSolvedAgainAsBounded) {
+  std::vector<model::LcpProblem> corpus;
+  model::ode_thread_init();
+  model::WorldOptions o;
+  o.solver = model::Solver::WorldStep;
+  model::World w(model::coman(), o);
+  w.set_pose(model::stance_pose());
+  const auto q0 = model::stance_pose();
+  model::record_lcps([&](const model::LcpProblem& p) { corpus.push_back(p); });
+  for (int t = 0; t < 40; ++t) {
+    for (int j = 0; j < model::kNumJoints; ++j)
+      w.set_joint_velocity_drive(j, 20.0 * (q0[static_cast<std::size_t>(j)] - w.joint_angle(j)), 3000.0);
+    w.step();
+  }
+  model::record_lcps({});
+  model::reset_lcp_counters();
+  std::size_t shrunk = 0;
+  double worst = 0;
+  for (std::size_t k = 20; k < corpus.size(); ++k) {
+    model::LcpProblem p = corpus[k];
+    const std::vector<double> x0 = model::solve_lcp_ode(p);
+    for (int i = 0; i < p.n; ++i) {
+      const std::size_t u = static_cast<std::size_t>(i);
+      if (std::isfinite(p.lo[u]) && std::isfinite(p.hi[u]) && p.lo[u] < 0 && p.hi[u] > 0 && std::abs(x0[u]) > 1e-3) {
+        p.lo[u] = -0.5 * std::abs(x0[u]);
+        p.hi[u] = 0.5 * std::abs(x0[u]);
+        ++shrunk;
+      }
+    }
+    const std::vector<double> ref = model::solve_lcp_ode(p);
+    std::vector<double> x;
+    EXPECT_TRUE(model::solve_lcp_exact(p, model::default_lcp_factorization(), x));
+    double err = 0, scale = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      err = std::max(err, std::abs(x[i] - ref[i]));
+      scale = std::max(scale, std::abs(ref[i]));
+    }
+    worst = std::max(worst, err / scale);
+  }
+  EXPECT_GT(shrunk, 20u);
+  EXPECT_EQ(model::lcp_counters().respeculated, corpus.size() - 20);
+  EXPECT_LE(worst, 1e-7);  // measured 3.0e-8: the stiff servos' problems are less well conditioned
 }
