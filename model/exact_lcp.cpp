@@ -285,7 +285,6 @@ class PartialLdl {
     const std::size_t fa = symbolic(a, colptr, rowind), fb = symbolic(b, colptr, rowind);
     if (fb < fa) symbolic(b, colptr, rowind);
     else symbolic(a, colptr, rowind);
-    if (std::getenv("NW_LCP_DEBUG")) { int nbd = 0; for (char c : boundary) nbd += c; std::fprintf(stderr, "analyze nb %d nnzA %zu boundary %d fill a %zu b %zu\n", nb, rowind.size(), nbd, fa, fb); }
     lx_.resize(li_.size());
     d_.resize(static_cast<std::size_t>(nb));
     y_.assign(static_cast<std::size_t>(nb), 0.0);

@@ -28,6 +28,7 @@ struct BenchFlags {
   std::string campaign = "experiments/smoke.toml";
   std::string walker = "results/reference/straight.toml";
   double walk_s = 2.0;
+  std::string factorization{model::kLcpFactorizationNames[static_cast<std::size_t>(model::default_lcp_factorization())]};
   PhysicsFlags physics;
 };
 nlohmann::json lcp_counters_json(const model::LcpCounters& c) {
@@ -127,6 +128,10 @@ void add_bench_command(CLI::App& app) {
                 "controller file walked from its declared start for the walking step (\"\" = none); its declared "
                 "physics, with the physics flags given overriding")
       ->capture_default_str();
+  b->add_option("--lcp-factorization", f->factorization,
+                "the exact solver's factorization of the bilateral rows (docs/physics.md)")
+      ->check(CLI::IsMember(std::vector<std::string>(model::kLcpFactorizationNames.begin(), model::kLcpFactorizationNames.end())))
+      ->capture_default_str();
   b->add_option("--walk-seconds", f->walk_s, "seconds walked per repetition")->check(CLI::Range(0.1, 60.0))->capture_default_str();
   b->add_flag("--farm", f->farm,
               "farm efficiency (all threads over 1), dispatch overhead, checkpoint share and campaign throughput");
@@ -186,6 +191,8 @@ void add_bench_command(CLI::App& app) {
       return;
     }
     const model::WorldOptions opt = f->physics.options();
+    for (std::size_t k = 0; k < model::kLcpFactorizationNames.size(); ++k)
+      if (model::kLcpFactorizationNames[k] == f->factorization) model::set_lcp_factorization(static_cast<model::LcpFactorization>(k));
     model::reset_lcp_counters();
     const double bare = engine::bare_step_us(opt, f->steps, f->reps);
     const model::LcpCounters bare_lcp = model::lcp_counters();
@@ -199,6 +206,7 @@ void add_bench_command(CLI::App& app) {
     j["lcp_counters"] = lcp_counters_json(bare_lcp);
     j["dt_s"] = opt.dt;
     j["solver"] = model::solver_name(opt);
+    if (opt.solver == model::Solver::Exact) j["lcp_factorization"] = f->factorization;
     j["controller"] = spec->name();
     j["steps"] = f->steps;
     j["reps"] = f->reps;
