@@ -27,6 +27,7 @@ struct BenchFlags {
   int threads = 0;
   std::string campaign = "experiments/smoke.toml";
   std::string walker = "results/reference/straight.toml";
+  CLI::Option* walker_opt = nullptr;
   double walk_s = 2.0;
   std::string factorization{model::kLcpFactorizationNames[static_cast<std::size_t>(model::default_lcp_factorization())]};
   PhysicsFlags physics;
@@ -124,9 +125,9 @@ void add_bench_command(CLI::App& app) {
   b->add_option("--reps", f->reps, "repetitions")->check(CLI::Range(1, 100))->capture_default_str();
   b->add_option("--controller", f->controller, "controller for the full step (type or file)")->capture_default_str();
   b->add_flag("--json", f->json, "print JSON");
-  b->add_option("--walker", f->walker,
-                "controller file walked from its declared start for the walking step (\"\" = none); its declared "
-                "physics, with the physics flags given overriding")
+  f->walker_opt = b->add_option("--walker", f->walker,
+                "controller file walked from its declared start for the walking step (\"\" = none; the default "
+                "is skipped where it does not exist); its declared physics, with the physics flags given overriding")
       ->capture_default_str();
   b->add_option("--lcp-factorization", f->factorization,
                 "the exact solver's factorization of the bilateral rows (docs/physics.md)")
@@ -217,7 +218,8 @@ void add_bench_command(CLI::App& app) {
     j["full_over_physics"] = full / bare;
     j["rtf_physics_per_core"] = opt.dt / (bare * 1e-6);
     j["rtf_per_core"] = opt.dt / (full * 1e-6);
-    if (!f->walker.empty()) {
+    const bool walk = !f->walker.empty() && (f->walker_opt->count() > 0 || std::filesystem::exists(f->walker));
+    if (walk) {
       engine::ControllerConfig wc;
       try {
         wc = engine::load_controller_config(f->walker);

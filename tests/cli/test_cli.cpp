@@ -195,6 +195,21 @@ TEST(Cli, BenchJsonKeys) {
   EXPECT_GT(j["physics_step_us"].get<double>(), 0);
 }
 
+// `--solver exact` on a simulating command, and the exact solver's counters in `bench --json`.
+TEST(Cli, ExactSolverFlagAndBenchCounters) {
+  const CmdResult w = run("walk --controller stand --duration 0.3 --json --solver exact");
+  ASSERT_EQ(w.code, 0) << w.out;
+  EXPECT_EQ(json_of(w)["solver"], "dWorldStep-exact");
+  const CmdResult b = run("bench --json --steps 200 --reps 1 --solver exact --walker \"\"");
+  ASSERT_EQ(b.code, 0) << b.out;
+  const auto j = json_of(b);
+  ASSERT_TRUE(j.contains("lcp_counters")) << b.out;
+  EXPECT_GT(j["lcp_counters"]["fast"].get<long>(), 0);
+  EXPECT_EQ(j["lcp_counters"]["fallbacks"].get<long>(), 0);
+  EXPECT_GT(j["physics_lcp_share"].get<double>(), 0);
+  EXPECT_NE(run("walk --controller stand --duration 0.1 --solver dantzig").code, 0);
+}
+
 TEST(Cli, SetOverridesParametersByNameWithRangeChecks) {
   // The same override twice gives the same trajectory; a different value another one.
   const std::string base = "walk --controller stand --duration 0.5 --json --seed 3";
