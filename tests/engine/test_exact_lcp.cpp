@@ -31,6 +31,11 @@ struct Corpus {
   std::size_t problems = 0, fast = 0;
   std::array<double, 4> max_rel{};  // per factorization
   double ode_backward = 0, fast_backward = 0;  // max backward error of A_B x = b_B
+  // The motion: A = J M^-1 J^T, so dx^T A dx = |J^T dx|^2 in M^-1's norm is how far the two
+  // answers' generalized constraint forces differ; relative to x^T A x, max over the corpus (the
+  // default fast path against ODE). A difference in A's null space (the flat soles' redundant
+  // friction rows) moves nothing.
+  double motion_rel = 0;
   std::size_t max_rows = 0, min_bilateral = SIZE_MAX, max_bounded = 0;
   std::size_t friction_at_cap = 0;    // friction rows at mu x normal (sliding)
   std::size_t friction_rows = 0;
@@ -70,6 +75,19 @@ struct Corpus {
         }
         return res / (anorm * xn + bn);
       };
+      double dad = 0, xax = 0;
+      for (int i = 0; i < p.n; ++i) {
+        const std::size_t u = static_cast<std::size_t>(i);
+        double ad = 0, ax = 0;
+        for (int k = 0; k < p.n; ++k) {
+          const double a = p.A[u * static_cast<std::size_t>(p.n) + static_cast<std::size_t>(k)];
+          ad += a * (x[static_cast<std::size_t>(k)] - ref[static_cast<std::size_t>(k)]);
+          ax += a * ref[static_cast<std::size_t>(k)];
+        }
+        dad += (x[u] - ref[u]) * ad;
+        xax += ref[u] * ax;
+      }
+      if (xax > 0) motion_rel = std::max(motion_rel, std::sqrt(std::abs(dad) / xax));
       ode_backward = std::max(ode_backward, backward_error(ref));
       fast_backward = std::max(fast_backward, backward_error(x));
     }
@@ -103,13 +121,15 @@ struct Corpus {
     return f / 2;
   }
   std::string summary() const {
-    char buf[512];
+    char buf[640];
     std::snprintf(buf, sizeof buf,
                   "%zu LCPs (%zu fast), up to %zu rows, >= %zu bilateral, <= %zu bounded; %zu friction rows, %zu at "
                   "their cap; %zu rows at an upper stop, %zu at a lower stop; %zu drive rows at their torque cap; max relative error "
-                  "cholmod %.3g, eigen %.3g, dense %.3g, ldl %.3g; bilateral backward error ode %.3g, fast %.3g",
+                  "cholmod %.3g, eigen %.3g, dense %.3g, ldl %.3g; bilateral backward error ode %.3g, fast %.3g; "
+                  "motion difference %.3g",
                   problems, fast, max_rows, min_bilateral, max_bounded, friction_rows, friction_at_cap, upper_stops,
-                  lower_stops, motor_rows_at_bound, max_rel[0], max_rel[1], max_rel[2], max_rel[3], ode_backward, fast_backward);
+                  lower_stops, motor_rows_at_bound, max_rel[0], max_rel[1], max_rel[2], max_rel[3], ode_backward, fast_backward,
+                  motion_rel);
     return buf;
   }
 };
@@ -259,6 +279,7 @@ TEST(ExactLcp, MatchesOdeOnRecordedWalkingAndStandingLcps) {
   EXPECT_GE(c.problems, 350u);
   EXPECT_EQ(c.fast, c.problems);
   for (double e : c.max_rel) EXPECT_LE(e, 1e-8) << c.summary();
+  EXPECT_LE(c.motion_rel, 1e-8) << c.summary();  // measured 1.9e-9
   EXPECT_LE(c.fast_backward, 1e-15) << c.summary();
   EXPECT_GT(c.friction_at_cap, 0u) << c.summary();
   EXPECT_GT(c.upper_stops + c.lower_stops, 0u) << c.summary();
@@ -280,6 +301,7 @@ TEST(ExactLcpLong, MatchesOdeOnALongCorpus) {
   // problems' conditioning times rounding (measured up to 1.9e-8 with every factorization, dense
   // Cholesky included): docs/physics.md.
   for (double e : c.max_rel) EXPECT_LE(e, 5e-8) << c.summary();
+  EXPECT_LE(c.motion_rel, 1e-8) << c.summary();  // measured 2.4e-9
   EXPECT_LE(c.fast_backward, 1e-15) << c.summary();
   EXPECT_GT(c.friction_at_cap, 0u) << c.summary();
   EXPECT_GT(c.upper_stops + c.lower_stops, 0u) << c.summary();
