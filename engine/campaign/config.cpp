@@ -23,6 +23,7 @@ std::string to_string(ObjectiveType type) {
     case ObjectiveType::walk: return "walk";
     case ObjectiveType::stand: return "stand";
     case ObjectiveType::analytic_sphere: return "analytic_sphere";
+    case ObjectiveType::turning: return "turning";
   }
   return "?";
 }
@@ -384,9 +385,12 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
   // [objective]
   {
     const auto* t = r.table(root, "", "objective", true);
-    const std::string type = r.choice(*t, "objective.", "type", {"walk", "stand", "analytic_sphere"}, "");
+    const std::string type = r.choice(*t, "objective.", "type", {"walk", "stand", "analytic_sphere", "turning"}, "");
     ObjectiveConfig& o = c.objective;
-    o.type = type == "walk" ? ObjectiveType::walk : type == "stand" ? ObjectiveType::stand : ObjectiveType::analytic_sphere;
+    o.type = type == "walk"      ? ObjectiveType::walk
+             : type == "stand"   ? ObjectiveType::stand
+             : type == "turning" ? ObjectiveType::turning
+                                 : ObjectiveType::analytic_sphere;
     if (o.type == ObjectiveType::analytic_sphere) {
       r.allow(*t, "objective.", {"type", "trials", "training_seeds", "centre", "noise", "fail_threshold", "delay_s"});
       if (auto v = r.number(*t, "objective.", "centre", 0, 1)) o.centre = *v;
@@ -440,6 +444,14 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
         for (double s : o.start_speeds)
           if (!(s > 0)) r.fail("objective.start_speeds", fmt::format("{} m/s: a start speed must be positive", s));
       }
+    } else if (o.type == ObjectiveType::turning) {
+      // Section 3.3: cost = -(the turning fitness) [rad] + collision_weight x leg collisions per second
+      r.allow(*t, "objective.", {"type", "trials", "training_seeds", "collision_weight", "v_refs"});
+      if (auto v = r.number(*t, "objective.", "collision_weight", 0, 1e5)) o.collision_weight = *v;
+      if (const toml::node* n = t->get("v_refs")) {
+        if (!n->is_array()) r.fail("objective.v_refs", "expected a list of speeds [m/s]");
+        o.v_refs = axis_values(r, *n, "objective.v_refs", kVRefMin, kVRefMax);
+      }
     } else {
       r.allow(*t, "objective.", {"type", "trials", "training_seeds"});
     }
@@ -482,6 +494,10 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       r.fail(key, "stop_at_fall = false is not allowed in a campaign (the objectives count the time until a fall)");
     if (c.objective.type == ObjectiveType::walk && c.axis_index("v_ref") < 0 && !c.scenario.v_ref.is_constant())
       r.fail(key, "the walk objective needs a constant v_ref (or a grid.v_ref axis)");
+    if (c.objective.type == ObjectiveType::turning && c.axis_index("h_ref") >= 0)
+      r.fail("grid.h_ref", "the turning objective runs the scenario's h_ref schedule (a grid.h_ref axis would replace it)");
+    if (c.objective.type == ObjectiveType::turning && c.scenario.h_ref.is_constant() && c.scenario.h_ref.default_value == 0)
+      r.fail(key, "the turning objective needs a scenario whose h_ref is not 0 throughout (e.g. the Section 3.3 schedule)");
   } else {
     c.scenario = default_scenario(0.0, 0.0, 1.0);
   }

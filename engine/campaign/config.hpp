@@ -15,7 +15,7 @@
 //                type = "cmaes" (population, iterations, sigma0, start_from_base) or
 //                type = "nlopt" (algorithm, budget, population, iteration_size, initial_step,
 //                failure_cost)
-//   [objective]  type = "walk" | "stand" | "analytic_sphere", trials, and the type's options
+//   [objective]  type = "walk" | "stand" | "turning" | "analytic_sphere", trials, and the type's options
 //   [robustness] foot_friction, contact_stiffness_scale, contact_damping_scale ([lo, hi]),
 //                link_mass_scale, alternate_trials, and [robustness.physics] (walk and stand only)
 #pragma once
@@ -60,7 +60,7 @@ struct JobSpec {
 };
 
 enum class OptimizerType { pso, nlopt, cmaes };
-enum class ObjectiveType { walk, stand, analytic_sphere };
+enum class ObjectiveType { walk, stand, analytic_sphere, turning };
 std::string to_string(ObjectiveType type);
 
 struct OptimizerConfig {
@@ -99,7 +99,7 @@ struct ObjectiveConfig {
   double torso_weight = 0;      // x |mean torso pitch - torso_pitch_ref| [1/rad]
   double torso_pitch_ref = 0;   // [rad]
   double torso_roll_weight = 0; // x mean |torso roll| [1/rad]
-  double collision_weight = 0;  // x leg-leg collisions per simulated second
+  double collision_weight = 0;  // walk, turning: x leg-leg collisions per simulated second
   double heading_weight = 0;    // x |heading change| per simulated second [s/rad]
   // x mean |COM speed towards the new foot - the LIP orbit's| at the touch-downs
   // (EpisodeResult::mean_orbit_speed_error_mps; 1 m/s when none was measured) [s/m]
@@ -122,7 +122,7 @@ struct ObjectiveConfig {
   // x the mean speed-tracking error (EpisodeResult::mean_speed_error_mps: |1 s window speed - v_ref|
   // from 1 s on; 1 m/s when no window was complete) [s/m]
   double speed_weight = 0;
-  // walk only: target speeds the trials cycle through (trial t at v_refs[t % n]; trials a multiple
+  // walk and turning: target speeds the trials cycle through (trial t at v_refs[t % n]; trials a multiple
   // of n), the authors' fitness averaged over a grid of speeds for optimizing the speed laws.
   // Empty: every trial at the job's v_ref (scenario or grid axis).
   std::vector<double> v_refs;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <thread>
 
+#include "engine/metrics/heading.hpp"
 #include "model/robot.hpp"
 
 namespace nw::engine::campaign {
@@ -105,6 +106,12 @@ TrialPhysics draw_trial_physics(const RobustnessConfig& rb, const model::WorldOp
   return tp;
 }
 
+double turning_cost(double fitness_rad, const EpisodeResult& r, const ObjectiveConfig& o) {
+  double c = -fitness_rad;
+  if (r.time_s > 0) c += o.collision_weight * r.leg_collisions / r.time_s;
+  return c;
+}
+
 double stand_cost(const EpisodeResult& r, double max_drift_m, double duration_s) {
   return 1000.0 * (1.0 - time_fraction(r, duration_s)) + 100.0 * max_drift_m;
 }
@@ -148,6 +155,11 @@ JobEvaluator::JobEvaluator(const CampaignConfig& cfg, const JobSpec& job)
     for (double s : starts) {
       sc.options.start_speed_mps = s;
       setups_.push_back(make_setup(sc, cfg.physics));
+      // The turning objective starts the way the base controller declares (its [start], as `walk
+      // --start auto` does) unless the scenario names its own start_state: a walking controller
+      // started from the stance would spend the episode on a start it was never selected for.
+      if (cfg.objective.type == ObjectiveType::turning && !sc.options.start_state_given)
+        apply_declared_start(setups_.back(), controller_.start);
       v_refs_.push_back(v);
     }
   }
@@ -186,6 +198,7 @@ std::vector<CandidateOutcome> JobEvaluator::run_trials(
     double cost = 0;
     bool diverged = false;
     EpisodeResult r;
+    double speed_mps = 0;  // the speed reported for the candidate (turning: the straight-walking speed)
   };
   std::vector<Trial> out(xs.size() * trials);
   std::vector<std::shared_ptr<const model::ControllerSpec>> specs(xs.size());
@@ -228,10 +241,28 @@ std::vector<CandidateOutcome> JobEvaluator::run_trials(
             drift2 = std::max(drift2, (p.x() - x0) * (p.x() - x0) + (p.y() - y0) * (p.y() - y0));
           };
         }
+        metrics::TurningMeter turning;
+        if (obj.type == ObjectiveType::turning) {
+          // one sample per physics step: the time and waist yaw after the step, the h_ref it ran under
+          double t_prev = 0;
+          const auto& command = s.command;
+          s.on_step = [&turning, &t_prev, &command](const model::Robot& robot) {
+            const auto& w = robot.world();
+            const auto R = w.link_pose(model::kWaistBody).R;
+            const auto com = w.com();
+            turning.sample(robot.time(), std::atan2(R(1, 0), R(0, 0)), command ? command(t_prev).h_ref : 0.0, com.x(),
+                           com.y());
+            t_prev = robot.time();
+          };
+        }
         slot->r = run_episode(model::coman(), *spec, s, seed);
         slot->diverged = slot->r.status == EpisodeStatus::Diverged;
+        slot->speed_mps = slot->r.mean_speed_mps;
         if (slot->diverged) {
           slot->cost = kInf;
+        } else if (obj.type == ObjectiveType::turning) {
+          slot->speed_mps = turning.straight_speed_mps();
+          slot->cost = turning_cost(turning.fitness().total_rad, slot->r, obj);
         } else if (obj.type == ObjectiveType::walk) {
           slot->cost = obj.tiered ? tiered_walk_cost(slot->r, v_refs_[speed], s.duration_s, obj)
                                   : walk_cost(slot->r, v_refs_[speed], s.duration_s, obj);
@@ -255,7 +286,7 @@ std::vector<CandidateOutcome> JobEvaluator::run_trials(
       c.sim_s += tr.r.time_s;
       c.time_s += tr.r.time_s;
       c.distance_m += tr.r.distance_m;
-      c.mean_speed_mps += tr.r.mean_speed_mps;
+      c.mean_speed_mps += tr.speed_mps;
       if (!tr.diverged && tr.r.status == EpisodeStatus::Ok && !tr.r.fell) ++c.completed;
     }
     c.failed = c.diverged > 0;

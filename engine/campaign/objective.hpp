@@ -10,6 +10,11 @@
 //                    v = mean_speed_mps
 //   stand: 1000 (1 - t / T) + 100 D, D = largest horizontal distance of the waist from its
 //          position after the first step [m]
+//   turning (Section 3.3): -F + collision_weight x leg collisions / t, F the turning fitness [rad]
+//          (engine/metrics/heading.hpp: the heading increments while h_ref != 0, signed in the
+//          commanded direction, measured online by TurningMeter up to the fall); the candidate's
+//          reported speed (mean_speed_mps, final.csv best_mean_speed_mps) is its straight-walking
+//          speed before the first turn (TurningMeter::straight_speed_mps)
 //   analytic_sphere (a test objective, no robot): sum_i (x01_i - centre)^2 + noise u(seed),
 //          u uniform in [0, 1) from the episode seed; a failure if x01_0 >= fail_threshold
 // A candidate's cost is the mean over its trials; a candidate with a diverged episode (NaN,
@@ -33,6 +38,7 @@ double walk_cost(const EpisodeResult& r, double v_ref, double duration_s);
 // With the [objective] penalties (assist effort, torso pitch and roll, collision rate) added.
 double walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const ObjectiveConfig& o);
 double stand_cost(const EpisodeResult& r, double max_drift_m, double duration_s);
+double turning_cost(double fitness_rad, const EpisodeResult& r, const ObjectiveConfig& o);
 double sphere_cost(const optim::Point& x01, const ObjectiveConfig& o, std::uint64_t seed, bool* failed);
 
 // The episode setup of a scenario under the campaign's physics.

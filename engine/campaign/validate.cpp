@@ -35,7 +35,8 @@ std::vector<JobValidation> validate_campaign(const std::string& dir, const Valid
     if (j >= cfg.jobs.size())
       throw CampaignError(fmt::format("validate: --job {} is out of range (the campaign has jobs 0 to {})", j,
                                       cfg.jobs.size() - 1));
-  if (cfg.objective.type == ObjectiveType::walk && o.trials % cfg.objective.conditions() != 0)
+  if ((cfg.objective.type == ObjectiveType::walk || cfg.objective.type == ObjectiveType::turning) &&
+      o.trials % cfg.objective.conditions() != 0)
     throw CampaignError(fmt::format("validate: --trials {} must be a multiple of the {} conditions of [objective] "
                                     "v_refs x start_speeds (so that every candidate is scored on every one equally)",
                                     o.trials, cfg.objective.conditions()));

@@ -107,4 +107,32 @@ TurningFitness turning_fitness(const std::vector<double>& t, const std::vector<d
   return f;
 }
 
+void TurningMeter::sample(double t_s, double yaw_rad, double h_ref, double com_x_m, double com_y_m) {
+  t_.push_back(t_s);
+  yaw_.push_back(yaw_rad);
+  h_.push_back(h_ref);
+  xy_.push_back({com_x_m, com_y_m});
+}
+
+TurningFitness TurningMeter::fitness() const {
+  if (t_.size() < 2) return {};
+  return turning_fitness(t_, heading_from_yaw(yaw_), h_);
+}
+
+double TurningMeter::straight_speed_mps() const {
+  if (t_.empty()) return 0.0;
+  std::size_t end = t_.size() - 1;  // the last sample of the first straight period
+  for (std::size_t i = 0; i < h_.size(); ++i)
+    if (h_[i] != 0.0) {
+      end = i;
+      break;
+    }
+  const double t0 = t_[end];
+  std::size_t begin = 0;
+  while (begin < end && t_[begin] < 0.2 * t0) ++begin;
+  if (end <= begin || !(t_[end] > t_[begin])) return 0.0;
+  const double d = std::hypot(xy_[end][0] - xy_[begin][0], xy_[end][1] - xy_[begin][1]);
+  return d / (t_[end] - t_[begin]);
+}
+
 }  // namespace nw::engine::metrics

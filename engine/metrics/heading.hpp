@@ -63,4 +63,25 @@ struct TurningFitness {
 TurningFitness turning_fitness(const std::vector<double>& t, const std::vector<double>& heading,
                                const std::vector<double>& h_ref);
 
+// The turning fitness measured during an episode, without a recording (the campaign's turning
+// objective). Fed one sample per physics step in the recorder's convention: the time and waist yaw
+// after the step, the h_ref the step ran under and the COM's horizontal position. result() applies
+// turning_fitness() to exactly these samples, so it equals the offline metric on a recording of
+// the same episode at the physics rate (up to the recorder's 6-decimal rounding).
+// It also measures the straight-walking speed the walker had before the first turn: the horizontal
+// COM chord over the last 80 % of the first h_ref == 0 period, [0.2 T0, T0] with T0 the first time
+// h_ref != 0 (the episode's end if it never turns or falls before), divided by its duration; 0 when
+// that window holds fewer than two samples.
+class TurningMeter {
+ public:
+  void sample(double t_s, double yaw_rad, double h_ref, double com_x_m, double com_y_m);
+  TurningFitness fitness() const;
+  double straight_speed_mps() const;
+  std::size_t samples() const { return t_.size(); }
+
+ private:
+  std::vector<double> t_, yaw_, h_;
+  std::vector<std::array<double, 2>> xy_;
+};
+
 }  // namespace nw::engine::metrics
