@@ -13,7 +13,7 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <toml++/toml.hpp>
+#include <toml++/toml.h>
 
 #include "engine/campaign/checkpoint.hpp"
 #include "engine/campaign/config.hpp"
@@ -435,7 +435,7 @@ SweepConfig load_sweep_config(const std::string& path) {
     if (const auto* n = t->get("time_walked_from_s"))
       c.time_walked_from_s = number(*n, src, "measure.time_walked_from_s", 0, T);
     if (const auto* n = t->get("sample_rate_hz"))
-      c.sample_rate_hz = number(*n, src, "measure.sample_rate_hz", 1, 1.0 / c.physics.dt_s);
+      c.sample_rate_hz = number(*n, src, "measure.sample_rate_hz", 1, 1.0 / c.physics.dt);
   }
   // [grid]
   if (const auto* t = table("grid", false)) {

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "engine/controller_file.hpp"
+#include "engine/episode.hpp"
 #include "engine/scenario.hpp"
 #include "model/ode_world.hpp"
 

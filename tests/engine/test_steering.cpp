@@ -148,7 +148,7 @@ TEST(TurningObjective, OnlineEqualsOfflineOnARealEpisode) {
   };
   const std::string csv = (d / "episode.csv").string();
   {
-    Recorder rec(csv, 1.0 / s.robot.world.dt_s);
+    Recorder rec(csv, 1.0 / s.robot.world.dt);
     (void)run_episode(model::coman(), *spec, s, 7, &rec);
   }
   metrics::GaitTrace tr = metrics::read_trace_csv(csv);
