@@ -80,7 +80,32 @@ const ControllerType& controller_type(const std::string& name) {
   throw ConfigError("unknown controller type '" + name + "' (allowed: " + join(names) + ")");
 }
 
+namespace {
+// A file written by to_toml() that lost its end: its last non-blank line is not the end marker.
+bool cut_short(const std::string& text) {
+  if (text.rfind(kControllerFileHeader, 0) != 0) return false;  // not ours (or older): nothing to check
+  const auto last = text.find_last_not_of(" \t\r\n");
+  if (last == std::string::npos) return true;
+  const auto line_start = text.rfind('\n', last);
+  const std::string line = text.substr(line_start == std::string::npos ? 0 : line_start + 1, last + 1 -
+                                                                                       (line_start == std::string::npos ? 0 : line_start + 1));
+  return line != kControllerFileEnd;
+}
+}  // namespace
+
+std::vector<std::string> unlisted_params(const ControllerConfig& cfg) {
+  const std::set<std::string> listed(cfg.listed.begin(), cfg.listed.end());
+  std::vector<std::string> out;
+  for (const auto& d : cfg.params.defs())
+    if (!listed.count(d.name)) out.push_back(d.name);
+  return out;
+}
+
 ControllerConfig parse_controller_config(const std::string& text, const std::string& file) {
+  if (cut_short(text))
+    throw ConfigError(fmt::format("{}: truncated: it was written by neurowalk but does not end with the line \"{}\" "
+                                  "(the file was cut short; write it again)",
+                                  file, kControllerFileEnd));
   toml::table root;
   try {
     root = toml::parse(text, file);
@@ -110,6 +135,7 @@ ControllerConfig parse_controller_config(const std::string& text, const std::str
     flatten(*p, "", file, values);
   }
   apply_params(cfg, values, file);
+  for (const auto& [name, v] : values) cfg.listed.push_back(name);
   if (root.contains("start")) {
     const auto* st = root["start"].as_table();
     if (!st) fail(file, "start", "expected a table");
@@ -158,7 +184,7 @@ void apply_params(ControllerConfig& cfg, const std::map<std::string, double>& va
 
 ControllerConfig load_controller_config(const std::string& name_or_path) {
   for (const auto& t : controller_types())
-    if (t.name == name_or_path) return ControllerConfig{t.name, t.doc, t.registry(), {}, {}};
+    if (t.name == name_or_path) return ControllerConfig{t.name, t.doc, t.registry(), {}, {}, {}};
   const std::string& file = name_or_path;
   if (!std::filesystem::is_regular_file(file)) {
     std::set<std::string> names;
@@ -181,7 +207,7 @@ std::unique_ptr<model::ControllerSpec> load_controller(const std::string& name_o
 }
 
 std::string to_toml(const ControllerConfig& cfg) {
-  std::string s = "[controller]\n";
+  std::string s = std::string(kControllerFileHeader) + "\n[controller]\n";
   s += "type = \"" + cfg.type + "\"\n";
   if (!cfg.description.empty()) {
     toml::table t;
@@ -202,6 +228,9 @@ std::string to_toml(const ControllerConfig& cfg) {
     s += '\n';
     s += physics_table_toml(cfg.physics.world);
   }
+  s += '\n';
+  s += kControllerFileEnd;
+  s += '\n';
   return s;
 }
 

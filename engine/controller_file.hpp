@@ -18,6 +18,13 @@
 //
 // Loading rejects unknown keys, unknown parameter names, non-numbers, NaN and out-of-range values,
 // naming the file, the key and the allowed range.
+//
+// Files written by to_toml() (exports, `controller dump`) begin with the line kControllerFileHeader
+// and end with the line kControllerFileEnd (TOML comments): a file that begins with the header but
+// lacks the end line was cut short, and loading it fails. Files without the header (hand-written
+// ones, and those written before the markers existed) load as before. Parameters a file does not
+// list take their registered defaults; ControllerConfig::listed says which ones it listed
+// (`controller check --complete` fails on the others).
 #pragma once
 
 #include <functional>
@@ -60,7 +67,15 @@ struct ControllerConfig {
   model::ParamSet params;     // the type's registered parameters with their current values
   ControllerStart start;      // [start]; the default (stance) is not written
   ControllerPhysics physics;  // [physics]; written only when declared
+  std::vector<std::string> listed;  // parsed from a file: the parameters it lists (the others are defaults)
 };
+
+inline constexpr const char* kControllerFileHeader =
+    "# neurowalk controller file (it ends with the line \"# end of controller file\"; without it, it was cut short)";
+inline constexpr const char* kControllerFileEnd = "# end of controller file";
+
+// The registered parameters of cfg's type that its file did not list (they took their defaults).
+std::vector<std::string> unlisted_params(const ControllerConfig& cfg);
 
 // A controller type known to the engine: its registered parameters and a factory.
 struct ControllerType {

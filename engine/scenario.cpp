@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <numbers>
@@ -521,6 +522,9 @@ Scenario scenario_from_flat_table(const toml::table& t, const std::string& sourc
 }
 
 Scenario load_scenario(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ScenarioError(fmt::format("{}: is a directory, not a scenario file", path));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(fmt::format("{}: cannot open scenario file", path));
   std::ostringstream ss;

@@ -86,6 +86,8 @@ std::string join(const std::set<std::string>& s) {
 }
 
 std::string read_text(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw CampaignError(fmt::format("{}: is a directory, not a {}", path, what));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CampaignError(fmt::format("{}: cannot open {}", path, what));
   std::ostringstream ss;

@@ -4,20 +4,25 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <sstream>
 #include <thread>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
 
 #include "engine/campaign/checkpoint.hpp"
+#include "engine/campaign/lock.hpp"
 #include "engine/campaign/objective.hpp"
 #include "engine/farm.hpp"
 #include "optim/csv.hpp"
@@ -46,6 +51,12 @@ std::string job_file(const std::string& dir, std::size_t id) {
 
 // shortest round-trip decimal; "inf", "-inf", "nan"
 std::string num(double v) { return fmt::format("{}", v); }
+
+// h:mm:ss
+std::string clock_text(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  return fmt::format("{}:{:02d}:{:02d}", s / 3600, (s / 60) % 60, s % 60);
+}
 
 nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -192,6 +203,7 @@ std::unique_ptr<optim::BatchOptimizer> job_optimizer(const CampaignConfig& cfg, 
 struct LoadedJob {
   JobState state;
   bool current_good = false;  // the current checkpoint file is good (rotate it into .prev)
+  std::string source;         // the checkpoint file read ("" = none)
 };
 
 LoadedJob load_job(const std::string& dir, std::size_t id, const Meta& meta, bool force, std::ostream& msg) {
@@ -217,6 +229,7 @@ LoadedJob load_job(const std::string& dir, std::size_t id, const Meta& meta, boo
     throw CampaignError(fmt::format("{}: written with config hash {}, the campaign has {} (use --force)", loaded->path,
                                     out.state.config_hash, meta.config_hash));
   out.current_good = loaded->current_good;
+  out.source = loaded->path;
   return out;
 }
 
@@ -276,9 +289,17 @@ class Run {
     std::size_t concurrent = opt_.concurrent_jobs ? opt_.concurrent_jobs : cfg_.concurrent_jobs;
     if (concurrent == 0) concurrent = std::max<std::size_t>(2, 2 * farm_.threads());
     concurrent = std::clamp<std::size_t>(concurrent, 1, jobs_.size());
+    std::thread ticker;
+    if (opt_.progress_interval_s > 0) ticker = std::thread([this] { tick(); });
     std::vector<std::thread> drivers;
     for (std::size_t i = 0; i < concurrent; ++i) drivers.emplace_back([this] { drive(); });
     for (auto& t : drivers) t.join();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      finished_ = true;
+    }
+    tick_cv_.notify_all();
+    if (ticker.joinable()) ticker.join();
     if (opt_.progress) std::cerr << "\n";
 
     RunSummary s;
@@ -289,7 +310,8 @@ class Run {
     }
     s.errors = errors_.size();
     s.error_messages = errors_;
-    s.stopped = stop_.load();
+    s.interrupted_by = interrupted();
+    s.stopped = stop_.load() || s.interrupted_by != 0;
     s.iterations = iterations_done_;
     s.episodes = episodes_;
     s.sim_s = sim_s_;
@@ -298,9 +320,21 @@ class Run {
   }
 
  private:
+  // the signal that interrupts the run (0 = none)
+  int interrupted() const { return opt_.interrupt ? opt_.interrupt->load() : 0; }
+  // no new iteration: the stop hook fired or a signal came
+  bool halted() const { return stop_ || interrupted() != 0; }
+
+  // Plain progress lines (for logs: nohup, batch systems), one per interval until the run ends.
+  void tick() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const auto interval = std::chrono::duration<double>(opt_.progress_interval_s);
+    while (!tick_cv_.wait_for(lock, interval, [this] { return finished_; })) msg_ << progress_text() << "\n" << std::flush;
+  }
+
   void drive() {
     for (;;) {
-      if (stop_) return;
+      if (halted()) return;
       const std::size_t idx = next_.fetch_add(1);
       if (idx >= jobs_.size()) return;
       LoadedJob& lj = jobs_[idx];
@@ -367,6 +401,7 @@ class Run {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       ++iterations_done_;
+      last_checkpoint_ = Clock::now();
       episodes_ += episodes;
       sim_s_ += sim;
       nlohmann::json j = {{"job", st.job}, {"iteration", row.iteration}, {"status", st.status},
@@ -385,20 +420,20 @@ class Run {
     if (all_failed) throw JobFailed{};
   }
 
-  void progress_line() {
+  // One progress line (mutex_ held): this run's job iterations done / to do, rate, ETA.
+  std::string progress_text() const {
     const double el = seconds_since(t0_);
     std::string eta = "?";
-    if (iterations_done_ > 0 && total_iterations_ >= iterations_done_) {
-      const double rem = el / static_cast<double>(iterations_done_) * static_cast<double>(total_iterations_ - iterations_done_);
-      const long s = std::lround(rem);
-      eta = fmt::format("{}:{:02d}:{:02d}", s / 3600, (s / 60) % 60, s % 60);
-    }
-    std::cerr << fmt::format("\r\x1b[Kcampaign {}: {}/{} job iterations, {} episodes, {:.0f} sim s ({:.1f} sim s per wall s), "
-                             "elapsed {:.0f} s, ETA {}",
-                             cfg_.name, iterations_done_, total_iterations_, episodes_, sim_s_,
-                             el > 0 ? sim_s_ / el : 0.0, el, eta)
-              << std::flush;
+    if (iterations_done_ > 0 && total_iterations_ >= iterations_done_)
+      eta = clock_text(el / static_cast<double>(iterations_done_) * static_cast<double>(total_iterations_ - iterations_done_));
+    const std::string last = checkpoints_ > 0 ? clock_text(seconds_since(last_checkpoint_)) + " ago" : "none yet";
+    return fmt::format("campaign {}: {}/{} job iterations, {} episodes, {:.0f} sim s ({:.1f} sim s per wall s, "
+                       "{:.2f} iterations per min), elapsed {}, ETA {}, last checkpoint {}",
+                       cfg_.name, iterations_done_, total_iterations_, episodes_, sim_s_, el > 0 ? sim_s_ / el : 0.0,
+                       el > 0 ? 60.0 * static_cast<double>(iterations_done_) / el : 0.0, clock_text(el), eta, last);
   }
+
+  void progress_line() { std::cerr << "\r\x1b[K" << progress_text() << std::flush; }
 
   void run_batch(LoadedJob& lj) {
     JobState& st = lj.state;
@@ -409,7 +444,7 @@ class Run {
     const bool averaged = cfg_.optimizer.type == OptimizerType::pso && cfg_.optimizer.pso.reevaluate > 0;
     while (!opt->done()) {
       st.status = "running";
-      if (stop_) throw Stopped{};
+      if (halted()) throw Stopped{};
       const auto t0 = Clock::now();
       const std::vector<optim::Point> xs = opt->ask();
       const std::size_t it = opt->iteration();
@@ -470,7 +505,7 @@ class Run {
       finish_iteration(lj, row, o, wall, final);
     };
     const optim::Objective objective = [&](const optim::Point& x) {
-      if (stop_) throw Stopped{};
+      if (halted()) throw Stopped{};
       const std::size_t k = st.nlopt_log.size();
       last = ev.evaluate(farm_, {x}, k / block, k % block).front();
       return last.cost;
@@ -513,6 +548,9 @@ class Run {
   std::atomic<std::size_t> checkpoints_{0};
   std::atomic<bool> stop_{false};
   std::mutex mutex_;  // guards the log, the messages, the progress line and the counters below
+  std::condition_variable tick_cv_;
+  bool finished_ = false;
+  Clock::time_point last_checkpoint_;
   std::ofstream log_;
   std::vector<std::string> errors_;
   std::size_t iterations_done_ = 0, total_iterations_ = 0, episodes_ = 0;
@@ -521,6 +559,13 @@ class Run {
 };
 
 std::ostream& messages_of(const RunOptions& o) { return o.messages ? *o.messages : std::cerr; }
+
+// Job iterations already checkpointed (for the lock record: status measures this run's rate).
+std::size_t iterations_of(const std::vector<LoadedJob>& jobs) {
+  std::size_t n = 0;
+  for (const auto& j : jobs) n += j.state.iterations;
+  return n;
+}
 
 }  // namespace
 
@@ -606,26 +651,40 @@ JobState JobState::from_json(const nlohmann::json& j) {
 
 // ---- commands ------------------------------------------------------------------------------------
 
-RunSummary run_campaign(const std::string& config_path, const std::string& dir, const RunOptions& options) {
-  std::ostream& msg = messages_of(options);
-  const CampaignConfig cfg = load_campaign_config(config_path);
+namespace {
+
+// Whether DIR may receive a new campaign: it does not exist, or holds only what a run stopped
+// before campaign.json was complete leaves (campaign.json.tmp, an empty checkpoints/, the lock).
+void check_new_campaign_dir(const std::string& dir) {
   std::error_code ec;
   if (fs::exists(fs::path(dir) / "campaign.json", ec))
     throw CampaignError(dir + ": already holds a campaign; continue it with `neurowalk campaign resume " + dir + "`");
-  if (fs::exists(dir, ec)) {
-    // Only what a run killed before campaign.json was complete leaves behind may be there.
-    bool empty_enough = fs::is_directory(dir, ec);
-    if (empty_enough)
-      for (const auto& e : fs::directory_iterator(dir)) {
-        const std::string n = e.path().filename().string();
-        if (!(n == "campaign.json.tmp" || (n == "checkpoints" && e.is_directory() && fs::is_empty(e.path()))))
-          empty_enough = false;
-      }
-    if (!empty_enough)
-      throw CampaignError(dir + ": exists and is not an empty directory; refusing to write a campaign into it");
-  }
+  if (!fs::exists(dir, ec)) return;
+  bool empty_enough = fs::is_directory(dir, ec);
+  if (empty_enough)
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string n = e.path().filename().string();
+      if (!(n == "campaign.json.tmp" || n == "campaign.lock" ||
+            (n == "checkpoints" && e.is_directory() && fs::is_empty(e.path()))))
+        empty_enough = false;
+    }
+  if (!empty_enough)
+    throw CampaignError(dir + ": exists and is not an empty directory; refusing to write a campaign into it");
+}
+
+void export_locked(const std::string& dir, const ResumeOptions& ro, std::ostream& msg, const ExportOptions& eo);
+
+}  // namespace
+
+RunSummary run_campaign(const std::string& config_path, const std::string& dir, const RunOptions& options) {
+  std::ostream& msg = messages_of(options);
+  const CampaignConfig cfg = load_campaign_config(config_path);
+  check_new_campaign_dir(dir);  // before anything is created in DIR
+  std::error_code ec;
   fs::create_directories(fs::path(dir) / "checkpoints", ec);
   if (ec) throw CampaignError(dir + ": cannot create: " + ec.message());
+  const CampaignLock lock(dir, "run", 0, &msg);
+  check_new_campaign_dir(dir);  // again: another run may have started it before we got the lock
   Meta meta;
   meta.name = cfg.name;
   meta.config_path = stored_config_path(config_path, dir);
@@ -639,29 +698,35 @@ RunSummary run_campaign(const std::string& config_path, const std::string& dir, 
   for (std::size_t i = 0; i < jobs.size(); ++i) jobs[i].state.job = i;
   Run run(cfg, dir, meta, options, msg);
   RunSummary s = run.go(std::move(jobs));
-  if (!s.stopped) export_campaign(dir, {}, &msg);
+  if (!s.stopped) export_locked(dir, {}, msg, {});
   return s;
 }
 
 RunSummary resume_campaign(const std::string& dir, const RunOptions& options, const ResumeOptions& ro) {
   std::ostream& msg = messages_of(options);
-  Meta meta = Meta::load(dir);
+  Meta meta = Meta::load(dir);  // a clear error on a folder that is no campaign, before any write
+  CampaignLock lock(dir, "resume", 0, &msg);
+  meta = Meta::load(dir);  // as it is now that no other process can change it
   const CampaignConfig cfg = load_checked_config(dir, meta, ro, msg, true);
   std::vector<LoadedJob> jobs;
   jobs.reserve(cfg.jobs.size());
   for (std::size_t i = 0; i < cfg.jobs.size(); ++i) jobs.push_back(load_job(dir, i, meta, ro.force, msg));
+  lock.set_iterations_at_start(iterations_of(jobs));
   Run run(cfg, dir, meta, options, msg);
   RunSummary s = run.go(std::move(jobs));
-  if (!s.stopped) export_campaign(dir, ro, &msg);
+  if (!s.stopped) export_locked(dir, ro, msg, {});
   return s;
 }
 
 CampaignSnapshot load_campaign(const std::string& dir, const ResumeOptions& ro, std::ostream* messages) {
   std::ostream& msg = messages ? *messages : std::cerr;
   Meta meta = Meta::load(dir);
-  CampaignSnapshot snap{load_checked_config(dir, meta, ro, msg, false), {}};
-  for (std::size_t i = 0; i < snap.cfg.jobs.size(); ++i)
-    snap.states.push_back(load_job(dir, i, meta, ro.force, msg).state);
+  CampaignSnapshot snap{load_checked_config(dir, meta, ro, msg, false), {}, {}};
+  for (std::size_t i = 0; i < snap.cfg.jobs.size(); ++i) {
+    LoadedJob lj = load_job(dir, i, meta, ro.force, msg);
+    snap.states.push_back(std::move(lj.state));
+    snap.sources.push_back(lj.source);
+  }
   return snap;
 }
 
@@ -701,8 +766,50 @@ std::vector<TrainedCandidate> job_candidates(const CampaignConfig& cfg, const Jo
   return distinct;
 }
 
-void export_campaign(const std::string& dir, const ResumeOptions& ro, std::ostream* messages) {
-  std::ostream& msg = messages ? *messages : std::cerr;
+namespace {
+
+// A job's progress in an existing final.csv.
+struct TableProgress {
+  std::size_t iterations = 0, evaluations = 0;
+  std::string status;
+};
+
+// job -> its progress in the final.csv at `path`; empty if there is none or it cannot be read (a
+// table of another shape is replaced like a missing one: its .prev keeps it).
+std::map<std::size_t, TableProgress> table_progress(const fs::path& path) {
+  std::map<std::size_t, TableProgress> out;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return out;
+  try {
+    const optim::CsvTable t = optim::read_csv_file(path.string());
+    const std::size_t cj = t.column("job"), ci = t.column("iterations"), ce = t.column("evaluations"),
+                      cs = t.column("status");
+    for (const auto& row : t.rows) {
+      const auto j = optim::parse_csv_number(row[cj]), i = optim::parse_csv_number(row[ci]),
+                 e = optim::parse_csv_number(row[ce]);
+      if (!j || !i || !e || *j < 0 || *i < 0 || *e < 0) continue;
+      out[static_cast<std::size_t>(*j)] = {static_cast<std::size_t>(*i), static_cast<std::size_t>(*e), row[cs]};
+    }
+  } catch (const std::exception&) {
+    out.clear();
+  }
+  return out;
+}
+
+// Writes a table, keeping a different earlier content as PATH.prev first.
+void replace_table(const fs::path& path, const std::string& text) {
+  std::error_code ec;
+  if (fs::exists(path, ec)) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream old;
+    old << in.rdbuf();
+    if (old.str() == text) return;
+    write_text_atomic(path.string() + ".prev", old.str());
+  }
+  write_text_atomic(path.string(), text);
+}
+
+void export_locked(const std::string& dir, const ResumeOptions& ro, std::ostream& msg, const ExportOptions& eo) {
   const CampaignSnapshot snap = load_campaign(dir, ro, &msg);
   const CampaignConfig& cfg = snap.cfg;
   const std::vector<JobState>& states = snap.states;
@@ -717,7 +824,7 @@ void export_campaign(const std::string& dir, const ResumeOptions& ro, std::ostre
   std::string hist = "job,iteration,best_cost,iteration_best_cost,mean_cost,median_cost,evaluations,failures,"
                      "diverged_episodes\n";
   std::string timing = "job,status,wall_time_s,episodes,simulated_time_s,simulated_s_per_wall_s\n";
-  fs::create_directories(fs::path(dir) / "best");
+  std::vector<std::pair<std::string, ControllerConfig>> best;
   for (const JobState& st : states) {
     const JobSpec& job = cfg.jobs[st.job];
     fin += std::to_string(st.job);
@@ -746,25 +853,96 @@ void export_campaign(const std::string& dir, const ResumeOptions& ro, std::ostre
       ControllerConfig c = ev.controller_for(st.best_x);
       c.description = fmt::format("campaign {} job {}: best cost {} after {} evaluations", cfg.name, st.job,
                                   num(st.best_cost), st.evaluations);
-      save_controller_config((fs::path(dir) / "best" / fmt::format("job_{}.toml", st.job)).string(), c);
+      best.emplace_back((fs::path(dir) / "best" / fmt::format("job_{}.toml", st.job)).string(), std::move(c));
     }
   }
-  write_text_atomic((fs::path(dir) / "final.csv").string(), fin);
-  write_text_atomic((fs::path(dir) / "history.csv").string(), hist);
+  // Never replace a table with an older state without being told to: a job behind the final.csv
+  // in place means its checkpoint was lost or damaged (the good table is all that is left of it).
+  const fs::path final_path = fs::path(dir) / "final.csv";
+  const auto old = table_progress(final_path);
+  std::vector<std::string> behind;
+  for (const JobState& st : states) {
+    const auto it = old.find(st.job);
+    if (it == old.end()) continue;
+    const TableProgress& o = it->second;
+    if (st.iterations < o.iterations || (st.iterations == o.iterations && st.evaluations < o.evaluations)) {
+      const std::string& src = snap.sources[st.job];
+      behind.push_back(fmt::format("job {}: {} gives {} iterations and {} evaluations ({}), the table has {} and {} ({})",
+                                   st.job, src.empty() ? job_file(dir, st.job) + " is missing, which" : src,
+                                   st.iterations, st.evaluations, st.status, o.iterations, o.evaluations, o.status));
+    }
+  }
+  if (!behind.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < behind.size() && i < 5; ++i) list += (i ? "; " : "") + behind[i];
+    if (behind.size() > 5) list += fmt::format("; and {} more job(s)", behind.size() - 5);
+    if (!eo.replace_older)
+      throw CampaignError(fmt::format(
+          "{}: refusing to replace it with older tables: {}. The checkpoints are behind the exported "
+          "tables (lost or damaged); use --force to write them anyway (the current final.csv and history.csv "
+          "are then kept as final.csv.prev and history.csv.prev)",
+          final_path.string(), list));
+    msg << fmt::format("campaign: warning: {}: replacing it with older tables (--force): {}; the previous tables "
+                       "are kept as final.csv.prev and history.csv.prev\n",
+                       final_path.string(), list);
+  }
+  fs::create_directories(fs::path(dir) / "best");
+  for (const auto& [path, c] : best) save_controller_config(path, c);
+  replace_table(final_path, fin);
+  replace_table(fs::path(dir) / "history.csv", hist);
   write_text_atomic((fs::path(dir) / "timing.csv").string(), timing);
 }
 
+}  // namespace
+
+void export_campaign(const std::string& dir, const ResumeOptions& ro, std::ostream* messages, const ExportOptions& eo) {
+  std::ostream& msg = messages ? *messages : std::cerr;
+  (void)Meta::load(dir);  // a clear error on a folder that is no campaign, before any write
+  const CampaignLock lock(dir, "export", 0, &msg);
+  export_locked(dir, ro, msg, eo);
+}
+
+namespace {
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// A file's modification time [s since the epoch]; 0 if it has none.
+double mtime_unix(const std::string& path) {
+  struct stat sb {};
+  if (::stat(path.c_str(), &sb) != 0) return 0;
+  return static_cast<double>(sb.st_mtim.tv_sec) + 1e-9 * static_cast<double>(sb.st_mtim.tv_nsec);
+}
+
+// UTC, ISO 8601
+std::string iso_time(double unix_s) {
+  const std::time_t t = static_cast<std::time_t>(unix_s);
+  std::tm tm{};
+  ::gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+nlohmann::json time_or_null(double unix_s) { return unix_s > 0 ? nlohmann::json(iso_time(unix_s)) : nlohmann::json(nullptr); }
+
+}  // namespace
+
 nlohmann::json campaign_status(const std::string& dir) {
   const Meta meta = Meta::load(dir);
+  const LockState lock = probe_campaign_lock(dir);
+  const double now = unix_now();
   nlohmann::json jobs = nlohmann::json::array();
-  std::size_t done = 0, failed = 0, running = 0, pending = 0, iterations = 0;
-  std::ostringstream sink;
+  std::size_t done = 0, failed = 0, running = 0, pending = 0, iterations = 0, episodes = 0;
+  double sim_s = 0, wall_s = 0, last_checkpoint = 0;
   for (std::size_t i = 0; i < meta.jobs; ++i) {
     std::vector<std::string> msgs;
     auto loaded = load_checked_json(job_file(dir, i), &msgs);
     JobState st;
     st.job = i;
     std::string note;
+    double ckpt_time = 0;
     if (loaded) {
       try {
         st = JobState::from_json(loaded->body);
@@ -772,6 +950,7 @@ nlohmann::json campaign_status(const std::string& dir) {
         note = e.what();
       }
       if (!loaded->current_good) note = "using " + loaded->path;
+      ckpt_time = mtime_unix(loaded->path);
     }
     if (!msgs.empty() && note.empty()) note = msgs.front();
     done += st.status == "done";
@@ -779,30 +958,81 @@ nlohmann::json campaign_status(const std::string& dir) {
     running += st.status == "running";
     pending += st.status == "pending";
     iterations += st.iterations;
+    episodes += st.episodes;
+    sim_s += st.sim_s;
+    wall_s += st.wall_s;
+    last_checkpoint = std::max(last_checkpoint, ckpt_time);
+    const bool over = st.status == "done" || st.status == "failed";
+    const std::size_t left = over ? 0 : meta.iterations_per_job - std::min(meta.iterations_per_job, st.iterations);
+    // a job's own pace: its wall time per iteration (it shares the machine with the other jobs)
+    const double per_it = st.iterations > 0 ? st.wall_s / static_cast<double>(st.iterations) : 0;
     nlohmann::json j = {{"job", i},
                         {"status", st.status},
+                        {"active", lock.held && st.status == "running"},
                         {"iterations", st.iterations},
                         {"max_iterations", meta.iterations_per_job},
                         {"evaluations", st.evaluations},
                         {"episodes", st.episodes},
                         {"failures", st.failures},
+                        {"simulated_s", st.sim_s},
+                        {"wall_s", st.wall_s},
+                        {"simulated_s_per_wall_s", st.wall_s > 0 ? st.sim_s / st.wall_s : 0.0},
+                        {"iterations_per_hour", st.wall_s > 0 ? 3600.0 * static_cast<double>(st.iterations) / st.wall_s : 0.0},
+                        {"eta_s", over ? nlohmann::json(0.0) : per_it > 0 ? nlohmann::json(per_it * static_cast<double>(left))
+                                                                           : nlohmann::json(nullptr)},
+                        {"last_checkpoint", time_or_null(ckpt_time)},
                         {"best_cost", json_number(st.best_cost)},
                         {"message", st.message}};
     if (!note.empty()) j["checkpoint_note"] = note;
     jobs.push_back(j);
   }
+  const std::size_t total = meta.jobs * meta.iterations_per_job;
+  const bool complete = done + failed == meta.jobs;
+  // the state of the campaign as a whole: only a live lock holder makes it "running"
+  std::string state = complete ? "complete" : lock.held ? "running" : iterations == 0 && running == 0 ? "not started" : "stopped";
+  if (lock.held && lock.holder && lock.holder->command == "export") state = complete ? "complete" : "exporting";
+  nlohmann::json lk = {{"held", lock.held}};
+  nlohmann::json elapsed = nullptr, rate = nullptr, eta = nullptr;
+  if (lock.holder) {
+    lk["pid"] = lock.holder->pid;
+    lk["host"] = lock.holder->host;
+    lk["command"] = lock.holder->command;
+    lk["started"] = time_or_null(lock.holder->started_unix);
+    if (lock.held && lock.holder->started_unix > 0) {
+      const double el = now - lock.holder->started_unix;
+      const std::size_t since = iterations - std::min(iterations, lock.holder->iterations_at_start);
+      elapsed = el;
+      if (el > 0) rate = 3600.0 * static_cast<double>(since) / el;
+      if (since > 0 && !complete) {
+        std::size_t left = 0;
+        for (const auto& j : jobs)
+          if (j["status"] != "done" && j["status"] != "failed")
+            left += meta.iterations_per_job - std::min(meta.iterations_per_job, j["iterations"].get<std::size_t>());
+        eta = el / static_cast<double>(since) * static_cast<double>(left);
+      }
+    }
+  }
   return {{"dir", dir},
           {"name", meta.name},
           {"config_path", resolved_config_path(meta, dir)},
           {"config_hash", meta.config_hash},
+          {"state", state},
+          {"lock", lk},
           {"jobs", meta.jobs},
           {"done", done},
           {"failed", failed},
           {"running", running},
           {"pending", pending},
           {"iterations_done", iterations},
-          {"iterations_total", meta.jobs * meta.iterations_per_job},
-          {"complete", done + failed == meta.jobs},
+          {"iterations_total", total},
+          {"episodes", episodes},
+          {"simulated_s", sim_s},
+          {"job_wall_s", wall_s},
+          {"elapsed_s", elapsed},
+          {"iterations_per_hour", rate},
+          {"eta_s", complete ? nlohmann::json(0.0) : eta},
+          {"last_checkpoint", time_or_null(last_checkpoint)},
+          {"complete", complete},
           {"job_list", jobs}};
 }
 

@@ -11,6 +11,7 @@
 //   best/job_<id>.toml     the best controller of each job (neurowalk walk --controller ...)
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -64,8 +65,13 @@ struct JobState {
 struct RunOptions {
   std::size_t threads = 0;          // farm threads; 0 = all hardware threads
   std::size_t concurrent_jobs = 0;  // 0 = the config's, else automatic
-  bool progress = false;            // a progress line with ETA on stderr
+  bool progress = false;            // a progress line with ETA on stderr, redrawn (a terminal's)
+  double progress_interval_s = 0;   // > 0: also a plain progress line on `messages` this often
   std::ostream* messages = nullptr; // messages (nullptr = std::cerr)
+  // Set to a signal number (by a signal handler) to stop the run: no job iteration is started after
+  // it, those in flight finish and are checkpointed (NLopt drops its unfinished block), and the run
+  // returns with RunSummary::interrupted_by set. No export.
+  const std::atomic<int>* interrupt = nullptr;
   // Test hook: called after each checkpoint written in this run with their count so far; returning
   // true stops the run as a kill would (no further checkpoint, no export).
   std::function<bool(std::size_t)> stop_after_checkpoint;
@@ -73,7 +79,8 @@ struct RunOptions {
 
 struct RunSummary {
   std::size_t jobs = 0, done = 0, failed = 0, errors = 0;
-  bool stopped = false;  // stopped by the hook (incomplete)
+  bool stopped = false;  // stopped by the hook or interrupted (incomplete)
+  int interrupted_by = 0;  // the signal number of options.interrupt, if it stopped the run
   std::size_t iterations = 0, episodes = 0;  // in this run
   double sim_s = 0, wall_s = 0;              // in this run
   std::vector<std::string> error_messages;
@@ -89,14 +96,23 @@ struct ResumeOptions {
 // Continues a campaign from its checkpoints. Refuses a changed config unless forced.
 RunSummary resume_campaign(const std::string& dir, const RunOptions& options, const ResumeOptions& resume = {});
 
-// Writes final.csv, history.csv, timing.csv and best/job_<id>.toml from the checkpoints.
-void export_campaign(const std::string& dir, const ResumeOptions& resume = {}, std::ostream* messages = nullptr);
+struct ExportOptions {
+  // Write tables even where a job is behind the final.csv they replace (fewer iterations or
+  // evaluations: a lost or corrupted checkpoint). Refused otherwise (CampaignError naming the job).
+  bool replace_older = false;
+};
+// Writes final.csv, history.csv, timing.csv and best/job_<id>.toml from the checkpoints. A
+// final.csv or history.csv whose content changes is kept first as final.csv.prev / history.csv.prev.
+// Takes the folder's lock (refused while a run or resume holds it).
+void export_campaign(const std::string& dir, const ResumeOptions& resume = {}, std::ostream* messages = nullptr,
+                     const ExportOptions& options = {});
 
 // The config of a campaign directory (hash-checked as export does) and every job's state from its
 // checkpoint (a job without one is "pending"). No writes.
 struct CampaignSnapshot {
   CampaignConfig cfg;
   std::vector<JobState> states;
+  std::vector<std::string> sources;  // per job: the checkpoint file used ("" = none)
 };
 CampaignSnapshot load_campaign(const std::string& dir, const ResumeOptions& resume = {}, std::ostream* messages = nullptr);
 
@@ -109,7 +125,8 @@ struct TrainedCandidate {
 };
 std::vector<TrainedCandidate> job_candidates(const CampaignConfig& cfg, const JobState& state);
 
-// Per-job status from the checkpoints (no writes).
+// Per-job status from the checkpoints and the lock (no writes): progress, episodes, simulated and
+// wall time, rates, ETA, last checkpoint time, and whether a live process holds the lock.
 nlohmann::json campaign_status(const std::string& dir);
 
 }  // namespace nw::engine::campaign

@@ -83,7 +83,7 @@ void add_analyze_command(CLI::App& app) {
       run_analyze(*args);
     } catch (const std::exception& e) {
       std::cerr << "neurowalk analyze: error: " << e.what() << "\n";
-      throw CLI::RuntimeError(1);
+      throw CLI::RuntimeError(2);
     }
   });
 }

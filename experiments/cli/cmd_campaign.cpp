@@ -1,6 +1,10 @@
 #include "experiments/cli/cmd_campaign.hpp"
 
+#include <array>
+#include <atomic>
 #include <cmath>
+#include <csignal>
+#include <ctime>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -11,12 +15,16 @@
 
 #include "engine/campaign/runner.hpp"
 #include "engine/campaign/validate.hpp"
+#include "experiments/cli/common.hpp"
 
 namespace nw::cli {
 
 namespace {
 
 namespace camp = nw::engine::campaign;
+
+constexpr std::uint64_t kMaxThreads = 1024;
+constexpr std::uint64_t kMaxConcurrentJobs = 100000;
 
 struct CampaignFlags {
   std::string config;
@@ -26,6 +34,7 @@ struct CampaignFlags {
   bool force = false;
   bool json = false;
   bool no_progress = false;
+  double progress_interval_s = 60;
   std::string config_override;
   camp::ValidateOptions validate;
 };
@@ -35,11 +44,67 @@ struct CampaignFlags {
   throw CLI::RuntimeError(code);
 }
 
+// SIGINT, SIGTERM and SIGHUP during `campaign run` / `resume`: the first one asks the run to stop
+// (no new job iteration; those in flight finish and are checkpointed), a second one exits at once
+// (the checkpoints on disk are consistent at any moment; only the iterations in flight are lost).
+std::atomic<int> g_signal{0};
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_signal.exchange(sig) != 0) {
+    static const char m[] = "\nneurowalk campaign: second signal: exiting now (the checkpoints are consistent)\n";
+    [[maybe_unused]] const auto n = ::write(STDERR_FILENO, m, sizeof m - 1);
+    ::_exit(128 + sig);
+  }
+  static const char m[] =
+      "\nneurowalk campaign: signal received: finishing the job iterations in flight, then exiting "
+      "(send it again to exit at once)\n";
+  [[maybe_unused]] const auto n = ::write(STDERR_FILENO, m, sizeof m - 1);
+}
+
+// Installs the handler for the life of a run; restores the previous ones after.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    for (std::size_t i = 0; i < kSignals.size(); ++i) {
+      ::sigaction(kSignals[i], nullptr, &old_[i]);
+      // a signal ignored by whoever started us stays ignored (nohup: SIGHUP)
+      if (old_[i].sa_handler != SIG_IGN) ::sigaction(kSignals[i], &sa, nullptr);
+    }
+  }
+  ~StopSignals() {
+    for (std::size_t i = 0; i < kSignals.size(); ++i) ::sigaction(kSignals[i], &old_[i], nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  static constexpr std::array<int, 3> kSignals = {SIGINT, SIGTERM, SIGHUP};
+  std::array<struct sigaction, 3> old_{};
+};
+
+const char* signal_name(int sig) {
+  switch (sig) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    case SIGHUP: return "SIGHUP";
+    default: return "a signal";
+  }
+}
+
 camp::RunOptions run_options(const CampaignFlags& f) {
   camp::RunOptions o;
   o.threads = f.threads;
   o.concurrent_jobs = f.concurrent_jobs;
-  o.progress = !f.no_progress && ::isatty(STDERR_FILENO);
+  const bool tty = ::isatty(STDERR_FILENO);
+  o.progress = !f.no_progress && tty;
+  // not on a terminal (nohup, a batch system's log): a plain line every interval
+  o.progress_interval_s = f.no_progress || tty ? 0.0 : f.progress_interval_s;
+  o.interrupt = &g_signal;
   return o;
 }
 
@@ -48,6 +113,11 @@ void report(const camp::RunSummary& s, const std::string& dir) {
                            "{:.1f} simulated s in {:.1f} wall s ({:.1f} simulated s per wall s)\n",
                            s.jobs, s.done, s.failed, s.iterations, s.episodes, s.sim_s, s.wall_s,
                            s.wall_s > 0 ? s.sim_s / s.wall_s : 0.0);
+  if (s.interrupted_by != 0)
+    fail(fmt::format("interrupted by {}: every job is checkpointed at its last finished iteration; continue "
+                     "with `neurowalk campaign resume {}` (it ends exactly where an uninterrupted run would)",
+                     signal_name(s.interrupted_by), dir),
+         128 + s.interrupted_by);
   if (s.errors > 0) fail(fmt::format("{} job(s) stopped on an error (resume to retry): {}", s.errors,
                                      s.error_messages.front()), 1);
   if (s.done + s.failed < s.jobs) fail("the campaign is incomplete; resume it with `neurowalk campaign resume " + dir + "`", 1);
@@ -55,11 +125,73 @@ void report(const camp::RunSummary& s, const std::string& dir) {
   if (s.failed > 0) fail(fmt::format("{} job(s) failed (see final.csv, column message)", s.failed), 3);
 }
 
+// h:mm:ss, or "-" for null
+std::string duration_text(const nlohmann::json& seconds) {
+  if (!seconds.is_number()) return "-";
+  const long v = std::lround(std::max(0.0, seconds.get<double>()));
+  return fmt::format("{}:{:02d}:{:02d}", v / 3600, (v / 60) % 60, v % 60);
+}
+std::string text_or_dash(const nlohmann::json& j) { return j.is_string() ? j.get<std::string>() : "-"; }
+
+void print_status(const nlohmann::json& s, const std::string& dir) {
+  const auto& lock = s["lock"];
+  const std::string state = s["state"].get<std::string>();
+  std::cout << fmt::format("campaign {} ({}): {}; {} jobs: {} done, {} failed, {} running, {} pending\n",
+                           s["name"].get<std::string>(), dir, state, s["jobs"].get<std::size_t>(),
+                           s["done"].get<std::size_t>(), s["failed"].get<std::size_t>(),
+                           s["running"].get<std::size_t>(), s["pending"].get<std::size_t>());
+  if (lock["held"].get<bool>())
+    std::cout << fmt::format("lock: held by pid {} on host {} (campaign {}, since {}, elapsed {})\n",
+                             lock["pid"].get<long>(), lock["host"].get<std::string>(),
+                             lock["command"].get<std::string>(), text_or_dash(lock["started"]),
+                             duration_text(s["elapsed_s"]));
+  else if (lock.contains("pid"))
+    std::cout << fmt::format("lock: not held (no live process; the last holder, pid {} on host {}, ended without "
+                             "releasing it)\n",
+                             lock["pid"].get<long>(), lock["host"].get<std::string>());
+  else
+    std::cout << "lock: not held (no live process runs the campaign)\n";
+  const std::string rate = s["iterations_per_hour"].is_number()
+                               ? fmt::format("{:.1f} job iterations per hour (this run)", s["iterations_per_hour"].get<double>())
+                               : std::string("rate -");
+  std::cout << fmt::format("{} of {} job iterations, {} episodes, {:.0f} simulated s, {:.0f} s of job wall time; {}, "
+                           "ETA {}; last checkpoint {}\n",
+                           s["iterations_done"].get<std::size_t>(), s["iterations_total"].get<std::size_t>(),
+                           s["episodes"].get<std::size_t>(), s["simulated_s"].get<double>(),
+                           s["job_wall_s"].get<double>(), rate, duration_text(s["eta_s"]),
+                           text_or_dash(s["last_checkpoint"]));
+  if (state == "stopped")
+    std::cout << "the campaign is not running; continue it with `neurowalk campaign resume " << dir << "`\n";
+  std::cout << fmt::format("{:>6} {:>8} {:>11} {:>12} {:>9} {:>9} {:>10} {:>8} {:>9} {:>20} {:>14}  {}\n", "job", "status",
+                           "iterations", "evaluations", "episodes", "failures", "sim_s", "it/h", "ETA",
+                           "last_checkpoint", "best_cost", "message");
+  for (const auto& j : s["job_list"]) {
+    const std::string best = j["best_cost"].is_null() ? "inf" : fmt::format("{:.6g}", j["best_cost"].get<double>());
+    std::string note = j["message"].get<std::string>();
+    if (j.contains("checkpoint_note")) note += (note.empty() ? "" : "; ") + j["checkpoint_note"].get<std::string>();
+    std::string status = j["status"].get<std::string>();
+    if (status == "running" && !j["active"].get<bool>()) status = "stopped";  // no live process runs it
+    std::cout << fmt::format("{:>6} {:>8} {:>5}/{:<5} {:>12} {:>9} {:>9} {:>10.1f} {:>8.1f} {:>9} {:>20} {:>14}  {}\n",
+                             j["job"].get<std::size_t>(), status, j["iterations"].get<std::size_t>(),
+                             j["max_iterations"].get<std::size_t>(), j["evaluations"].get<std::size_t>(),
+                             j["episodes"].get<std::size_t>(), j["failures"].get<std::size_t>(),
+                             j["simulated_s"].get<double>(), j["iterations_per_hour"].get<double>(),
+                             duration_text(j["eta_s"]), text_or_dash(j["last_checkpoint"]), best, note);
+  }
+}
+
 void add_common(CLI::App* c, CampaignFlags& f) {
-  c->add_option("--threads", f.threads, "farm threads (0 = all hardware threads)")->capture_default_str();
-  c->add_option("--concurrent-jobs", f.concurrent_jobs, "jobs optimized at once (0 = the config's, else 2 x threads)")
+  c->add_option("--threads", f.threads, "farm threads (0 = all hardware threads)")
+      ->check(count_range(0, kMaxThreads))
       ->capture_default_str();
-  c->add_flag("--no-progress", f.no_progress, "no progress line (it is shown only on a terminal anyway)");
+  c->add_option("--concurrent-jobs", f.concurrent_jobs, "jobs optimized at once (0 = the config's, else 2 x threads)")
+      ->check(count_range(0, kMaxConcurrentJobs))
+      ->capture_default_str();
+  c->add_flag("--no-progress", f.no_progress, "no progress lines");
+  c->add_option("--progress-interval", f.progress_interval_s,
+                "seconds between progress lines when stderr is not a terminal (a terminal gets one redrawn line)")
+      ->check(finite_range(0.1, 86400))
+      ->capture_default_str();
 }
 
 }  // namespace
@@ -75,6 +207,7 @@ void add_campaign_command(CLI::App& app) {
   add_common(run, *f);
   run->callback([f] {
     camp::RunSummary s;
+    const StopSignals signals;
     try {
       s = camp::run_campaign(f->config, f->dir, run_options(*f));
     } catch (const camp::CampaignError& e) {
@@ -92,6 +225,7 @@ void add_campaign_command(CLI::App& app) {
   add_common(resume, *f);
   resume->callback([f] {
     camp::RunSummary s;
+    const StopSignals signals;
     try {
       s = camp::resume_campaign(f->dir, run_options(*f), {f->force, f->config_override});
     } catch (const camp::CampaignError& e) {
@@ -116,39 +250,31 @@ void add_campaign_command(CLI::App& app) {
       std::cout << s.dump(2) << "\n";
       return;
     }
-    std::cout << fmt::format("campaign {} ({}): {} jobs: {} done, {} failed, {} running, {} pending; {} of {} job "
-                             "iterations\n",
-                             s["name"].get<std::string>(), f->dir, s["jobs"].get<std::size_t>(),
-                             s["done"].get<std::size_t>(), s["failed"].get<std::size_t>(),
-                             s["running"].get<std::size_t>(), s["pending"].get<std::size_t>(),
-                             s["iterations_done"].get<std::size_t>(), s["iterations_total"].get<std::size_t>());
-    std::cout << fmt::format("{:>6} {:>8} {:>11} {:>12} {:>9} {:>14}  {}\n", "job", "status", "iterations",
-                             "evaluations", "failures", "best_cost", "message");
-    for (const auto& j : s["job_list"]) {
-      const std::string best = j["best_cost"].is_null() ? "inf" : fmt::format("{:.6g}", j["best_cost"].get<double>());
-      std::string note = j["message"].get<std::string>();
-      if (j.contains("checkpoint_note")) note += (note.empty() ? "" : "; ") + j["checkpoint_note"].get<std::string>();
-      std::cout << fmt::format("{:>6} {:>8} {:>5}/{:<5} {:>12} {:>9} {:>14}  {}\n", j["job"].get<std::size_t>(),
-                               j["status"].get<std::string>(), j["iterations"].get<std::size_t>(),
-                               j["max_iterations"].get<std::size_t>(), j["evaluations"].get<std::size_t>(),
-                               j["failures"].get<std::size_t>(), best, note);
-    }
+    print_status(s, f->dir);
   });
 
   auto* val = cmd->add_subcommand(
       "validate",
       "Re-evaluate each job's best candidates (PSO personal bests, CMA-ES's best points, NLopt's evaluations) on the same validation episodes and rank them");
   val->add_option("dir", f->dir, "campaign directory")->required();
-  val->add_option("--top", f->validate.top, "candidates per job: the best training costs (>= 1)")->capture_default_str();
-  val->add_option("--trials", f->validate.trials, "validation episodes per candidate (>= 1)")->capture_default_str();
+  val->add_option("--top", f->validate.top, "candidates per job: the best training costs")
+      ->check(count_range(1, 100000))
+      ->capture_default_str();
+  val->add_option("--trials", f->validate.trials, "validation episodes per candidate")
+      ->check(count_range(1, 1000000))
+      ->capture_default_str();
   val->add_option("--first-trial", f->validate.first_trial,
                   "first validation trial (trials first .. first + trials - 1; another range gives other seeds)")
+      ->check(count_range(0, 1000000000))
       ->capture_default_str();
-  val->add_option("--job", f->validate.jobs, "job(s) to validate (default: all)");
-  val->add_option("--threads", f->threads, "farm threads (0 = all hardware threads)")->capture_default_str();
+  val->add_option("--job", f->validate.jobs, "job(s) to validate (default: all)")->check(count_range(0, 100000000));
+  val->add_option("--threads", f->threads, "farm threads (0 = all hardware threads)")
+      ->check(count_range(0, kMaxThreads))
+      ->capture_default_str();
   val->add_option("--out", f->validate.out, "output directory (default DIR/validation)");
   val->add_option("--controllers", f->validate.controllers,
                   "also write job_<id>_rank_<r>.toml for the first r < N candidates (1 = only job_<id>_best.toml)")
+      ->check(count_range(0, 100000))
       ->capture_default_str();
   val->add_flag("--overwrite", f->validate.overwrite, "replace an earlier validation in the output directory");
   val->add_flag("--force", f->force, "validate even if the config changed since the campaign started");
@@ -201,11 +327,13 @@ void add_campaign_command(CLI::App& app) {
 
   auto* exp = cmd->add_subcommand("export", "Write final.csv, history.csv, timing.csv and best/ from the checkpoints");
   exp->add_option("dir", f->dir, "campaign directory")->required();
-  exp->add_flag("--force", f->force, "export even if the config changed since the campaign started");
+  exp->add_flag("--force", f->force,
+                "export even if the config changed since the campaign started, or if the checkpoints are behind "
+                "the tables in place (those are then kept as final.csv.prev, history.csv.prev)");
   exp->add_option("--config", f->config_override, "the campaign's config, if it moved");
   exp->callback([f] {
     try {
-      camp::export_campaign(f->dir, {f->force, f->config_override});
+      camp::export_campaign(f->dir, {f->force, f->config_override}, nullptr, {f->force});
     } catch (const camp::CampaignError& e) {
       fail(e.what(), 2);
     } catch (const std::exception& e) {

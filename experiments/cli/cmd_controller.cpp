@@ -1,3 +1,4 @@
+#include <fstream>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -64,15 +65,39 @@ void add_controller_command(CLI::App& app) {
   struct CheckFlags {
     std::string file;
     bool json = false;
+    bool complete = false;
   };
   auto cf = std::make_shared<CheckFlags>();
   auto* check = c->add_subcommand("check", "Validate a controller file (names, ranges) and list its parameters");
   check->add_option("file", cf->file, "controller TOML file")->required();
   check->add_flag("--json", cf->json, "print the parameters as JSON");
+  check->add_flag("--complete", cf->complete,
+                  "also fail if the file does not list every registered parameter of its type (naming those missing)");
   check->callback([cf] {
     try {
       const auto cfg = engine::load_controller_config(cf->file);
       (void)engine::make_controller(cfg);
+      {
+        // a hand-written (or older) file has no end marker; an unterminated last line may be a cut
+        std::ifstream in(cf->file, std::ios::binary | std::ios::ate);
+        if (in && in.tellg() > 0) {
+          in.seekg(-1, std::ios::end);
+          char last = 0;
+          in.get(last);
+          if (last != '\n')
+            std::cerr << "warning: " << cf->file << ": its last line has no line end: the file may have been cut short\n";
+        }
+      }
+      if (cf->complete) {
+        const auto missing = engine::unlisted_params(cfg);
+        if (!missing.empty()) {
+          std::string names;
+          for (const auto& m : missing) names += (names.empty() ? "" : ", ") + m;
+          throw engine::ConfigError(cf->file + ": incomplete: " + std::to_string(missing.size()) + " of the " +
+                                    std::to_string(cfg.params.defs().size()) + " registered parameters of type '" +
+                                    cfg.type + "' are not listed (they would take their defaults): " + names);
+        }
+      }
       if (cf->json) {
         nlohmann::json j;
         j["type"] = cfg.type;

@@ -35,7 +35,7 @@ void add_metrics_command(CLI::App& app) {
       std::cout << (f->json ? j.dump(2) : j.dump()) << "\n";
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
-      throw CLI::RuntimeError(1);
+      throw CLI::RuntimeError(2);
     }
   });
 }

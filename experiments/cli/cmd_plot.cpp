@@ -32,7 +32,7 @@ void add_plot_command(CLI::App& app) {
       for (const auto& w : written) std::cout << w << "\n";
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
-      throw CLI::RuntimeError(1);
+      throw CLI::RuntimeError(2);
     }
   });
 }

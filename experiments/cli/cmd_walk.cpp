@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -416,7 +417,7 @@ void add_walk_command(CLI::App& app) {
                         ->check(finite_range(1e-3, 36000))
                         ->capture_default_str();
   w->add_option("--seed", f->seed, "episode seed (torque noise, solver order, pushes)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(count_range(0, std::numeric_limits<std::uint64_t>::max()))
       ->capture_default_str();
   w->add_option("--record", f->record, "write a CSV trajectory to this file");
   w->add_option("--record-rate", f->record_rate, "recording rate [Hz]")->check(finite_range(1, 10000))->capture_default_str();
@@ -433,9 +434,11 @@ void add_walk_command(CLI::App& app) {
       ->capture_default_str();
   f->start_lateral_opt =
       w->add_option("--start-lateral-speed", f->start_lateral, "walking start: lateral base velocity [m/s] (+ = left)")
+          ->check(finite_range(-1.0, 1.0))
           ->capture_default_str();
   f->start_hip_roll_opt =
       w->add_option("--start-hip-roll", f->start_hip_roll, "walking start: hip roll shift towards the left stance foot [rad]")
+          ->check(finite_range(-0.3, 0.3))
           ->capture_default_str();
   f->start_speed_opt = w->add_option("--start-speed", f->start_speed,
                                      "walking start: forward speed [m/s] (0 = the controller file's [start] speed_mps, "
@@ -450,16 +453,26 @@ void add_walk_command(CLI::App& app) {
   tu->add_option("--controller", t->controller, "base controller file")->required();
   tu->add_option("--params", t->params_file, "free parameters: lines 'name [lo hi]'")->required()->check(CLI::ExistingFile);
   tu->add_option("--out", t->out, "run folder (state.json, history.csv, best.toml); resumes if state.json exists")->required();
-  tu->add_option("--v-ref", t->v_ref, "speed command [m/s]")->capture_default_str();
-  tu->add_option("--duration", t->duration, "episode duration [s]")->capture_default_str();
-  tu->add_option("--swarm", t->swarm, "particles")->capture_default_str();
-  tu->add_option("--pso-iterations", t->iterations, "PSO iterations (total, a resumed run continues)")->capture_default_str();
-  tu->add_option("--trials", t->trials, "episodes (seeds) per particle")->capture_default_str();
-  tu->add_option("--seed", t->seed, "PSO and episode seed")->capture_default_str();
+  tu->add_option("--v-ref", t->v_ref, "speed command [m/s]")->check(finite_range(0.0, 1.5))->capture_default_str();
+  tu->add_option("--duration", t->duration, "episode duration [s]")->check(finite_range(1e-3, 36000))->capture_default_str();
+  tu->add_option("--swarm", t->swarm, "particles")->check(count_range(1, 10000))->capture_default_str();
+  tu->add_option("--pso-iterations", t->iterations, "PSO iterations (total, a resumed run continues)")
+      ->check(count_range(1, 1000000))
+      ->capture_default_str();
+  tu->add_option("--trials", t->trials, "episodes (seeds) per particle")->check(count_range(1, 10000))->capture_default_str();
+  tu->add_option("--seed", t->seed, "PSO and episode seed")
+      ->check(count_range(0, std::numeric_limits<std::uint64_t>::max()))
+      ->capture_default_str();
   tu->add_option("--start", t->start, "stance or walking")->check(CLI::IsMember({"stance", "walking"}))->capture_default_str();
-  tu->add_option("--lat-penalty", t->lat_penalty, "fitness penalty per mean assist force / weight")->capture_default_str();
-  tu->add_option("--start-lateral-speed", t->start_lateral, "walking start: lateral base velocity [m/s]")->capture_default_str();
-  tu->add_option("--start-hip-roll", t->start_hip_roll, "walking start: hip roll shift [rad]")->capture_default_str();
+  tu->add_option("--lat-penalty", t->lat_penalty, "fitness penalty per mean assist force / weight")
+      ->check(finite_range(0.0, 1e6))
+      ->capture_default_str();
+  tu->add_option("--start-lateral-speed", t->start_lateral, "walking start: lateral base velocity [m/s]")
+      ->check(finite_range(-1.0, 1.0))
+      ->capture_default_str();
+  tu->add_option("--start-hip-roll", t->start_hip_roll, "walking start: hip roll shift [rad]")
+      ->check(finite_range(-0.3, 0.3))
+      ->capture_default_str();
   tu->add_flag("--lateral-assist", t->lateral_assist, "hold the waist's lateral position, roll and yaw");
   tu->add_flag("--no-noise", t->no_noise, "torque noise off");
   t->physics.add(*tu);

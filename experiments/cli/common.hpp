@@ -1,7 +1,9 @@
 // Shared pieces of the command-line front end.
 #pragma once
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -31,6 +33,25 @@ inline CLI::Validator finite_range(double lo, double hi) {
         return {};
       },
       "FINITE in [" + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]");
+}
+
+// A whole non-negative integer in [lo, hi] (counts, indices, seeds). CLI11 would let "-1" wrap
+// around in an unsigned option and saturate a number too large for it; this check runs first.
+inline CLI::Validator count_range(std::uint64_t lo, std::uint64_t hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& s) -> std::string {
+        if (!s.empty() && s[0] == '-') return "value " + s + " outside the allowed range " + range;
+        std::uint64_t v = 0;
+        const char* b = s.data();
+        const char* e = s.data() + s.size();
+        const auto [end, ec] = std::from_chars(b, e, v);
+        if (ec == std::errc::result_out_of_range || (ec == std::errc{} && end == e && (v < lo || v > hi)))
+          return "value " + s + " outside the allowed range " + range;
+        if (ec != std::errc{} || end != e) return "'" + s + "' is not a whole number in " + range;
+        return {};
+      },
+      "INT in " + range);
 }
 
 // The values of repeated `--set NAME=VALUE` flags (walk, controller dump): each VALUE a finite

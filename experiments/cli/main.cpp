@@ -33,7 +33,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; a command's own failure (CLI::RuntimeError) keeps its code; every
+    // usage error (unknown flag, bad value, value out of range, missing argument) exits 2, as
+    // documented, whatever CLI11's own code for it
+    const int code = app.exit(e);
+    if (code == 0 || dynamic_cast<const CLI::RuntimeError*>(&e)) return code;
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

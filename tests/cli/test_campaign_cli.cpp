@@ -222,7 +222,8 @@ TEST(CampaignCli, ValidateWritesItsTablesAndRefusesToOverwrite) {
   EXPECT_NE(read_file(out).find("--overwrite"), std::string::npos) << read_file(out);
   EXPECT_EQ(read_file(d / "c" / "validation" / "job_0.csv"), kept);
   EXPECT_EQ(run({"campaign", "validate", dir, "--top", "0"}, out), 2);
-  EXPECT_NE(read_file(out).find("--top must be at least 1"), std::string::npos) << read_file(out);
+  EXPECT_NE(read_file(out).find("--top: value 0 outside the allowed range [1, 100000]"), std::string::npos)
+      << read_file(out);
   EXPECT_EQ(run({"campaign", "validate", dir, "--help"}, out), 0);
   EXPECT_NE(read_file(out).find("--first-trial"), std::string::npos);
 }

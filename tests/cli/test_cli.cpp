@@ -158,7 +158,7 @@ TEST(Cli, BadInputIsRejectedWithAClearMessage) {
   };
   for (const auto& c : cases) {
     const CmdResult r = run(c.args);
-    EXPECT_NE(r.code, 0) << c.args;
+    EXPECT_EQ(r.code, 2) << c.args;  // usage errors and bad input: 2, whatever CLI11's own code
     EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << " -> " << r.out;
   }
 }

@@ -3,9 +3,12 @@
 // points, corrupted and truncated checkpoints, changed configs, failures, exports.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -15,6 +18,7 @@
 
 #include "engine/campaign/checkpoint.hpp"
 #include "engine/campaign/config.hpp"
+#include "engine/campaign/lock.hpp"
 #include "engine/campaign/objective.hpp"
 #include "engine/campaign/runner.hpp"
 #include "engine/campaign/validate.hpp"
@@ -1204,4 +1208,270 @@ TEST(CampaignConfig, StepTimeFloorAndSpringChargesAreWalkPenaltiesWithRanges) {
                       {"objective.stride_speed_jitter_weight"});
   expect_config_error(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\nstride_time_jitter_weight = 3"),
                       {"objective.stride_time_jitter_weight", "unknown key"});
+}
+
+// ---- issue 27: trust in a campaign folder ---------------------------------------------------------
+
+// One process at a time: a held lock refuses run, resume and export, naming the folder, the holder's
+// pid and host and how to clear a stale lock; a record left by a dead holder is taken over.
+TEST(CampaignLock, ALockedFolderRefusesRunResumeAndExportNamingTheHolder) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  RunOptions o = quiet(msg);
+  o.stop_after_checkpoint = [](std::size_t c) { return c >= 5; };
+  run_campaign(cfg, (d / "x").string(), o);
+  const std::string pid = std::to_string(::getpid());
+  const auto expect_refused = [&](const std::function<void()>& f, const std::string& dir) {
+    try {
+      f();
+      ADD_FAILURE() << "not refused";
+    } catch (const CampaignError& e) {
+      const std::string m = e.what();
+      for (const std::string& frag : std::vector<std::string>{dir, "in use", "pid " + pid, "campaign.lock", "remove"})
+        EXPECT_NE(m.find(frag), std::string::npos) << "'" << frag << "' not in: " << m;
+    }
+  };
+  {
+    const CampaignLock held((d / "x").string(), "resume", 0, nullptr);
+    EXPECT_TRUE(probe_campaign_lock((d / "x").string()).held);
+    const auto st = campaign_status((d / "x").string());
+    EXPECT_EQ(st["lock"]["held"], true);
+    EXPECT_EQ(st["lock"]["pid"], ::getpid());
+    EXPECT_EQ(st["state"], "running");
+    const std::string before = read_file(d / "x" / "checkpoints" / "job_0.ckpt");
+    expect_refused([&] { resume_campaign((d / "x").string(), quiet(msg)); }, (d / "x").string());
+    expect_refused([&] { export_campaign((d / "x").string(), {}, &msg); }, (d / "x").string());
+    EXPECT_EQ(read_file(d / "x" / "checkpoints" / "job_0.ckpt"), before);
+    // a new folder locked by another starter: the second run is refused and writes nothing
+    fs::create_directories(d / "y");
+    const CampaignLock other((d / "y").string(), "run", 0, nullptr);
+    expect_refused([&] { run_campaign(cfg, (d / "y").string(), quiet(msg)); }, (d / "y").string());
+    EXPECT_FALSE(fs::exists(d / "y" / "campaign.json"));
+  }
+  // released: not held, the record emptied; status says the campaign is stopped, not running
+  EXPECT_FALSE(probe_campaign_lock((d / "x").string()).held);
+  auto st = campaign_status((d / "x").string());
+  EXPECT_EQ(st["state"], "stopped");
+  EXPECT_EQ(st["lock"]["held"], false);
+  for (const auto& j : st["job_list"]) EXPECT_EQ(j["active"], false);
+  // a record left by a holder that died (kill -9 leaves one; the kernel dropped its lock)
+  write_file(d / "x" / "campaign.lock", R"({"pid":999999,"host":"gone","started_unix":1,"command":"run"})" "\n");
+  st = campaign_status((d / "x").string());
+  EXPECT_EQ(st["lock"]["held"], false);
+  EXPECT_EQ(st["lock"]["pid"], 999999);
+  std::ostringstream rmsg;
+  const RunSummary r = resume_campaign((d / "x").string(), quiet(rmsg));
+  EXPECT_EQ(r.done, 4u);
+  EXPECT_NE(rmsg.str().find("taking over the lock left by pid 999999 on host gone"), std::string::npos) << rmsg.str();
+  EXPECT_EQ(read_file(d / "x" / "campaign.lock"), "");
+  EXPECT_EQ(campaign_status((d / "x").string())["state"], "complete");
+}
+
+// A signal (RunOptions::interrupt) stops the run after the iterations in flight are checkpointed;
+// the resumed campaign ends exactly where an uninterrupted one does.
+TEST(CampaignResume, InterruptCheckpointsTheIterationsInFlightAndResumesExactly) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  run_campaign(cfg, (d / "ref").string(), quiet(msg));
+  for (std::size_t at : {1u, 9u}) {
+    const fs::path out = d / fmt::format("i{}", at);
+    std::atomic<int> signal{0};
+    RunOptions o = quiet(msg);
+    o.interrupt = &signal;
+    o.stop_after_checkpoint = [&signal, at](std::size_t c) {
+      if (c >= at) signal = 15;
+      return false;
+    };
+    const RunSummary s = run_campaign(cfg, out.string(), o);
+    EXPECT_TRUE(s.stopped);
+    EXPECT_EQ(s.interrupted_by, 15);
+    EXPECT_LT(s.iterations, 24u);
+    EXPECT_FALSE(fs::exists(out / "final.csv"));
+    const auto st = campaign_status(out.string());
+    EXPECT_EQ(st["iterations_done"], s.iterations);  // everything done was checkpointed
+    EXPECT_EQ(st["state"], "stopped");
+    const RunSummary r = resume_campaign(out.string(), quiet(msg));
+    EXPECT_EQ(r.done, 4u);
+    EXPECT_EQ(r.iterations + s.iterations, 24u);  // nothing redone
+    expect_same_tables(d / "ref", out);
+  }
+}
+
+TEST(CampaignStatus, ReportsEpisodesTimesRatesEtaAndLastCheckpoint) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", replace(kAnalytic, "noise = 0.001", "noise = 0.001\ndelay_s = 0.0005"));
+  std::ostringstream msg;
+  RunOptions o = quiet(msg, 1);
+  o.concurrent_jobs = 1;
+  o.stop_after_checkpoint = [](std::size_t c) { return c >= 3; };
+  run_campaign(cfg, (d / "x").string(), o);
+  const auto st = campaign_status((d / "x").string());
+  for (const char* k : {"state", "lock", "episodes", "simulated_s", "job_wall_s", "elapsed_s", "iterations_per_hour",
+                        "eta_s", "last_checkpoint"})
+    EXPECT_TRUE(st.contains(k)) << k;
+  EXPECT_EQ(st["iterations_done"], 3);
+  EXPECT_GT(st["episodes"].get<std::size_t>(), 0u);
+  EXPECT_TRUE(st["last_checkpoint"].is_string());
+  const auto& j0 = st["job_list"][0];
+  EXPECT_EQ(j0["status"], "running");
+  EXPECT_EQ(j0["active"], false);
+  EXPECT_EQ(j0["iterations"], 3);
+  EXPECT_GT(j0["episodes"].get<std::size_t>(), 0u);
+  EXPECT_GT(j0["wall_s"].get<double>(), 0.0);
+  EXPECT_GT(j0["iterations_per_hour"].get<double>(), 0.0);
+  EXPECT_GT(j0["eta_s"].get<double>(), 0.0);
+  EXPECT_TRUE(j0["last_checkpoint"].is_string());
+  EXPECT_TRUE(st["job_list"][1]["last_checkpoint"].is_null());
+}
+
+TEST(CampaignRun, PlainProgressLinesComeAtTheIntervalWithRateAndEta) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", replace(kAnalytic, "noise = 0.001", "noise = 0.001\ndelay_s = 0.002"));
+  std::ostringstream msg;
+  RunOptions o = quiet(msg, 2);
+  o.progress_interval_s = 0.05;
+  run_campaign(cfg, (d / "x").string(), o);
+  const std::string m = msg.str();
+  EXPECT_NE(m.find("job iterations"), std::string::npos) << m;
+  EXPECT_NE(m.find("/24 job iterations"), std::string::npos) << m;
+  EXPECT_NE(m.find("iterations per min"), std::string::npos) << m;
+  EXPECT_NE(m.find("ETA "), std::string::npos) << m;
+}
+
+// Export never silently replaces good tables with an older state.
+TEST(CampaignExport, RefusesTablesOlderThanThoseInPlaceUnlessForcedAndKeepsThePrevious) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  run_campaign(cfg, (d / "x").string(), quiet(msg));
+  const fs::path x = d / "x";
+  const std::string fin = read_file(x / "final.csv"), hist = read_file(x / "history.csv");
+  // a finished job's checkpoints deleted: it would read as pending
+  fs::remove(x / "checkpoints" / "job_1.ckpt");
+  fs::remove(x / "checkpoints" / "job_1.ckpt.prev");
+  try {
+    export_campaign(x.string(), {}, &msg);
+    ADD_FAILURE() << "not refused";
+  } catch (const CampaignError& e) {
+    const std::string m = e.what();
+    for (const std::string& f : std::vector<std::string>{(x / "final.csv").string(), "job 1:", "job_1.ckpt", "--force"})
+      EXPECT_NE(m.find(f), std::string::npos) << "'" << f << "' not in: " << m;
+  }
+  EXPECT_EQ(read_file(x / "final.csv"), fin);
+  EXPECT_EQ(read_file(x / "history.csv"), hist);
+  EXPECT_FALSE(fs::exists(x / "final.csv.prev"));
+  // forced: written, the previous tables kept
+  export_campaign(x.string(), {}, &msg, {true});
+  EXPECT_EQ(read_file(x / "final.csv.prev"), fin);
+  EXPECT_EQ(read_file(x / "history.csv.prev"), hist);
+  EXPECT_NE(read_file(x / "final.csv").find(",pending,inf"), std::string::npos);
+
+  // a flipped byte: the previous checkpoint (one iteration back) is all there is
+  run_campaign(cfg, (d / "y").string(), quiet(msg));
+  const fs::path y = d / "y";
+  const std::string fin_y = read_file(y / "final.csv");
+  std::string t0 = read_file(y / "checkpoints" / "job_0.ckpt");
+  t0[t0.size() / 2] ^= 0x01;
+  write_file(y / "checkpoints" / "job_0.ckpt", t0);
+  try {
+    export_campaign(y.string(), {}, &msg);
+    ADD_FAILURE() << "not refused";
+  } catch (const CampaignError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("job 0: " + (y / "checkpoints" / "job_0.ckpt.prev").string() + " gives 5 iterations"),
+              std::string::npos) << m;
+  }
+  EXPECT_EQ(read_file(y / "final.csv"), fin_y);
+  // resume redoes the lost iteration exactly; then export agrees with the tables in place
+  resume_campaign(y.string(), quiet(msg));
+  EXPECT_EQ(read_file(y / "final.csv"), fin_y);
+  EXPECT_NO_THROW(export_campaign(y.string(), {}, &msg));
+  EXPECT_FALSE(fs::exists(y / "final.csv.prev"));
+}
+
+TEST(CampaignConfig, ADirectoryIsNeitherAScenarioFileNorAConfig) {
+  const fs::path d = test_dir();
+  fs::create_directories(d / "scen");
+  const std::string text = replace(kRealStand, "duration_s = 0.3\ntorque_noise = true", "file = \"scen\"");
+  try {
+    parse_campaign_config(text, "c.toml", d.string());
+    ADD_FAILURE();
+  } catch (const CampaignError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("scenario.file"), std::string::npos) << m;
+    EXPECT_NE(m.find((d / "scen").string() + ": is a directory, not a scenario file"), std::string::npos) << m;
+  }
+  try {
+    load_campaign_config((d / "scen").string() + "/");
+    ADD_FAILURE();
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory, not a campaign config"), std::string::npos) << e.what();
+  }
+}
+
+// A scenario's [pushes] reach the campaign's episodes: a big early push changes the results.
+TEST(CampaignRun, ScenarioPushesActOnTheEpisodes) {
+  const fs::path d = test_dir();
+  const std::string base = "v_ref = 0.0\n[options]\nduration_s = 0.6\ntorque_noise = true\nstop_at_fall = true\n";
+  write_file(d / "calm.toml", "name = \"calm\"\n" + base);
+  write_file(d / "pushed.toml", "name = \"pushed\"\n" + base +
+                                    "[pushes]\nf_max_N = 400.0\nfixed_magnitude = true\nduration_s = 0.2\n"
+                                    "interval_min_s = 5.0\ninterval_max_s = 6.0\nstart_s = 0.05\n");
+  std::string text = replace(kRealStand, "duration_s = 0.3\ntorque_noise = true", "file = \"calm.toml\"");
+  text = replace(text, "iterations = 2", "iterations = 1");
+  text = replace(text, "repeats = 2", "repeats = 1");
+  const std::string calm = write_file(d / "calm_c.toml", text);
+  const std::string pushed = write_file(d / "pushed_c.toml", replace(text, "calm.toml", "pushed.toml"));
+  std::ostringstream msg;
+  run_campaign(calm, (d / "calm").string(), quiet(msg));
+  run_campaign(pushed, (d / "pushed").string(), quiet(msg));
+  const auto a = optim::read_csv_file((d / "calm" / "final.csv").string());
+  const auto b = optim::read_csv_file((d / "pushed" / "final.csv").string());
+  ASSERT_EQ(a.rows.size(), 1u);
+  ASSERT_EQ(b.rows.size(), 1u);
+  const std::size_t c = a.column("best_cost");
+  EXPECT_NE(a.rows[0][c], b.rows[0][c]) << "the pushes did not change the cost";
+  const std::size_t t = a.column("best_time_s");
+  EXPECT_LT(std::stod(b.rows[0][t]), std::stod(a.rows[0][t])) << "a 400 N push should make the stand fall earlier";
+}
+
+// Controller files: a cut written file is detected; --complete lists what a file leaves out.
+TEST(ControllerFileTrust, ACutWrittenFileIsRejectedAndUnlistedParametersAreNamed) {
+  const fs::path d = test_dir();
+  ControllerConfig c = load_controller_config("stand");
+  c.params.set("gain_scale", 0.6);
+  const std::string text = to_toml(c);
+  EXPECT_EQ(text.rfind(kControllerFileHeader, 0), 0u);
+  const auto full = parse_controller_config(text, "full.toml");
+  EXPECT_EQ(full.params.get("gain_scale"), 0.6);
+  EXPECT_TRUE(unlisted_params(full).empty());
+  // cut anywhere (in the middle of a number too): refused, naming the file
+  const std::size_t at = text.find("0.6");
+  ASSERT_NE(at, std::string::npos);
+  for (std::size_t n : {text.size() / 2, at + 1, text.size() - 2}) {
+    try {
+      parse_controller_config(text.substr(0, n), "cut.toml");
+      ADD_FAILURE() << "cut at " << n << " not detected";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("cut.toml: truncated"), std::string::npos) << e.what();
+    }
+  }
+  // files without the markers (hand-written, or written before them) load as before
+  const auto old = parse_controller_config("[controller]\ntype = \"stand\"\n[params]\ngain_scale = 0.6", "old.toml");
+  EXPECT_EQ(old.params.get("gain_scale"), 0.6);
+  const auto missing = unlisted_params(old);
+  EXPECT_EQ(missing.size(), old.params.defs().size() - 1);
+  EXPECT_EQ(std::count(missing.begin(), missing.end(), "gain_scale"), 0);
+  // every committed controller file still loads
+  std::size_t n = 0;
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(NW_SOURCE_DIR) / "results"))
+    if (const std::string t = e.is_regular_file() && e.path().extension() == ".toml" ? read_file(e.path()) : "";
+        t.find("[controller]") != std::string::npos && t.find("[optimizer]") == std::string::npos &&
+        t.find("[campaign]") == std::string::npos) {
+      EXPECT_NO_THROW(load_controller_config(e.path().string())) << e.path();
+      ++n;
+    }
+  EXPECT_GT(n, 0u);
 }
