@@ -119,8 +119,14 @@ noise = 0.001
 delay_s = 0.02
 )";
 
-std::string write_config(const fs::path& d, const std::string& text) {
-  const fs::path p = d / "c.toml";
+// the same, twice as fast (10 ms per candidate)
+std::string faster(const std::string& text) {
+  std::string s = text;
+  return s.replace(s.find("delay_s = 0.02"), 14, "delay_s = 0.01");
+}
+
+std::string write_config(const fs::path& d, const std::string& text, const std::string& name = "c.toml") {
+  const fs::path p = d / name;
   std::ofstream(p) << text;
   return p.string();
 }
@@ -136,7 +142,7 @@ nlohmann::json status_json(const fs::path& dir, const fs::path& log) {
 // shows it stopped (no live lock holder); resume ends byte-identical to an uninterrupted run.
 TEST(CampaignTrustCli, StopSignalsCheckpointExitWithTheirCodeAndResumeExactly) {
   const fs::path d = test_dir();
-  const std::string cfg = write_config(d, kSlow);
+  const std::string cfg = write_config(d, faster(kSlow));
   const fs::path out = d / "cmd.log";
   ASSERT_EQ(run({"campaign", "run", cfg, "--out", (d / "ref").string(), "--threads", "2"}, out), 0) << read_file(out);
   const std::string ref_final = read_file(d / "ref" / "final.csv");
@@ -199,12 +205,14 @@ TEST(CampaignTrustCli, LockRefusesASecondProcessAndStatusShowsTheHolder) {
 
   // two runs at once on one new folder: one runs it, the other is refused (2), the folder is whole
   const fs::path dir2 = d / "twice";
-  const pid_t a = spawn({"campaign", "run", cfg, "--out", dir2.string(), "--threads", "1"}, d / "a.log");
-  const pid_t b = spawn({"campaign", "run", cfg, "--out", dir2.string(), "--threads", "1"}, d / "b.log");
+  const std::string fast = write_config(d, faster(kSlow), "fast.toml");
+  ASSERT_EQ(run({"campaign", "run", fast, "--out", (d / "ref").string()}, out), 0) << read_file(out);
+  const pid_t a = spawn({"campaign", "run", fast, "--out", dir2.string(), "--threads", "1"}, d / "a.log");
+  const pid_t b = spawn({"campaign", "run", fast, "--out", dir2.string(), "--threads", "1"}, d / "b.log");
   const int ca = wait_exit(a), cb = wait_exit(b);
   EXPECT_EQ(std::min(ca, cb), 0) << read_file(d / "a.log") << read_file(d / "b.log");
   EXPECT_EQ(std::max(ca, cb), 2) << read_file(d / "a.log") << read_file(d / "b.log");
-  EXPECT_EQ(read_file(dir2 / "final.csv"), read_file(dir / "final.csv"));
+  EXPECT_EQ(read_file(dir2 / "final.csv"), read_file(d / "ref" / "final.csv"));
 }
 
 // Export refuses (2) to replace good tables with older ones unless --force; then keeps .prev.
