@@ -93,6 +93,15 @@ bool cut_short(const std::string& text) {
 }
 }  // namespace
 
+std::string without_controller_file_markers(const std::string& text) {
+  const std::string head = std::string(kControllerFileHeader) + "\n";
+  const std::string tail = std::string("\n") + kControllerFileEnd + "\n";
+  if (text.size() < head.size() + tail.size() || text.compare(0, head.size(), head) != 0 ||
+      text.compare(text.size() - tail.size(), tail.size(), tail) != 0)
+    return text;
+  return text.substr(head.size(), text.size() - head.size() - tail.size());
+}
+
 std::vector<std::string> unlisted_params(const ControllerConfig& cfg) {
   const std::set<std::string> listed(cfg.listed.begin(), cfg.listed.end());
   std::vector<std::string> out;

@@ -74,6 +74,11 @@ inline constexpr const char* kControllerFileHeader =
     "# neurowalk controller file (it ends with the line \"# end of controller file\"; without it, it was cut short)";
 inline constexpr const char* kControllerFileEnd = "# end of controller file";
 
+// A controller file's text without the two marker lines to_toml() adds (the text a writer without
+// markers gave for the same config; anything else unchanged). Campaign config hashes use it, so
+// that re-exporting a base controller file with the markers does not change a campaign's hash.
+std::string without_controller_file_markers(const std::string& text);
+
 // The registered parameters of cfg's type that its file did not list (they took their defaults).
 std::vector<std::string> unlisted_params(const ControllerConfig& cfg);
 

@@ -600,7 +600,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
   h = fnv1a64("\n--scenario--\n", h);
   if (!c.scenario_file.empty()) h = fnv1a64(read_text(c.scenario_file, "scenario file"), h);
   h = fnv1a64("\n--controller--\n", h);
-  if (!c.base_controller_file.empty()) h = fnv1a64(read_text(c.base_controller_file, "controller file"), h);
+  if (!c.base_controller_file.empty())
+    h = fnv1a64(without_controller_file_markers(read_text(c.base_controller_file, "controller file")), h);
   c.hash = h;
   return c;
 }

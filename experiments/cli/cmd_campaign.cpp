@@ -162,8 +162,8 @@ void print_status(const nlohmann::json& s, const std::string& dir) {
                            text_or_dash(s["last_checkpoint"]));
   if (state == "stopped")
     std::cout << "the campaign is not running; continue it with `neurowalk campaign resume " << dir << "`\n";
-  std::cout << fmt::format("{:>6} {:>8} {:>11} {:>12} {:>9} {:>9} {:>10} {:>8} {:>9} {:>20} {:>14}  {}\n", "job", "status",
-                           "iterations", "evaluations", "episodes", "failures", "sim_s", "it/h", "ETA",
+  std::cout << fmt::format("{:>6} {:>8} {:>11} {:>12} {:>9} {:>9} {:>10} {:>9} {:>8} {:>9} {:>20} {:>14}  {}\n", "job",
+                           "status", "iterations", "evaluations", "episodes", "failures", "sim_s", "wall", "it/h", "ETA",
                            "last_checkpoint", "best_cost", "message");
   for (const auto& j : s["job_list"]) {
     const std::string best = j["best_cost"].is_null() ? "inf" : fmt::format("{:.6g}", j["best_cost"].get<double>());
@@ -171,11 +171,12 @@ void print_status(const nlohmann::json& s, const std::string& dir) {
     if (j.contains("checkpoint_note")) note += (note.empty() ? "" : "; ") + j["checkpoint_note"].get<std::string>();
     std::string status = j["status"].get<std::string>();
     if (status == "running" && !j["active"].get<bool>()) status = "stopped";  // no live process runs it
-    std::cout << fmt::format("{:>6} {:>8} {:>5}/{:<5} {:>12} {:>9} {:>9} {:>10.1f} {:>8.1f} {:>9} {:>20} {:>14}  {}\n",
+    std::cout << fmt::format("{:>6} {:>8} {:>5}/{:<5} {:>12} {:>9} {:>9} {:>10.1f} {:>9} {:>8.1f} {:>9} {:>20} {:>14}  {}\n",
                              j["job"].get<std::size_t>(), status, j["iterations"].get<std::size_t>(),
                              j["max_iterations"].get<std::size_t>(), j["evaluations"].get<std::size_t>(),
                              j["episodes"].get<std::size_t>(), j["failures"].get<std::size_t>(),
-                             j["simulated_s"].get<double>(), j["iterations_per_hour"].get<double>(),
+                             j["simulated_s"].get<double>(), duration_text(j["wall_s"]),
+                             j["iterations_per_hour"].get<double>(),
                              duration_text(j["eta_s"]), text_or_dash(j["last_checkpoint"]), best, note);
   }
 }

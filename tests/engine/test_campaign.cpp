@@ -1458,6 +1458,18 @@ TEST(ControllerFileTrust, ACutWrittenFileIsRejectedAndUnlistedParametersAreNamed
       EXPECT_NE(std::string(e.what()).find("cut.toml: truncated"), std::string::npos) << e.what();
     }
   }
+  // a campaign's hash is the same whether its base controller file has the markers or not (a base
+  // that is another campaign's best/job_<id>.toml is rewritten with them by that campaign's export)
+  const std::string bare = without_controller_file_markers(text);
+  EXPECT_EQ(bare.rfind("[controller]\n", 0), 0u);
+  EXPECT_EQ(bare.find("# end of controller file"), std::string::npos);
+  write_file(d / "base.toml", bare);
+  const std::string camp = write_file(d / "c.toml", replace(kAnalytic, "base = \"stand\"", "base = \"base.toml\""));
+  const std::uint64_t h_bare = load_campaign_config(camp).hash;
+  write_file(d / "base.toml", text);
+  EXPECT_EQ(load_campaign_config(camp).hash, h_bare);
+  write_file(d / "base.toml", replace(text, "0.6", "0.7"));
+  EXPECT_NE(load_campaign_config(camp).hash, h_bare);
   // files without the markers (hand-written, or written before them) load as before
   const auto old = parse_controller_config("[controller]\ntype = \"stand\"\n[params]\ngain_scale = 0.6", "old.toml");
   EXPECT_EQ(old.params.get("gain_scale"), 0.6);
