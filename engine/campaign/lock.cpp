@@ -39,6 +39,9 @@ int try_lock(int fd) {
   fl.l_start = 0;
   fl.l_len = 0;
   if (::fcntl(fd, F_OFD_SETLK, &fl) == 0) return 0;
+  if (errno == EAGAIN || errno == EACCES) return errno;
+  // a file system without fcntl locks: flock (every process on it takes this branch alike)
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return 0;
   return errno;
 #else
   if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return 0;
@@ -54,8 +57,10 @@ bool is_locked(int fd) {
   fl.l_whence = SEEK_SET;
   fl.l_start = 0;
   fl.l_len = 0;
-  if (::fcntl(fd, F_OFD_GETLK, &fl) != 0) return false;
-  return fl.l_type != F_UNLCK;
+  if (::fcntl(fd, F_OFD_GETLK, &fl) == 0) return fl.l_type != F_UNLCK;
+  if (::flock(fd, LOCK_SH | LOCK_NB) != 0) return errno == EWOULDBLOCK;
+  ::flock(fd, LOCK_UN);
+  return false;
 #else
   if (::flock(fd, LOCK_SH | LOCK_NB) != 0) return errno == EWOULDBLOCK;
   ::flock(fd, LOCK_UN);

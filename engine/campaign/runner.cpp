@@ -426,7 +426,7 @@ class Run {
     std::string eta = "?";
     if (iterations_done_ > 0 && total_iterations_ >= iterations_done_)
       eta = clock_text(el / static_cast<double>(iterations_done_) * static_cast<double>(total_iterations_ - iterations_done_));
-    const std::string last = checkpoints_ > 0 ? clock_text(seconds_since(last_checkpoint_)) + " ago" : "none yet";
+    const std::string last = iterations_done_ > 0 ? clock_text(seconds_since(last_checkpoint_)) + " ago" : "none yet";
     return fmt::format("campaign {}: {}/{} job iterations, {} episodes, {:.0f} sim s ({:.1f} sim s per wall s, "
                        "{:.2f} iterations per min), elapsed {}, ETA {}, last checkpoint {}",
                        cfg_.name, iterations_done_, total_iterations_, episodes_, sim_s_, el > 0 ? sim_s_ / el : 0.0,

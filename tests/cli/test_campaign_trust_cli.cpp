@@ -169,6 +169,17 @@ TEST(CampaignTrustCli, StopSignalsCheckpointExitWithTheirCodeAndResumeExactly) {
     EXPECT_EQ(read_file(dir / "final.csv"), ref_final) << name;
     EXPECT_EQ(read_file(dir / "history.csv"), ref_hist) << name;
   }
+  // a second signal exits at once, with the same code; the checkpoints are still good
+  const fs::path dir = d / "twice";
+  const pid_t pid = spawn({"campaign", "run", cfg, "--out", dir.string(), "--threads", "1"}, d / "twice.log");
+  ASSERT_TRUE(wait_for([&] { return line_count(dir / "log.jsonl") >= 2; })) << read_file(d / "twice.log");
+  ::kill(pid, SIGTERM);
+  ASSERT_TRUE(wait_for([&] { return read_file(d / "twice.log").find("signal received") != std::string::npos; }));
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGTERM) << read_file(d / "twice.log");
+  ASSERT_EQ(run({"campaign", "resume", dir.string(), "--threads", "2"}, out), 0) << read_file(out);
+  EXPECT_EQ(read_file(dir / "final.csv"), ref_final);
+  EXPECT_EQ(read_file(dir / "history.csv"), ref_hist);
 }
 
 // A second process on a folder in use exits 2 at once naming the holder; status shows the live
