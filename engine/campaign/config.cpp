@@ -87,6 +87,8 @@ std::string join(const std::set<std::string>& s) {
 }
 
 std::string read_text(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw CampaignError(fmt::format("{}: is a directory, not a {}", path, what));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CampaignError(fmt::format("{}: cannot open {}", path, what));
   std::ostringstream ss;
@@ -617,7 +619,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
   h = fnv1a64("\n--scenario--\n", h);
   if (!c.scenario_file.empty()) h = fnv1a64(read_text(c.scenario_file, "scenario file"), h);
   h = fnv1a64("\n--controller--\n", h);
-  if (!c.base_controller_file.empty()) h = fnv1a64(read_text(c.base_controller_file, "controller file"), h);
+  if (!c.base_controller_file.empty())
+    h = fnv1a64(without_controller_file_markers(read_text(c.base_controller_file, "controller file")), h);
   c.hash = h;
   return c;
 }
