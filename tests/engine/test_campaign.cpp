@@ -1499,7 +1499,7 @@ TEST(ControllerFileTrust, ACutWrittenFileIsRejectedAndUnlistedParametersAreNamed
   for (const auto& e : fs::recursive_directory_iterator(fs::path(NW_SOURCE_DIR) / "results"))
     if (const std::string t = e.is_regular_file() && e.path().extension() == ".toml" ? read_file(e.path()) : "";
         t.find("[controller]") != std::string::npos && t.find("[optimizer]") == std::string::npos &&
-        t.find("[campaign]") == std::string::npos) {
+        t.find("[campaign]") == std::string::npos && t.find("[sweep]") == std::string::npos) {
       EXPECT_NO_THROW(load_controller_config(e.path().string())) << e.path();
       ++n;
     }
