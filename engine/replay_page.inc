@@ -1,6 +1,6 @@
 // The replay page (engine/replay.cpp fills in three.js and the data). Only drawing happens here:
-// every pose comes precomputed. URL hash: #t=SECONDS opens paused at that time; #test=seek:T and
-// #test=bench:N write JSON results into <pre id=result> for the tests (docs/replay.md).
+// every pose comes precomputed. URL hash: #t=SECONDS opens paused at that time; #test=seek:T,
+// #test=bench:N and #test=raf:SPEED write JSON results into <pre id=result> (docs/replay.md).
 R"NWPAGE(<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>neurowalk replay</title>
 <style>
@@ -62,7 +62,7 @@ window.addEventListener('error', function (e) {
   scene.add(sun);
   var ground = new THREE.Mesh(new THREE.PlaneBufferGeometry(400, 400), new THREE.MeshLambertMaterial({color: 0xc9cfc4}));
   scene.add(ground);
-  var grid = new THREE.GridHelper(400, 800, 0x8a9185, 0xaab0a5);
+  var grid = new THREE.GridHelper(400, 800, 0x6f766b, 0x9aa096);
   grid.rotation.x = Math.PI / 2;
   grid.position.z = 0.0005;
   scene.add(grid);
@@ -103,7 +103,7 @@ window.addEventListener('error', function (e) {
   var tStart = Math.min.apply(null, robots.map(function (R) { return R.t[0]; }));
   var tEnd = Math.max.apply(null, robots.map(function (R) { return R.t[R.n - 1]; }));
   var time = tStart, playing = false, speed = 1, follow = true, overlay = false;
-  var camAz = -1.25, camEl = 0.32, camDist = 2.6, fixedTarget = null;
+  var camAz = -1.35, camEl = 0.28, camDist = 3.4, fixedTarget = null;
 
   function frameAt(R, t) {  // last frame at or before t
     var lo = 0, hi = R.n - 1;
@@ -246,6 +246,21 @@ window.addEventListener('error', function (e) {
       for (var i = 0; i < n; ++i) seek(tStart + (tEnd - tStart) * i / n);
       renderer.getContext().finish();
       res.ms_per_frame = (performance.now() - t0) / n;
+    } else if (m[1] === 'raf') {  // plays at 1x; the result, rewritten each frame, counts the animation frames
+      var frames = 0, w0 = performance.now();
+      playing = true;
+      speed = parseFloat(m[2]) || 1;
+      var count = function (now) {
+        ++frames;
+        res.raf_frames = frames;
+        res.wall_ms = performance.now() - w0;
+        res.replay_t = time;
+        res.errors = nwErrors;
+        $('result').textContent = JSON.stringify(res);
+        requestAnimationFrame(count);
+      };
+      requestAnimationFrame(tick);
+      requestAnimationFrame(count);
     }
     res.errors = nwErrors;
     $('result').textContent = JSON.stringify(res);

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The README's main job (`make run`): a standing episode with its pictures, the small smoke campaign
+# The README's main job (`make run`): a standing episode with its pictures, a short walk with its 3D
+# replay page, the small smoke campaign
 # (PD stance) and a small walking campaign on the reference controller, with their tables. Outputs
 # go to results/runs/main/.
 set -euo pipefail
@@ -11,6 +12,10 @@ echo "== stance episode (PD stand controller, 10 s, seed 1, torque noise on)"
 echo "== plots of the recording"
 "$NW" plot "$OUT/stand.csv" --out "$OUT/plots"
 "$NW" metrics "$OUT/stand.csv" --json > "$OUT/stand_metrics.json"
+echo "== a short recorded walk (reference controller, 0.9 m/s, 5 s at 1 kHz) and its 3D replay (docs/replay.md)"
+"$NW" walk --controller results/reference/straight.toml --v-ref 0.9 --duration 5 --seed 1 --record "$OUT/walk.csv" \
+  --record-rate 1000 --json > "$OUT/walk.json"
+"$NW" replay "$OUT/walk.csv" --out "$OUT/plots/replay.html"
 if "$NW" campaign --help >/dev/null 2>&1 && [ -f experiments/smoke.toml ]; then
   echo "== smoke campaign (experiments/smoke.toml)"
   rm -rf "$OUT/smoke"

@@ -56,13 +56,15 @@ std::string chromium() {
 // Headless Chromium on a file URL; WebGL through SwiftShader (no GPU).
 CmdResult chrome(const std::string& args, const std::string& url) {
   const std::string profile = (dir() / "profile").string();
-  return sh("timeout 120 " + chromium() + " --headless=new --disable-gpu --no-sandbox --enable-unsafe-swiftshader " +
-            "--use-angle=swiftshader --no-first-run --user-data-dir=" + profile + " " + args + " '" + url + "'");
+  // Chromium's own log (dbus, GPU notices) goes to a file so that stdout is the page alone.
+  return sh("{ timeout 120 " + chromium() + " --headless=new --disable-gpu --no-sandbox --enable-unsafe-swiftshader " +
+            "--use-angle=swiftshader --no-first-run --user-data-dir=" + profile + " " + args + " '" + url + "' 2>>" +
+            (dir() / "chromium.log").string() + "; }");
 }
 
 // The page's JSON answer from a --dump-dom run of a #test= URL.
 nlohmann::json page_result(const std::string& page, const std::string& test) {
-  const auto r = chrome("--virtual-time-budget=5000 --dump-dom", "file://" + page + "#test=" + test);
+  const auto r = chrome("--virtual-time-budget=500 --dump-dom", "file://" + page + "#test=" + test);
   const auto b = r.out.find("<pre id=\"result\">");
   const auto e = r.out.find("</pre>", b);
   if (b == std::string::npos || e == std::string::npos) {
@@ -87,7 +89,7 @@ const Walk& walk() {
   static const Walk w = [] {
     Walk x{(dir() / "walk.csv").string(), (dir() / "walk.html").string()};
     const auto r = nw("walk --controller " + std::string(NW_SOURCE_DIR) +
-                      "/results/reference/straight.toml --duration 2 --seed 1 --record " + x.csv + " --record-rate 1000");
+                      "/results/reference/straight.toml --v-ref 0.9 --duration 2 --seed 1 --record " + x.csv + " --record-rate 1000");
     EXPECT_EQ(r.code, 0) << r.out;
     const auto p = nw("replay " + x.csv + " --out " + x.page);
     EXPECT_EQ(p.code, 0) << p.out;
@@ -177,7 +179,7 @@ TEST(ReplayCli, ScreenshotsAreNotBlankAndChangeOverTime) {
   if (chromium().empty()) GTEST_SKIP() << "Chromium not found (set NW_CHROMIUM or install Debian's chromium)";
   const std::string a = (dir() / "a.png").string(), b = (dir() / "b.png").string();
   for (auto [png, t] : {std::pair{a, "0.2"}, {b, "1.6"}}) {
-    const auto r = chrome("--virtual-time-budget=3000 --window-size=640,480 --screenshot=" + png,
+    const auto r = chrome("--virtual-time-budget=500 --window-size=640,480 --screenshot=" + png,
                           "file://" + walk().page + "#t=" + t);
     ASSERT_GT(file_size(png), 0u) << r.out;
   }

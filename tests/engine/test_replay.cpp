@@ -32,7 +32,7 @@ const std::string& walk_csv() {
     const ControllerConfig cfg =
         load_controller_config(std::string(NW_SOURCE_DIR) + "/results/reference/straight.toml");
     const auto spec = make_controller(cfg);
-    EpisodeSetup s = episode_setup(default_scenario(0.65, 0.0, 1.5), cfg.physics.world, "test");
+    EpisodeSetup s = episode_setup(default_scenario(0.9, 0.0, 1.5), cfg.physics.world, "test");
     apply_declared_start(s, cfg.start);
     Recorder rec(p, 1000);
     (void)run_episode(model::coman(), *spec, s, 3, &rec);
