@@ -36,7 +36,7 @@ CmdResult sh(const std::string& cmd) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
-CmdResult nw(const std::string& args) { return sh(std::string(NW_BINARY) + " " + args); }
+CmdResult neurowalk(const std::string& args) { return sh(std::string(NW_BINARY) + " " + args); }
 
 fs::path dir() {
   const fs::path d = fs::temp_directory_path() / ("nw_replay_cli_" + std::to_string(::getpid()));
@@ -88,10 +88,10 @@ struct Walk {
 const Walk& walk() {
   static const Walk w = [] {
     Walk x{(dir() / "walk.csv").string(), (dir() / "walk.html").string()};
-    const auto r = nw("walk --controller " + std::string(NW_SOURCE_DIR) +
+    const auto r = neurowalk("walk --controller " + std::string(NW_SOURCE_DIR) +
                       "/results/reference/straight.toml --v-ref 0.9 --duration 2 --seed 1 --record " + x.csv + " --record-rate 1000");
     EXPECT_EQ(r.code, 0) << r.out;
-    const auto p = nw("replay " + x.csv + " --out " + x.page);
+    const auto p = neurowalk("replay " + x.csv + " --out " + x.page);
     EXPECT_EQ(p.code, 0) << p.out;
     return x;
   }();
@@ -109,7 +109,7 @@ std::string slurp(const std::string& p) {
 
 TEST(ReplayCli, BadInputExitsTwoNamingTheFileAndColumn) {
   const std::string out = (dir() / "bad.html").string();
-  auto r = nw("replay /nonexistent/walk.csv --out " + out);
+  auto r = neurowalk("replay /nonexistent/walk.csv --out " + out);
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("/nonexistent/walk.csv"), std::string::npos) << r.out;
   // A recording without one joint's column.
@@ -125,7 +125,7 @@ TEST(ReplayCli, BadInputExitsTwoNamingTheFileAndColumn) {
     std::getline(in, line);
     o << line << "\n";
   }
-  r = nw("replay " + csv + " --out " + out);
+  r = neurowalk("replay " + csv + " --out " + out);
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find(csv), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("q_RKneeSag_rad"), std::string::npos) << r.out;
@@ -140,7 +140,7 @@ TEST(ReplayCli, BadInputExitsTwoNamingTheFileAndColumn) {
     std::getline(in, line);
     o << "oops" << line.substr(line.find(',')) << "\n";
   }
-  r = nw("replay " + csv2 + " --out " + out);
+  r = neurowalk("replay " + csv2 + " --out " + out);
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("'t_s'"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(out));
@@ -183,8 +183,13 @@ TEST(ReplayCli, ScreenshotsAreNotBlankAndChangeOverTime) {
                           "file://" + walk().page + "#t=" + t);
     ASSERT_GT(file_size(png), 0u) << r.out;
   }
-  // A uniform 640x480 PNG compresses to a few kB; a drawn scene does not.
-  EXPECT_GT(file_size(a), 20000u);
+  // A blank page of the same colour and size compresses to about 2 kB; a drawn scene does not.
+  const std::string blank_html = (dir() / "blank.html").string(), blank = (dir() / "blank.png").string();
+  std::ofstream(blank_html) << "<html><body style=\"margin:0;background:#dde3ea\"></body></html>";
+  chrome("--virtual-time-budget=500 --window-size=640,480 --screenshot=" + blank, "file://" + blank_html);
+  ASSERT_GT(file_size(blank), 0u);
+  EXPECT_GT(file_size(a), 4 * file_size(blank)) << "blank " << file_size(blank);
+  EXPECT_GT(file_size(b), 4 * file_size(blank)) << "blank " << file_size(blank);
   EXPECT_NE(slurp(a), slurp(b));
   // The page's own view of its pixels at two times.
   const auto p = page_result(walk().page, "seek:0.2"), q = page_result(walk().page, "seek:1.6");
@@ -195,8 +200,8 @@ TEST(ReplayCli, ScreenshotsAreNotBlankAndChangeOverTime) {
 TEST(ReplayCli, CompareShowsTwoRobots) {
   if (chromium().empty()) GTEST_SKIP() << "Chromium not found (set NW_CHROMIUM or install Debian's chromium)";
   const std::string other = (dir() / "other.csv").string(), page = (dir() / "compare.html").string();
-  ASSERT_EQ(nw("walk --controller stand --duration 1 --seed 2 --record " + other).code, 0);
-  const auto r = nw("replay " + walk().csv + " --compare " + other + " --out " + page + " --rate 50");
+  ASSERT_EQ(neurowalk("walk --controller stand --duration 1 --seed 2 --record " + other).code, 0);
+  const auto r = neurowalk("replay " + walk().csv + " --compare " + other + " --out " + page + " --rate 50");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = page_result(page, "seek:0.5");
   EXPECT_EQ(j["robots"], 2) << j.dump();
