@@ -54,18 +54,20 @@ window.addEventListener('error', function (e) {
   $('view').appendChild(renderer.domElement);
   var scene = new THREE.Scene();
   scene.background = new THREE.Color(0xdde3ea);
-  var camera = new THREE.PerspectiveCamera(40, 1, 0.02, 200);
+  var camera = new THREE.PerspectiveCamera(40, 1, 0.05, 300);
   camera.up.set(0, 0, 1);
   scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 0.75));
   var sun = new THREE.DirectionalLight(0xffffff, 0.55);
   sun.position.set(2, -3, 5);
   scene.add(sun);
-  var ground = new THREE.Mesh(new THREE.PlaneBufferGeometry(400, 400), new THREE.MeshLambertMaterial({color: 0xc9cfc4}));
+  // Ground, grid, footprints and discs are drawn first, in this order, without depth writes: no
+  // depth fighting between coplanar layers whatever the depth buffer's precision.
+  function flat(o, order) { o.renderOrder = order; o.material.depthWrite = false; return o; }
+  var ground = flat(new THREE.Mesh(new THREE.PlaneBufferGeometry(400, 400), new THREE.MeshLambertMaterial({color: 0xc9cfc4})), -3);
   scene.add(ground);
   var grid = new THREE.GridHelper(400, 800, 0x6f766b, 0x9aa096);
   grid.rotation.x = Math.PI / 2;
-  grid.position.z = 0.0005;
-  scene.add(grid);
+  scene.add(flat(grid, -2));
 
   var robots = D.robots.map(function (r, k) {
     var R = {name: r.name, n: r.n, t: dec(r.t), pose: dec(r.pose), com: dec(r.com), cop: dec(r.cop),
@@ -85,12 +87,14 @@ window.addEventListener('error', function (e) {
     R.comBall = new THREE.Mesh(new THREE.SphereBufferGeometry(0.03, 16, 12), new THREE.MeshLambertMaterial({color: 0xd62728}));
     R.comShadow = new THREE.Mesh(new THREE.CircleBufferGeometry(0.02, 16), new THREE.MeshBasicMaterial({color: 0xd62728}));
     R.copDot = new THREE.Mesh(new THREE.CircleBufferGeometry(0.025, 16), new THREE.MeshBasicMaterial({color: 0x2ca02c}));
+    flat(R.comShadow, -1);
+    flat(R.copDot, -1);
     [R.comBall, R.comShadow, R.copDot].forEach(function (o) { R.root.add(o); });
     R.arrows = [0, 1].map(function () { var a = new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(), 0.1, 0x2ca02c, 0.06, 0.04); R.root.add(a); return a; });
     var fl = D.foot.x_front - D.foot.x_back, fw = 2 * D.foot.half_width, fxc = 0.5 * (D.foot.x_front + D.foot.x_back);
     var fpMat = [new THREE.MeshBasicMaterial({color: 0x3b5b92}), new THREE.MeshBasicMaterial({color: 0x9b3b3b})];
     R.prints = r.footprints.map(function (p) {  // [t, side, x, y, yaw]
-      var m = new THREE.Mesh(new THREE.PlaneBufferGeometry(fl, fw), fpMat[p[1]]);
+      var m = flat(new THREE.Mesh(new THREE.PlaneBufferGeometry(fl, fw), fpMat[p[1]]), -1);
       m.position.set(p[2] + fxc * Math.cos(p[4]), p[3] + fxc * Math.sin(p[4]), 0.001);
       m.rotation.z = p[4];
       m.userData.t = p[0];
@@ -240,6 +244,7 @@ window.addEventListener('error', function (e) {
     if (m[1] === 'seek') {
       res.frame_t = seek(parseFloat(m[2]));
       res.pelvis = robots.map(function (R, k) { return pelvis(k); });
+      res.footprints = robots.map(function (R) { return R.prints.filter(function (q) { return q.visible; }).length; });
       res.pixels = pixels();
     } else if (m[1] === 'bench') {  // N frames posed and drawn back to back: ms per frame
       var n = parseInt(m[2], 10), t0 = performance.now();

@@ -173,6 +173,7 @@ TEST(ReplayCli, SeekReportsTheRecordedPelvisWithoutErrors) {
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR(j["pelvis"][0][k].get<double>(), csv.numeric_column(cols[k])[row], 1e-6) << cols[k];
   EXPECT_GT(j["pixels"]["non_background"].get<long>(), 1000) << j.dump();
+  EXPECT_GT(j["footprints"][0].get<int>(), 1) << j.dump();  // the touchdowns so far
 }
 
 TEST(ReplayCli, ScreenshotsAreNotBlankAndChangeOverTime) {
