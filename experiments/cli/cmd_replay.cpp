@@ -44,6 +44,8 @@ void add_replay_command(CLI::App& app) {
       std::cout << f->out << " (" << page.size() << " bytes";
       for (const auto& t : tracks) std::cout << ", " << t.name << ": " << t.t.size() << " frames of " << t.rows_read << " rows";
       std::cout << ")\n";
+      if (page.size() > 20'000'000)
+        std::cerr << "note: the page is " << page.size() / 1000000 << " MB; a lower --rate makes it smaller\n";
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       throw CLI::RuntimeError(2);

@@ -147,11 +147,14 @@ TEST(ReplayCli, BadInputExitsTwoNamingTheFileAndColumn) {
 }
 
 TEST(ReplayCli, PageIsSelfContained) {
+  if (!fs::exists("/usr/share/javascript/three/three.min.js")) GTEST_SKIP() << "Debian's libjs-three not installed";
   const std::string page = slurp(walk().page);
   EXPECT_EQ(page.find("src=\"http"), std::string::npos);
   EXPECT_EQ(page.find("<script src"), std::string::npos);
   EXPECT_NE(page.find("REVISION"), std::string::npos);  // three.js inlined
-  EXPECT_LT(page.size(), 3u << 20);
+  // The size budget: a 60 s walk at the default 100 Hz (6001 frames) under 20 MB with three.js.
+  const size_t three = fs::file_size("/usr/share/javascript/three/three.min.js");
+  EXPECT_LT(double(page.size() - three) / 201, (20e6 - three) / 6001) << page.size() << " bytes for 201 frames";
 }
 
 TEST(ReplayCli, SeekReportsTheRecordedPelvisWithoutErrors) {
