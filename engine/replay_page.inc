@@ -60,14 +60,20 @@ window.addEventListener('error', function (e) {
   var sun = new THREE.DirectionalLight(0xffffff, 0.55);
   sun.position.set(2, -3, 5);
   scene.add(sun);
-  // Ground, grid, footprints and discs are drawn first, in this order, without depth writes: no
+  // Ground, footprints and discs are drawn first, in this order, without depth writes: no
   // depth fighting between coplanar layers whatever the depth buffer's precision.
   function flat(o, order) { o.renderOrder = order; o.material.depthWrite = false; return o; }
-  var ground = flat(new THREE.Mesh(new THREE.PlaneBufferGeometry(400, 400), new THREE.MeshLambertMaterial({color: 0xc9cfc4})), -3);
+  // A checkerboard of 0.5 m squares (a 2 x 2 texture repeated once a metre).
+  var c1 = [201, 207, 196, 255], c2 = [181, 187, 176, 255];
+  var tex = new THREE.DataTexture(new Uint8Array(c1.concat(c2, c2, c1)), 2, 2, THREE.RGBAFormat);
+  tex.wrapS = tex.wrapT = THREE.RepeatWrapping;
+  tex.repeat.set(400, 400);
+  tex.magFilter = THREE.NearestFilter;
+  tex.minFilter = THREE.LinearMipmapLinearFilter;
+  tex.generateMipmaps = true;
+  tex.needsUpdate = true;
+  var ground = flat(new THREE.Mesh(new THREE.PlaneBufferGeometry(400, 400), new THREE.MeshLambertMaterial({map: tex})), -3);
   scene.add(ground);
-  var grid = new THREE.GridHelper(400, 800, 0x6f766b, 0x9aa096);
-  grid.rotation.x = Math.PI / 2;
-  scene.add(flat(grid, -2));
 
   var robots = D.robots.map(function (r, k) {
     var R = {name: r.name, n: r.n, t: dec(r.t), pose: dec(r.pose), com: dec(r.com), cop: dec(r.cop),
