@@ -1494,12 +1494,12 @@ TEST(ControllerFileTrust, ACutWrittenFileIsRejectedAndUnlistedParametersAreNamed
   const auto missing = unlisted_params(old);
   EXPECT_EQ(missing.size(), old.params.defs().size() - 1);
   EXPECT_EQ(std::count(missing.begin(), missing.end(), "gain_scale"), 0);
-  // every committed controller file still loads
+  // every committed controller file still loads (campaign and sweep configs hold a [controller] too)
   std::size_t n = 0;
   for (const auto& e : fs::recursive_directory_iterator(fs::path(NW_SOURCE_DIR) / "results"))
     if (const std::string t = e.is_regular_file() && e.path().extension() == ".toml" ? read_file(e.path()) : "";
         t.find("[controller]") != std::string::npos && t.find("[optimizer]") == std::string::npos &&
-        t.find("[campaign]") == std::string::npos) {
+        t.find("[campaign]") == std::string::npos && t.find("[sweep]") == std::string::npos) {
       EXPECT_NO_THROW(load_controller_config(e.path().string())) << e.path();
       ++n;
     }
