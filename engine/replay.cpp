@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -92,7 +93,7 @@ ReplayTrack read_replay_csv(const std::string& path, const RobotModel& m, double
   const auto c_v = find("v_ref_mps"), c_h = find("h_ref");
 
   ReplayTrack tr;
-  tr.name = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  tr.name = std::filesystem::path(path).filename().string();
   const double period = rate_hz > 0 ? 1.0 / rate_hz : 0.0;
   double next_t = -1e300, last_t = -1e300;
   std::array<bool, 2> was_down{true, true};  // no footprint for the feet already down at the start

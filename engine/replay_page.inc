@@ -38,6 +38,7 @@ window.addEventListener('error', function (e) {
   'use strict';
   var D = JSON.parse(document.getElementById('nw-data').textContent);
   var $ = function (id) { return document.getElementById(id); };
+  var esc = function (x) { return String(x).replace(/&/g, '&amp;').replace(/</g, '&lt;').replace(/>/g, '&gt;'); };
   function dec(a) {  // {scale, b64} -> Float64Array of int32 / scale
     if (!a) return null;
     var s = atob(a.b64), u = new Uint8Array(s.length);
@@ -154,7 +155,7 @@ window.addEventListener('error', function (e) {
     var hud = 't = ' + time.toFixed(3) + ' s' + (playing ? '' : '  (paused)') + '  speed ' + speed + 'x';
     robots.forEach(function (R, k) {
       var i = R.frame, p = pelvis(k);
-      hud += '\n' + (robots.length > 1 ? ['blue', 'orange'][k % 2] + ' ' : '') + R.name + '  frame ' + (i + 1) + '/' + R.n;
+      hud += '\n' + (robots.length > 1 ? ['blue', 'orange'][k % 2] + ' ' : '') + esc(R.name) + '  frame ' + (i + 1) + '/' + R.n;
       if (R.v_ref) hud += '  v_ref ' + R.v_ref[i].toFixed(2) + ' m/s';
       if (R.h_ref) hud += '  h_ref ' + R.h_ref[i].toFixed(3);
       hud += '  pelvis ' + p.map(function (x) { return x.toFixed(3); }).join(' ');
