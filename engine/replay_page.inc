@@ -1,6 +1,6 @@
 // The replay page (engine/replay.cpp fills in three.js and the data). Only drawing happens here:
 // every pose comes precomputed. URL hash: #t=SECONDS opens paused at that time; #test=seek:T,
-// #test=bench:N and #test=raf:SPEED write JSON results into <pre id=result> (docs/replay.md).
+// #test=bench:N, #test=controls:0 and #test=raf:SPEED write JSON results into <pre id=result> (docs/replay.md).
 R"NWPAGE(<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>neurowalk replay</title>
 <style>
@@ -258,6 +258,31 @@ window.addEventListener('error', function (e) {
       for (var i = 0; i < n; ++i) seek(tStart + (tEnd - tStart) * i / n);
       renderer.getContext().finish();
       res.ms_per_frame = (performance.now() - t0) / n;
+    } else if (m[1] === 'controls') {  // the buttons, slider and boxes, driven as a user would
+      var c = {};
+      seek(tStart);
+      $('fwd').onclick();
+      c.after_step_forward = robots[0].frame;
+      $('fwd').onclick();
+      $('back').onclick();
+      c.after_step_back = robots[0].frame;
+      $('slider').value = 500;
+      $('slider').oninput.call($('slider'));
+      c.slider_t = time;
+      $('speed').value = '4';
+      $('speed').onchange.call($('speed'));
+      c.speed = speed;
+      $('follow').checked = false;
+      $('follow').onchange.call($('follow'));
+      c.follow = follow;
+      $('play').onclick();
+      c.played = playing;
+      $('play').onclick();
+      c.paused = !playing;
+      $('overlay').checked = true;
+      $('overlay').onchange.call($('overlay'));
+      c.overlay_offsets = robots.map(function (R) { return R.root.position.y; });
+      res.controls = c;
     } else if (m[1] === 'raf') {  // plays at 1x; the result, rewritten each frame, counts the animation frames
       var frames = 0, w0 = performance.now();
       playing = true;

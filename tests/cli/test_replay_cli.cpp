@@ -215,3 +215,22 @@ TEST(ReplayCli, CompareShowsTwoRobots) {
   ASSERT_EQ(j["pelvis"].size(), 2u);
   EXPECT_NE(j["pelvis"][0][0], j["pelvis"][1][0]);
 }
+
+TEST(ReplayCli, ControlsStepScrubSpeedFollowPlayOverlay) {
+  if (chromium().empty()) GTEST_SKIP() << "Chromium not found (set NW_CHROMIUM or install Debian's chromium)";
+  const std::string other = (dir() / "other2.csv").string(), page = (dir() / "controls.html").string();
+  ASSERT_EQ(neurowalk("walk --controller stand --duration 2 --seed 2 --record " + other).code, 0);
+  ASSERT_EQ(neurowalk("replay " + walk().csv + " --compare " + other + " --out " + page).code, 0);
+  const auto j = page_result(page, "controls:0");
+  ASSERT_TRUE(j.contains("controls")) << j.dump();
+  const auto& c = j["controls"];
+  EXPECT_EQ(c["after_step_forward"], 1);
+  EXPECT_EQ(c["after_step_back"], 1);
+  EXPECT_NEAR(c["slider_t"].get<double>(), 1.0, 1e-9);  // half way through 0..2 s
+  EXPECT_EQ(c["speed"], 4);
+  EXPECT_EQ(c["follow"], false);
+  EXPECT_EQ(c["played"], true);
+  EXPECT_EQ(c["paused"], true);
+  EXPECT_EQ(c["overlay_offsets"], nlohmann::json::array({0, 0}));
+  EXPECT_TRUE(j["errors"].empty()) << j.dump();
+}
