@@ -114,3 +114,29 @@ TEST(Replay, PageInlinesThreeAndData) {
   EXPECT_NE(page.find("\"robots\""), std::string::npos);
   EXPECT_THROW((void)replay_html(j, "x</script>"), std::runtime_error);
 }
+
+TEST(Replay, LegContactAndFallFlagsReachTheFrames) {
+  const auto& m = model::coman();
+  std::ifstream in(walk_csv());
+  optim::CsvTable csv = optim::read_csv(in, walk_csv());
+  const size_t c_coll = csv.column("leg_collision"), c_fell = csv.column("fell");
+  csv.rows[50][c_coll] = "1";  // t = 0.05 s: frame 5 at 100 Hz
+  csv.rows[70][c_fell] = "1";
+  const std::string path = (dir() / "flags.csv").string();
+  {
+    std::ofstream o(path);
+    for (size_t i = 0; i < csv.header.size(); ++i) o << (i ? "," : "") << csv.header[i];
+    o << "\n";
+    for (const auto& r : csv.rows) {
+      for (size_t i = 0; i < r.size(); ++i) o << (i ? "," : "") << r[i];
+      o << "\n";
+    }
+  }
+  const ReplayTrack tr = read_replay_csv(path, m, 100);
+  EXPECT_EQ(tr.flags[5] & 4, 4);
+  EXPECT_EQ(tr.flags[4] & 4, 0);
+  EXPECT_EQ(tr.flags[7] & 8, 8);
+  EXPECT_EQ(tr.flags[6] & 8, 0);
+  EXPECT_EQ(tr.v_ref.size(), tr.t.size());
+  EXPECT_NEAR(tr.v_ref[10], 0.9, 1e-9);
+}
