@@ -3,6 +3,8 @@
 // codes of run/resume/status/export.
 #include <gtest/gtest.h>
 
+#include "tests/test_support.hpp"
+
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -23,31 +25,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path root_dir() { return fs::temp_directory_path() / ("nw_test_campaign_cli_" + std::to_string(::getpid())); }
+fs::path root_dir() { return nw::test::scratch_root("nw_test_campaign_cli_"); }
+[[maybe_unused]] ::testing::Environment* const kTempCleanup = nw::test::remove_at_exit(root_dir());
 
-class TempCleanup : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(root_dir(), ec);
-  }
-};
-[[maybe_unused]] ::testing::Environment* const kTempCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+// a fresh directory for the current test
+fs::path test_dir() { return nw::test::fresh_test_dir(root_dir()); }
 
-fs::path test_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d = root_dir() / info->name();
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using nw::test::read_file;
+using nw::test::write_file;
 
 // Starts the binary with `args`; stdout and stderr go to `log`.
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {

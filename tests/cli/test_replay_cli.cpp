@@ -3,6 +3,8 @@
 // The Chromium tests skip, saying so, only where no Chromium binary is found ($NW_CHROMIUM, chromium,
 // chromium-browser, google-chrome).
 #include <gtest/gtest.h>
+
+#include "tests/test_support.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -38,11 +40,13 @@ CmdResult sh(const std::string& cmd) {
 
 CmdResult neurowalk(const std::string& args) { return sh(std::string(NW_BINARY) + " " + args); }
 
+// this process's scratch folder, removed after the last test
 fs::path dir() {
-  const fs::path d = fs::temp_directory_path() / ("nw_replay_cli_" + std::to_string(::getpid()));
+  const fs::path d = nw::test::scratch_root("nw_replay_cli_");
   fs::create_directories(d);
   return d;
 }
+[[maybe_unused]] ::testing::Environment* const kCleanup = nw::test::remove_at_exit(nw::test::scratch_root("nw_replay_cli_"));
 
 std::string chromium() {
   if (const char* e = std::getenv("NW_CHROMIUM"); e && *e) return e;

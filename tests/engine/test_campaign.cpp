@@ -3,6 +3,8 @@
 // points, corrupted and truncated checkpoints, changed configs, failures, exports.
 #include <gtest/gtest.h>
 
+#include "tests/test_support.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -32,37 +34,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path root_dir() { return fs::temp_directory_path() / ("nw_test_campaign_" + std::to_string(::getpid())); }
-
-class TempCleanup : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(root_dir(), ec);
-  }
-};
-[[maybe_unused]] ::testing::Environment* const kTempCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+fs::path root_dir() { return nw::test::scratch_root("nw_test_campaign_"); }
+[[maybe_unused]] ::testing::Environment* const kTempCleanup = nw::test::remove_at_exit(root_dir());
 
 // a fresh directory for the current test
-fs::path test_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d = root_dir() / (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path test_dir() { return nw::test::fresh_test_dir(root_dir()); }
 
-std::string write_file(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-  return p.string();
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using nw::test::read_file;
+using nw::test::write_file;
 
 const char* kAnalytic = R"(
 [campaign]

@@ -1,6 +1,8 @@
 // The replay page's data (engine/replay.hpp): the poses it embeds are the forward kinematics of
 // the recorded joint angles, the waist is the recorded base pose, and bad input names file and column.
 #include <gtest/gtest.h>
+
+#include "tests/test_support.hpp"
 #include <unistd.h>
 
 #include <filesystem>
@@ -19,11 +21,13 @@ using namespace nw::engine;
 namespace fs = std::filesystem;
 
 namespace {
+// this process's scratch folder, removed after the last test
 fs::path dir() {
-  const fs::path d = fs::temp_directory_path() / ("nw_test_replay_" + std::to_string(::getpid()));
+  const fs::path d = nw::test::scratch_root("nw_test_replay_");
   fs::create_directories(d);
   return d;
 }
+[[maybe_unused]] ::testing::Environment* const kCleanup = nw::test::remove_at_exit(nw::test::scratch_root("nw_test_replay_"));
 
 // A 1.5 s walk of the reference controller recorded at 1 kHz (made once).
 const std::string& walk_csv() {

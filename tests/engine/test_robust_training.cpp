@@ -3,6 +3,8 @@
 // cost, and a robust campaign's identity across thread counts.
 #include <gtest/gtest.h>
 
+#include "tests/test_support.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -68,12 +70,7 @@ void expect_error(const std::string& text, std::initializer_list<std::string> fr
   }
 }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using nw::test::read_file;
 
 // The horizontal push at the standing robot's COM, joints held (as in the anchored-friction test),
 // under dWorldStep; returns the right foot's slide [m] after `seconds`.

@@ -3,6 +3,8 @@
 // sweep's resume after a kill.
 #include <gtest/gtest.h>
 
+#include "tests/test_support.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -30,36 +32,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path root_dir() { return fs::temp_directory_path() / ("nw_test_steering_" + std::to_string(::getpid())); }
+fs::path root_dir() { return nw::test::scratch_root("nw_test_steering_"); }
+[[maybe_unused]] ::testing::Environment* const kTempCleanup = nw::test::remove_at_exit(root_dir());
 
-class TempCleanup : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(root_dir(), ec);
-  }
-};
-[[maybe_unused]] ::testing::Environment* const kTempCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+// a fresh directory for the current test
+fs::path test_dir() { return nw::test::fresh_test_dir(root_dir()); }
 
-fs::path test_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d = root_dir() / (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string write_file(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-  return p.string();
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using nw::test::read_file;
+using nw::test::write_file;
 
 std::string reference_controller() { return std::string(NW_SOURCE_DIR) + "/results/reference/straight.toml"; }
 
