@@ -3,6 +3,7 @@
 // codes of run/resume/status/export.
 #include <gtest/gtest.h>
 
+#include "tests/cli/process_support.hpp"
 #include "tests/test_support.hpp"
 
 #include <chrono>
@@ -34,56 +35,17 @@ fs::path test_dir() { return nw::test::fresh_test_dir(root_dir()); }
 using nw::test::read_file;
 using nw::test::write_file;
 
-// Starts the binary with `args`; stdout and stderr go to `log`.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-    }
-    std::vector<char*> argv;
-    std::string bin = NW_BINARY;
-    argv.push_back(bin.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(bin.c_str(), argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-int wait_exit(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-int run(const std::vector<std::string>& args, const fs::path& log) { return wait_exit(spawn(args, log)); }
-
-std::size_t line_count(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::size_t n = 0;
-  for (std::string line; std::getline(in, line);) ++n;
-  return n;
-}
+using nw::test::line_count;
+using nw::test::run;
+using nw::test::spawn;
+using nw::test::wait_exit;
 
 // Kills `pid` with SIGKILL once log.jsonl in `dir` has at least `lines` lines (or after `delay_s`
 // when lines == 0). Returns true if it was killed (false: it had finished already).
 bool kill_when(pid_t pid, const fs::path& dir, std::size_t lines, double delay_s) {
-  const auto t0 = std::chrono::steady_clock::now();
-  for (;;) {
-    int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == pid) return false;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if ((lines > 0 && line_count(dir / "log.jsonl") >= lines) || (lines == 0 && el >= delay_s) || el > 30) break;
-    std::this_thread::sleep_for(std::chrono::microseconds(300));
-  }
-  ::kill(pid, SIGKILL);
-  wait_exit(pid);
-  return true;
+  return nw::test::kill_when(pid, [&](double el) {
+    return (lines > 0 && line_count(dir / "log.jsonl") >= lines) || (lines == 0 && el >= delay_s);
+  });
 }
 
 const char* kConfig = R"(

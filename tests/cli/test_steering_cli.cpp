@@ -1,6 +1,9 @@
 // `neurowalk analyze --group-by --plot` (Table 1 and Fig. 5 of the steering study) and `neurowalk
-// sweep` errors, through the binary.
+// sweep` errors and its resume after SIGKILL, through the binary.
 #include <gtest/gtest.h>
+
+#include "tests/cli/process_support.hpp"
+#include "tests/test_support.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -15,10 +18,11 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path dir() {
-  const fs::path d = fs::temp_directory_path() / ("nw_test_steering_cli_" + std::to_string(::getpid()));
+  const fs::path d = nw::test::scratch_root("nw_test_steering_cli_");
   fs::create_directories(d);
   return d;
 }
+[[maybe_unused]] ::testing::Environment* const kCleanup = nw::test::remove_at_exit(nw::test::scratch_root("nw_test_steering_cli_"));
 int run(const std::string& args) {
   const int rc = std::system((std::string(NW_BINARY) + " " + args + " > " + (dir() / "log.txt").string() + " 2>&1").c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -61,4 +65,38 @@ TEST(SteeringCli, SweepBadConfigExitsTwoNamingTheKey) {
   const std::string log = slurp(d / "log.txt");
   EXPECT_NE(log.find("bad_sweep.toml"), std::string::npos) << log;
   EXPECT_NE(log.find("sweep.bogus"), std::string::npos) << log;
+}
+
+// A sweep killed with SIGKILL at several moments (before its first checkpoint, after one, after two)
+// and resumed ends with episodes.csv and conditions.csv byte-identical to an uninterrupted run.
+TEST(SteeringCli, SweepKilledAndResumedEqualsUninterrupted) {
+  const fs::path d = dir() / "kill";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::ofstream(d / "sweep.toml") << "[sweep]\nname = \"kill\"\nseed = 5\ntrials = 2\n[grid]\nv_ref = [0.65]\n"
+                                     "h_ref = [0.0, 0.3, 0.6]\n[scenario]\nduration_s = 0.6\ntorque_noise = true\n"
+                                     "[controller]\nbase = \"" NW_SOURCE_DIR "/results/reference/straight.toml\"\n";
+  const std::string cfg = (d / "sweep.toml").string();
+  const fs::path log = d / "log.txt";
+  ASSERT_EQ(nw::test::run({"sweep", "run", cfg, "--out", (d / "ref").string(), "--threads", "1"}, log), 0) << slurp(log);
+  ASSERT_GT(nw::test::line_count(d / "ref" / "episodes.csv"), 6u);  // a header and a row per episode
+  auto checkpoints = [](const fs::path& run) {
+    std::size_t n = 0;
+    if (fs::exists(run / "checkpoints"))
+      for (const auto& e : fs::directory_iterator(run / "checkpoints")) n += e.path().extension() == ".ckpt";
+    return n;
+  };
+  int killed = 0, k = 0;
+  for (std::size_t at : {0u, 1u, 2u}) {
+    const fs::path run = d / ("k" + std::to_string(k++));
+    killed += nw::test::kill_when(nw::test::spawn({"sweep", "run", cfg, "--out", run.string(), "--threads", "1"}, log),
+                                  [&](double el) { return at == 0 ? el > 0.05 : checkpoints(run) >= at; });
+    const bool started = fs::exists(run / "sweep.json");
+    const std::vector<std::string> cont = started ? std::vector<std::string>{"sweep", "resume", run.string(), "--threads", "2"}
+                                                  : std::vector<std::string>{"sweep", "run", cfg, "--out", run.string()};
+    ASSERT_EQ(nw::test::run(cont, log), 0) << slurp(log);
+    for (const char* f : {"episodes.csv", "conditions.csv"})
+      EXPECT_EQ(slurp(run / f), slurp(d / "ref" / f)) << f << " after a kill at " << at;
+  }
+  EXPECT_GE(killed, 2);
 }
