@@ -514,11 +514,11 @@ void export_sweep(const std::string& dir) {
     const auto rows = load_condition(dir, cfg, c.id, none);
     if (!rows) throw std::runtime_error(fmt::format("{}: condition {} has no result yet (resume the sweep)", dir, c.id));
     std::string vals;
-    for (double v : c.values) vals += "," + num(v);
+    for (double v : c.values) vals += fmt::format(",{}", num(v));
     std::size_t fell = 0, collided = 0;
     for (const auto& r : *rows) {
       ep += fmt::format("{},{}{},{},{}", c.id, r.trial, vals, r.seed, r.status);
-      for (double v : r.measures) ep += "," + num(v);
+      for (double v : r.measures) ep += fmt::format(",{}", num(v));
       ep += "\n";
       fell += r.status != "ok";
       collided += r.measures[16] > 0;
@@ -528,7 +528,7 @@ void export_sweep(const std::string& dir) {
       std::vector<double> v;
       for (const auto& r : *rows) v.push_back(r.measures[m]);
       const auto [mean, sd] = mean_sd(v);
-      co += "," + num(mean) + "," + num(sd);
+      co += fmt::format(",{},{}", num(mean), num(sd));
     }
     co += "\n";
   }

@@ -41,9 +41,11 @@ TEST(SteeringCli, AnalyzeGroupsMeasuredSpeedAndPlots) {
   f << "job,v_ref,best_mean_speed_mps,turn.k_y_in,turn.eta_n\n";
   int job = 0;
   for (double v : {0.4, 0.5, 0.6, 0.7, 0.8})
-    for (int r = 0; r < 3; ++r)
-      f << fmt::format("{},{},{},{},{}\n", job++, v, v * 0.9 + 0.01 * r, 0.1 + 0.3 * v + 0.01 * ((r * 7 + job) % 3),
-                       2.4 + 0.02 * ((r * 5 + job) % 4));
+    for (int r = 0; r < 3; ++r, ++job) {
+      const int next = job + 1;  // a small deterministic jitter per row
+      f << fmt::format("{},{},{},{},{}\n", job, v, v * 0.9 + 0.01 * r, 0.1 + 0.3 * v + 0.01 * ((r * 7 + next) % 3),
+                       2.4 + 0.02 * ((r * 5 + next) % 4));
+    }
   f.close();
   const fs::path table = d / "table1.csv", png = d / "fig5.png";
   ASSERT_EQ(run(fmt::format("analyze --input {} --x best_mean_speed_mps --group-by v_ref --params turn.k_y_in,turn.eta_n "
