@@ -205,7 +205,7 @@ class World {
     double normal = 0;          // normal force at this corner, low-passed (kNormalFilterTau) [N]
   };
   // The friction cap is mu x the corner's normal force through a first-order filter (as the authors'
-  // contact model reads its state signals: 10 ms; nms_walk_spec.md 13.2), started at the first
+  // contact model reads its state signals: 10 ms; docs/sources.md, "Contact"), started at the first
   // measured value when the corner lands: the filter bridges QuickStep's step-to-step dips of the
   // normal force, which would drop a corner's cap to zero now and then and let its anchor ratchet
   // (measured: 6 mm of creep in 0.5 s under half of mu m g without it).

@@ -1,5 +1,5 @@
 // The COMAN robot as immutable data: links, joints, actuators, feet, contact.
-// Numbers come from ../shared/research/coman.md (URDF "U" set); choices are documented in docs/model.md.
+// Numbers come from COMAN's published model (docs/sources.md: its URDF, "U" set); choices are documented in docs/model.md.
 #pragma once
 
 #include <array>
@@ -78,7 +78,7 @@ struct JointSpec {
   Side side;
 };
 
-// Motor model shared by all joints (reflected to the link side), coman.md section 4.
+// Motor model shared by all joints (reflected to the link side); docs/sources.md, "COMAN".
 struct MotorSpec {
   double inertia = 0.1387;    // J [kg m^2]
   double damping = 25.52;     // D [Nm s/rad]
@@ -87,7 +87,7 @@ struct MotorSpec {
   double friction_smoothing = 0.01;  // [rad/s] width of tanh() regularising Coulomb friction
 };
 
-// Low-level gains of one joint in one mode (nms_walk_spec.md 11.3).
+// Low-level gains of one joint in one mode (the authors' low-level controller; docs/sources.md).
 struct LowLevelGains {
   double kp;  // [Nm/rad] on the motor position
   double kd;  // [Nm s/rad]
@@ -111,7 +111,7 @@ struct ContactSpec {
   // Anchored friction (WorldOptions::friction = Friction::Anchored): a tangential spring-damper from
   // each loaded sole corner to where it touched down, capped at friction x its normal force. The
   // four corners together match the translational stiffness of the authors' 20-point stiction grid
-  // (nms_walk_spec.md 13.2: 20 x 8.2e3 N/m); the damping is linear (theirs scales with the stretch).
+  // (docs/sources.md, "Contact": 20 x 8.2e3 N/m); the damping is linear (theirs scales with the stretch).
   double anchor_stiffness = 4.1e4;  // per sole corner [N/m]
   double anchor_damping = 200.0;    // per sole corner [N s/m]
 };

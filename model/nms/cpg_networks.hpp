@@ -2,7 +2,7 @@
 // The CPG networks of the walking controller, built on the generic Matsuoka network:
 //  (a) the paper's 12-neuron network (Sec. 2.2, Figs. 2-4): rhythm generator N1..N4 and pattern
 //      formation NA..NH; wiring designed by us from the text (docs/cpg.md gives the matrix);
-//  (b) the authors' earlier 6-neuron network (research/nms_walk_spec.md 6) with its tuned values.
+//  (b) the authors' earlier 6-neuron network (docs/sources.md, "The earlier controller"; docs/cpg.md) with its tuned values.
 // Both are synchronised with the foot strikes and expose the same CpgOutput, so the stimulation
 // code does not depend on which one runs. Side index everywhere: 0 = right, 1 = left.
 #include <array>

@@ -1,5 +1,5 @@
 #pragma once
-// Sensory pathways with neural delays (research/nms_walk_spec.md 4, controller.md 6.3).
+// Sensory pathways with neural delays (docs/sources.md; docs/controller.md).
 //
 // One FIFO per signal, filled once per controller tick. A pathway with a delay of d ticks returns
 // the sample pushed d ticks before the current one (the authors' buffers of N samples give

@@ -1,6 +1,6 @@
 #pragma once
-// Stimulation rules of the leg muscles per phase (research/nms_walk_spec.md 5, controller.md 8,
-// paper Sec. 2.2 and Appendix 7.1) and of the arms (spec 10). Pure functions: inputs in, leg
+// Stimulation rules of the leg muscles per phase (paper Sec. 2.2 and Appendix 7.1;
+// docs/sources.md, docs/controller.md) and of the arms (docs/controller.md). Pure functions: inputs in, leg
 // stimulations out (not clamped here; every muscle clamps to [S_min, 1]). Index 0 right, 1 left.
 // Angles in the robot convention (joint_names.hpp); trunk pitch > 0 = leaning forward, trunk roll
 // > 0 = leaning to the right (rotation about +x).
