@@ -20,6 +20,12 @@
 #include <string>
 #include <vector>
 
+#if defined(NW_HAVE_LIBMVEC) && defined(__x86_64__) && defined(__SSE2__)
+#include <emmintrin.h>
+extern "C" __m128d _ZGVbN2v_exp(__m128d);  // glibc's libmvec, as the muscle batch calls it
+#define NW_GOLDEN_MVEC 1
+#endif
+
 #include "engine/controller_file.hpp"
 #include "engine/episode.hpp"
 #include "engine/scenario_setup.hpp"
@@ -57,13 +63,18 @@ std::uint64_t libm_fingerprint() {
     h = fnv(h, std::sqrt(u));
     h = fnv(h, std::acos(2.0 * u - 1.0));
     h = fnv(h, std::asin(2.0 * u - 1.0));
+#ifdef NW_GOLDEN_MVEC
+    double two[2];
+    _mm_storeu_pd(two, _ZGVbN2v_exp(_mm_set_pd(-x, x)));
+    h = fnv(fnv(h, two[0]), two[1]);
+#endif
   }
   return h;
 }
 
-// Measured on the development machine (Debian 12, glibc 2.36, x86-64 with FMA and AVX2) when the
+// Measured on the development machine (Debian 12, glibc 2.36 with libmvec, x86-64 with FMA and AVX2) when the
 // hashes were pinned.
-constexpr std::uint64_t kPinnedFingerprint = 0x574bfdf4907554a9ull;
+constexpr std::uint64_t kPinnedFingerprint = 0x0374d4dbb6e9b7dfull;
 
 struct Case {
   const char* name;
