@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "engine/io/atomic_file.hpp"
 #include "engine/physics_table.hpp"
 #include "engine/scenario.hpp"
 #include "model/nms/controller.hpp"
@@ -244,21 +245,10 @@ std::string to_toml(const ControllerConfig& cfg) {
 }
 
 void save_controller_config(const std::string& path, const ControllerConfig& cfg) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << to_toml(cfg);
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw ConfigError(path + ": cannot write controller file");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw ConfigError(path + ": cannot write controller file: " + ec.message());
+  try {
+    io::write_file_atomic(path, to_toml(cfg));
+  } catch (const io::AtomicWriteError& e) {
+    throw ConfigError(std::string("cannot write controller file: ") + e.what());
   }
 }
 

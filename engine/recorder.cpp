@@ -47,19 +47,13 @@ const std::vector<std::string>& Recorder::stick_points() {
 
 Recorder::Recorder(std::string path, double rate_hz) : path_(std::move(path)), period_(1.0 / rate_hz) {
   if (!(rate_hz > 0) || !std::isfinite(rate_hz)) throw std::invalid_argument("record rate must be > 0 Hz");
-  tmp_ = path_ + ".part";
 }
 
-Recorder::~Recorder() {
-  if (f_) {
-    std::fclose(f_);
-    std::remove(tmp_.c_str());
-  }
-}
+Recorder::~Recorder() = default;  // an unfinished recording leaves no file (AtomicFile)
 
 void Recorder::begin(const RobotModel& m, const Controller* controller) {
-  f_ = std::fopen(tmp_.c_str(), "w");
-  if (!f_) throw std::runtime_error("cannot write trajectory file '" + tmp_ + "'");
+  file_ = std::make_unique<io::AtomicFile>(path_);  // throws io::AtomicWriteError naming the file
+  f_ = file_->stream();
   std::fputs("t_s,base_x_m,base_y_m,base_z_m,base_qw,base_qx,base_qy,base_qz,yaw_rad", f_);
   for (const auto& j : m.joints) std::fprintf(f_, ",q_%s_rad", j.name.c_str());
   std::fputs(",com_x_m,com_y_m,com_z_m,cop_x_m,cop_y_m,contact_r,contact_l,fr_x_N,fr_y_N,fr_z_N,fl_x_N,fl_y_N,fl_z_N"
@@ -121,14 +115,10 @@ void Recorder::sample(const Robot& r, const Command& c, bool fell, const Control
 }
 
 void Recorder::end() {
-  if (!f_) return;
-  const bool ok = std::fflush(f_) == 0;
-  std::fclose(f_);
+  if (!file_) return;
   f_ = nullptr;
-  if (!ok || std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-    std::remove(tmp_.c_str());
-    throw std::runtime_error("cannot write trajectory file '" + path_ + "'");
-  }
+  auto file = std::move(file_);
+  file->commit();  // throws io::AtomicWriteError naming the trajectory file
 }
 
 }  // namespace nw::engine

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "engine/io/atomic_file.hpp"
 #include "model/controller.hpp"
 #include "model/robot.hpp"
 
@@ -31,10 +33,11 @@ class Recorder {
   static const std::vector<std::string>& stick_points();
 
  private:
-  std::string path_, tmp_;
+  std::string path_;
   double period_;
   double next_t_ = 0;
-  std::FILE* f_ = nullptr;
+  std::unique_ptr<io::AtomicFile> file_;  // while recording: the temporary file, put in place by end()
+  std::FILE* f_ = nullptr;                // file_'s stream
   long rows_ = 0;
   std::size_t probes_ = 0;
   std::vector<double> probe_values_;

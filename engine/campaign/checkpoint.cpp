@@ -1,71 +1,27 @@
 #include "engine/campaign/checkpoint.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <fmt/format.h>
 
 #include "engine/campaign/config.hpp"
+#include "engine/io/atomic_file.hpp"
 
 namespace nw::engine::campaign {
 namespace fs = std::filesystem;
 
-namespace {
-
-[[noreturn]] void io_fail(const std::string& path, const std::string& what) {
-  throw CampaignError(fmt::format("{}: {}: {}", path, what, std::strerror(errno)));
-}
-
-void write_all(int fd, const std::string& data, const std::string& path) {
-  std::size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      io_fail(path, "cannot write");
-    }
-    done += static_cast<std::size_t>(n);
-  }
-}
-
-void fsync_dir(const std::string& path) {
-  const std::string dir = fs::path(path).parent_path().empty() ? "." : fs::path(path).parent_path().string();
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return;  // best effort: some file systems do not allow it
-  ::fsync(fd);
-  ::close(fd);
-}
-
-}  // namespace
 
 void write_checked_file(const std::string& path, const std::string& body, bool keep_prev) {
   const std::string header = fmt::format("neurowalk-checkpoint {} fnv1a64={} bytes={}\n", kCheckpointFormatVersion,
                                          hex64(fnv1a64(body)), body.size());
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) io_fail(tmp, "cannot create");
   try {
-    write_all(fd, header, tmp);
-    write_all(fd, body, tmp);
-    if (::fsync(fd) != 0) io_fail(tmp, "cannot flush");
-  } catch (...) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw;
+    io::write_file_atomic(path, header + body, {.keep_prev = keep_prev, .durable = true});
+  } catch (const io::AtomicWriteError& e) {
+    throw CampaignError(e.what());
   }
-  if (::close(fd) != 0) io_fail(tmp, "cannot close");
-  std::error_code ec;
-  if (keep_prev && fs::exists(path, ec)) {
-    if (::rename(path.c_str(), (path + ".prev").c_str()) != 0) io_fail(path, "cannot rename to .prev");
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) io_fail(tmp, "cannot rename into place");
-  fsync_dir(path);
 }
 
 std::string read_checked_file(const std::string& path) {
@@ -115,16 +71,11 @@ std::optional<LoadedJson> load_checked_json(const std::string& path, std::vector
 }
 
 void write_text_atomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw CampaignError(path + ": cannot write");
+  try {
+    io::write_file_atomic(path, text);
+  } catch (const io::AtomicWriteError& e) {
+    throw CampaignError(e.what());
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw CampaignError(path + ": cannot write: " + ec.message());
 }
 
 }  // namespace nw::engine::campaign

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "engine/gnuplot.hpp"
+#include "engine/io/atomic_file.hpp"
 #include "optim/analyzer.hpp"
 
 namespace nw::cli {
@@ -101,15 +102,7 @@ void run_analyze(const AnalyzeArgs& a) {
   if (a.out.empty()) {
     std::cout << csv.str();
   } else {
-    const std::string tmp = a.out + ".tmp";
-    {
-      std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-      if (!f) throw std::runtime_error(fmt::format("cannot write '{}'", tmp));
-      f << csv.str();
-      f.flush();
-      if (!f) throw std::runtime_error(fmt::format("error while writing '{}'", tmp));
-    }
-    std::filesystem::rename(tmp, a.out);
+    engine::io::write_file_atomic(a.out, csv.str());
   }
 
   // flagged parameters, explained

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "engine/io/atomic_file.hpp"
 #include "engine/replay.hpp"
 #include "experiments/cli/commands.hpp"
 #include "experiments/cli/common.hpp"
@@ -38,9 +39,7 @@ void add_replay_command(CLI::App& app) {
       const std::string page = engine::replay_html(engine::replay_data(m, tracks), js.str());
       const auto dir = std::filesystem::path(f->out).parent_path();
       if (!dir.empty()) std::filesystem::create_directories(dir);
-      std::ofstream out(f->out, std::ios::binary);
-      out << page;
-      if (!out.flush()) throw std::runtime_error("cannot write '" + f->out + "'");
+      engine::io::write_file_atomic(f->out, page);
       std::cout << f->out << " (" << page.size() << " bytes";
       for (const auto& t : tracks) std::cout << ", " << t.name << ": " << t.t.size() << " frames of " << t.rows_read << " rows";
       std::cout << ")\n";

@@ -14,6 +14,7 @@
 
 #include "engine/controller_file.hpp"
 #include "engine/episode.hpp"
+#include "engine/io/atomic_file.hpp"
 #include "engine/recorder.hpp"
 #include "engine/scenario_setup.hpp"
 #include "experiments/cli/commands.hpp"
@@ -227,14 +228,7 @@ struct FreeParam {
 };
 
 void write_atomic(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::trunc);
-    o << text;
-    o.flush();
-    if (!o) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
+  engine::io::write_file_atomic(path.string(), text);
 }
 
 struct TuneEval {
