@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "engine/campaign/objective_terms.hpp"
 #include "engine/physics_table.hpp"
 #include "engine/scenario_toml.hpp"
 
@@ -400,12 +401,11 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       if (auto v = r.number(*t, "objective.", "fail_threshold", -1e300, 1e300)) o.fail_threshold = *v;
       if (auto v = r.number(*t, "objective.", "delay_s", 0, 10)) o.delay_s = *v;
     } else if (o.type == ObjectiveType::walk) {
-      r.allow(*t, "objective.", {"type", "trials", "training_seeds", "assist_weight", "assist_roll_weight", "assist_yaw_weight", "torso_weight", "torso_pitch_ref",
-                                 "torso_roll_weight", "collision_weight", "heading_weight", "orbit_weight",
-                                 "step_time_weight", "step_time_max", "scuff_weight", "speed_weight", "v_refs", "start_speeds",
-                                 "stride_time_jitter_weight", "stride_speed_jitter_weight", "cost", "min_steps",
-                                 "torso_pitch_band", "max_stride_time_jitter_s", "max_leg_collisions",
-                                 "max_hip_extensor_saturation"});
+      std::set<std::string> allowed{"type", "trials", "training_seeds", "torso_pitch_ref", "step_time_max", "v_refs",
+                                    "start_speeds", "cost", "min_steps", "torso_pitch_band", "max_stride_time_jitter_s",
+                                    "max_leg_collisions", "max_hip_extensor_saturation"};
+      for (const WalkTerm& term : walk_terms()) allowed.emplace(term.key);
+      r.allow(*t, "objective.", allowed);
       if (t->contains("cost")) o.tiered = r.choice(*t, "objective.", "cost", {"sum", "tiered"}, "") == "tiered";
       const bool tier_keys = t->contains("min_steps") || t->contains("torso_pitch_band") ||
                              t->contains("max_stride_time_jitter_s") || t->contains("max_leg_collisions") ||
@@ -421,20 +421,9 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       if (auto v = r.number(*t, "objective.", "max_stride_time_jitter_s", 0, 10)) o.max_stride_time_jitter_s = *v;
       if (auto v = r.number(*t, "objective.", "max_leg_collisions", 0, 1e6)) o.max_leg_collisions = *v;
       if (auto v = r.number(*t, "objective.", "max_hip_extensor_saturation", 0, 1)) o.max_hip_extensor_saturation = *v;
-      if (auto v = r.number(*t, "objective.", "assist_weight", 0, 1e5)) o.assist_weight = *v;
-      if (auto v = r.number(*t, "objective.", "assist_roll_weight", 0, 1e4)) o.assist_roll_weight = *v;
-      if (auto v = r.number(*t, "objective.", "assist_yaw_weight", 0, 1e4)) o.assist_yaw_weight = *v;
-      if (auto v = r.number(*t, "objective.", "torso_weight", 0, 1e5)) o.torso_weight = *v;
+      for (const WalkTerm& term : walk_terms())
+        if (auto v = r.number(*t, "objective.", std::string(term.key), 0, term.max_weight)) o.*term.weight = *v;
       if (auto v = r.number(*t, "objective.", "torso_pitch_ref", -0.5, 0.5)) o.torso_pitch_ref = *v;
-      if (auto v = r.number(*t, "objective.", "torso_roll_weight", 0, 1e5)) o.torso_roll_weight = *v;
-      if (auto v = r.number(*t, "objective.", "collision_weight", 0, 1e5)) o.collision_weight = *v;
-      if (auto v = r.number(*t, "objective.", "heading_weight", 0, 1e5)) o.heading_weight = *v;
-      if (auto v = r.number(*t, "objective.", "orbit_weight", 0, 1e5)) o.orbit_weight = *v;
-      if (auto v = r.number(*t, "objective.", "step_time_weight", 0, 1e5)) o.step_time_weight = *v;
-      if (auto v = r.number(*t, "objective.", "stride_time_jitter_weight", 0, 1e5)) o.stride_time_jitter_weight = *v;
-      if (auto v = r.number(*t, "objective.", "stride_speed_jitter_weight", 0, 1e5)) o.stride_speed_jitter_weight = *v;
-      if (auto v = r.number(*t, "objective.", "scuff_weight", 0, 1e5)) o.scuff_weight = *v;
-      if (auto v = r.number(*t, "objective.", "speed_weight", 0, 1e5)) o.speed_weight = *v;
       if (auto v = r.number(*t, "objective.", "step_time_max", 0.1, 2.0)) o.step_time_max = *v;
       if (const toml::node* n = t->get("v_refs")) {
         if (!n->is_array()) r.fail("objective.v_refs", "expected a list of speeds [m/s]");

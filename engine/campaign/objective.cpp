@@ -1,7 +1,5 @@
 #include "engine/campaign/objective.hpp"
 
-#include "engine/scenario_setup.hpp"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,7 +7,9 @@
 #include <optional>
 #include <thread>
 
+#include "engine/campaign/objective_terms.hpp"
 #include "engine/metrics/heading.hpp"
+#include "engine/scenario_setup.hpp"
 #include "model/robot.hpp"
 
 namespace nw::engine::campaign {
@@ -37,23 +37,10 @@ double walk_cost(const EpisodeResult& r, double v_ref, double duration_s) {
 
 double walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const ObjectiveConfig& o) {
   double c = walk_cost(r, v_ref, duration_s);
-  c += o.assist_weight * r.assist_effort;
-  c += o.assist_roll_weight * r.mean_assist_roll_Nm;
-  c += o.assist_yaw_weight * r.mean_assist_yaw_Nm;
-  c += o.torso_weight * std::abs(r.mean_torso_pitch_rad - o.torso_pitch_ref);
-  c += o.torso_roll_weight * r.mean_abs_torso_roll_rad;
-  if (r.time_s > 0) c += o.collision_weight * r.leg_collisions / r.time_s;
-  if (r.time_s > 0) c += o.scuff_weight * r.scuffs / r.time_s;
-  if (r.time_s > 0 && std::isfinite(r.heading_change_rad)) c += o.heading_weight * std::abs(r.heading_change_rad) / r.time_s;
-  if (o.orbit_weight > 0) c += o.orbit_weight * measured_or(r.orbit_touchdowns > 0, r.mean_orbit_speed_error_mps, 1.0);
-  if (o.speed_weight > 0) c += o.speed_weight * measured_or(r.speed_windows > 0, r.mean_speed_error_mps, 1.0);
-  if (o.step_time_weight > 0)
-    c += o.step_time_weight * std::max(0.0, measured_or(true, r.mean_step_time_s, 1.0) - o.step_time_max);
-  const bool strides = r.strides_compared > 0;
-  if (o.stride_time_jitter_weight > 0)
-    c += o.stride_time_jitter_weight * measured_or(strides, r.mean_stride_time_jitter_s, 1.0);
-  if (o.stride_speed_jitter_weight > 0)
-    c += o.stride_speed_jitter_weight * measured_or(strides, r.mean_stride_speed_jitter_mps, 1.0);
+  for (const WalkTerm& term : walk_terms()) {
+    const double w = o.*term.weight;
+    if (w != 0) c += term.charge(r, o, w, term.none);
+  }
   return c;
 }
 
