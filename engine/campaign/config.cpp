@@ -242,28 +242,14 @@ void flatten_free(const Reader& r, const toml::table& t, const std::string& pref
   }
 }
 
-CampaignConfig parse(const std::string& text, const std::string& source, const std::string& base_dir) {
-  const Reader r{source};
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw CampaignError(fmt::format("{}:{}:{}: TOML syntax error: {}", source, e.source().begin.line,
-                                    e.source().begin.column, e.description()));
-  }
-  r.allow(root, "", {"campaign", "grid", "scenario", "physics", "controller", "free", "optimizer", "objective",
-                     "robustness"});
+std::string resolve_path(const std::string& base_dir, const std::string& p) {
+  const fs::path path(p);
+  return (path.is_absolute() ? path : fs::path(base_dir) / path).lexically_normal().string();
+}
 
-  CampaignConfig c;
-  c.source = source;
-  c.base_dir = base_dir;
-  auto resolve = [&](const std::string& p) {
-    const fs::path path(p);
-    return (path.is_absolute() ? path : fs::path(base_dir) / path).lexically_normal().string();
-  };
-
-  // [campaign]
-  c.name = fs::path(source).stem().string();
+// [campaign]: name, description, seed, concurrent jobs.
+void read_campaign_table(const Reader& r, const toml::table& root, CampaignConfig& c) {
+  c.name = fs::path(c.source).stem().string();
   if (const auto* t = r.table(root, "", "campaign", false)) {
     r.allow(*t, "campaign.", {"name", "description", "seed", "concurrent_jobs"});
     if (auto s = r.string(*t, "campaign.", "name")) c.name = *s;
@@ -273,67 +259,71 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     if (auto s = r.integer(*t, "campaign.", "concurrent_jobs", 0, 100000))
       c.concurrent_jobs = static_cast<std::size_t>(*s);
   }
+}
 
-  // [controller]
-  {
-    const auto* t = r.table(root, "", "controller", true);
-    r.allow(*t, "controller.", {"base"});
-    const auto base = r.string(*t, "controller.", "base");
-    if (!base) r.fail("controller.base", "missing (a controller type name or a controller file)");
-    c.base_controller = *base;
-    bool is_type = false;
-    for (const auto& ct : controller_types()) is_type = is_type || ct.name == *base;
-    try {
-      if (is_type) {
-        c.base = load_controller_config(*base);
-      } else {
-        c.base_controller_file = resolve(*base);
-        c.base = load_controller_config(c.base_controller_file);
-      }
-    } catch (const ConfigError& e) {
-      r.fail("controller.base", e.what());
+// [controller]: the base controller (a type name or a file, resolved against the config's folder).
+void read_controller(const Reader& r, const toml::table& root, CampaignConfig& c) {
+  auto resolve = [&](const std::string& p) { return resolve_path(c.base_dir, p); };
+  const auto* t = r.table(root, "", "controller", true);
+  r.allow(*t, "controller.", {"base"});
+  const auto base = r.string(*t, "controller.", "base");
+  if (!base) r.fail("controller.base", "missing (a controller type name or a controller file)");
+  c.base_controller = *base;
+  bool is_type = false;
+  for (const auto& ct : controller_types()) is_type = is_type || ct.name == *base;
+  try {
+    if (is_type) {
+      c.base = load_controller_config(*base);
+    } else {
+      c.base_controller_file = resolve(*base);
+      c.base = load_controller_config(c.base_controller_file);
     }
+  } catch (const ConfigError& e) {
+    r.fail("controller.base", e.what());
   }
+}
+
+// [free]: the free parameters and their bounds, within the registered ranges.
+void read_free(const Reader& r, const toml::table& root, CampaignConfig& c) {
   const model::ParamSet& registered = c.base.params;
-
-  // [free]
-  {
-    const auto* t = r.table(root, "", "free", true);
-    std::map<std::string, const toml::node*> leaves;
-    flatten_free(r, *t, "", leaves);
-    if (leaves.empty()) r.fail("free", "no free parameter (name = [lower, upper])");
-    for (const auto& [name, node] : leaves) {
-      const std::string key = "free." + name;
-      const model::ParamDef* def = nullptr;
-      for (const auto& d : registered.defs())
-        if (d.name == name) def = &d;
-      if (!def) r.fail(key, fmt::format("unknown parameter for controller type '{}'", c.base.type));
-      double lo = def->lower, hi = def->upper;
-      if (const auto* arr = node->as_array()) {
-        if (arr->size() != 2 || !arr->get(0)->is_number() || !arr->get(1)->is_number())
-          r.fail(key, "expected [lower, upper] (two numbers) or \"registered\"");
-        lo = arr->get(0)->value<double>().value();
-        hi = arr->get(1)->value<double>().value();
-        if (!std::isfinite(lo) || !std::isfinite(hi)) r.fail(key, "bounds must be finite");
-        if (lo < def->lower || hi > def->upper)
-          r.fail(key, fmt::format("bounds [{}, {}] outside the registered range [{}, {}]", fmt_num(lo), fmt_num(hi),
-                                  fmt_num(def->lower), fmt_num(def->upper)));
-        if (!(lo < hi)) r.fail(key, fmt::format("lower bound {} must be below the upper bound {}", fmt_num(lo), fmt_num(hi)));
-      } else if (!(node->is_string() && node->value<std::string>().value() == "registered")) {
+  const auto* t = r.table(root, "", "free", true);
+  std::map<std::string, const toml::node*> leaves;
+  flatten_free(r, *t, "", leaves);
+  if (leaves.empty()) r.fail("free", "no free parameter (name = [lower, upper])");
+  for (const auto& [name, node] : leaves) {
+    const std::string key = "free." + name;
+    const model::ParamDef* def = nullptr;
+    for (const auto& d : registered.defs())
+      if (d.name == name) def = &d;
+    if (!def) r.fail(key, fmt::format("unknown parameter for controller type '{}'", c.base.type));
+    double lo = def->lower, hi = def->upper;
+    if (const auto* arr = node->as_array()) {
+      if (arr->size() != 2 || !arr->get(0)->is_number() || !arr->get(1)->is_number())
         r.fail(key, "expected [lower, upper] (two numbers) or \"registered\"");
-      }
-      if (!(lo < hi)) r.fail(key, "the registered range is empty");
-      c.free.push_back(optim::Parameter::free(name, lo, hi));
+      lo = arr->get(0)->value<double>().value();
+      hi = arr->get(1)->value<double>().value();
+      if (!std::isfinite(lo) || !std::isfinite(hi)) r.fail(key, "bounds must be finite");
+      if (lo < def->lower || hi > def->upper)
+        r.fail(key, fmt::format("bounds [{}, {}] outside the registered range [{}, {}]", fmt_num(lo), fmt_num(hi),
+                                fmt_num(def->lower), fmt_num(def->upper)));
+      if (!(lo < hi)) r.fail(key, fmt::format("lower bound {} must be below the upper bound {}", fmt_num(lo), fmt_num(hi)));
+    } else if (!(node->is_string() && node->value<std::string>().value() == "registered")) {
+      r.fail(key, "expected [lower, upper] (two numbers) or \"registered\"");
     }
-    try {
-      c.space = optim::ParamSpace(c.free);
-    } catch (const optim::ParamError& e) {
-      r.fail("free", e.what());
-    }
+    if (!(lo < hi)) r.fail(key, "the registered range is empty");
+    c.free.push_back(optim::Parameter::free(name, lo, hi));
   }
-  auto is_free = [&](const std::string& n) { return c.space.contains(n); };
+  try {
+    c.space = optim::ParamSpace(c.free);
+  } catch (const optim::ParamError& e) {
+    r.fail("free", e.what());
+  }
+}
 
-  // [grid]
+// [grid]: the axes (v_ref, h_ref, controller parameters) and repeats, and the jobs they span.
+void read_grid(const Reader& r, const toml::table& root, CampaignConfig& c) {
+  const model::ParamSet& registered = c.base.params;
+  auto is_free = [&](const std::string& n) { return c.space.contains(n); };
   if (const auto* t = r.table(root, "", "grid", false)) {
     for (const auto& [k, v] : *t) {
       const std::string name(k.str());
@@ -364,105 +354,113 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     }
   }
   std::sort(c.axes.begin(), c.axes.end(), [](const GridAxis& a, const GridAxis& b) { return a.name < b.name; });
-  {
-    std::size_t n = c.repeats;
-    for (const auto& a : c.axes) {
-      n *= a.values.size();
-      if (n > 1000000) r.fail("grid", "more than 1000000 jobs");
-    }
-    c.jobs.resize(n);
-    for (std::size_t id = 0; id < n; ++id) {
-      JobSpec& j = c.jobs[id];
-      j.id = id;
-      std::size_t rest = id;
-      j.repeat = rest % c.repeats;
-      rest /= c.repeats;
-      j.values.resize(c.axes.size());
-      for (std::size_t a = c.axes.size(); a-- > 0;) {
-        j.values[a] = c.axes[a].values[rest % c.axes[a].values.size()];
-        rest /= c.axes[a].values.size();
-      }
+  std::size_t n = c.repeats;
+  for (const auto& a : c.axes) {
+    n *= a.values.size();
+    if (n > 1000000) r.fail("grid", "more than 1000000 jobs");
+  }
+  c.jobs.resize(n);
+  for (std::size_t id = 0; id < n; ++id) {
+    JobSpec& j = c.jobs[id];
+    j.id = id;
+    std::size_t rest = id;
+    j.repeat = rest % c.repeats;
+    rest /= c.repeats;
+    j.values.resize(c.axes.size());
+    for (std::size_t a = c.axes.size(); a-- > 0;) {
+      j.values[a] = c.axes[a].values[rest % c.axes[a].values.size()];
+      rest /= c.axes[a].values.size();
     }
   }
+}
 
-  // [objective]
-  {
-    const auto* t = r.table(root, "", "objective", true);
-    const std::string type = r.choice(*t, "objective.", "type", {"walk", "stand", "analytic_sphere", "turning"}, "");
-    ObjectiveConfig& o = c.objective;
-    o.type = type == "walk"      ? ObjectiveType::walk
-             : type == "stand"   ? ObjectiveType::stand
-             : type == "turning" ? ObjectiveType::turning
-                                 : ObjectiveType::analytic_sphere;
-    if (o.type == ObjectiveType::analytic_sphere) {
-      r.allow(*t, "objective.", {"type", "trials", "training_seeds", "centre", "noise", "fail_threshold", "delay_s"});
-      if (auto v = r.number(*t, "objective.", "centre", 0, 1)) o.centre = *v;
-      if (auto v = r.number(*t, "objective.", "noise", 0, 1e6)) o.noise = *v;
-      if (auto v = r.number(*t, "objective.", "fail_threshold", -1e300, 1e300)) o.fail_threshold = *v;
-      if (auto v = r.number(*t, "objective.", "delay_s", 0, 10)) o.delay_s = *v;
-    } else if (o.type == ObjectiveType::walk) {
-      std::set<std::string> allowed{"type", "trials", "training_seeds", "torso_pitch_ref", "step_time_max", "v_refs",
-                                    "start_speeds", "cost", "min_steps", "torso_pitch_band", "max_stride_time_jitter_s",
-                                    "max_leg_collisions", "max_hip_extensor_saturation"};
-      for (const WalkTerm& term : walk_terms()) allowed.emplace(term.key);
-      r.allow(*t, "objective.", allowed);
-      if (t->contains("cost")) o.tiered = r.choice(*t, "objective.", "cost", {"sum", "tiered"}, "") == "tiered";
-      const bool tier_keys = t->contains("min_steps") || t->contains("torso_pitch_band") ||
-                             t->contains("max_stride_time_jitter_s") || t->contains("max_leg_collisions") ||
-                             t->contains("max_hip_extensor_saturation");
-      if (tier_keys && !o.tiered)
-        r.fail("objective.cost", "the gait constraints (min_steps, torso_pitch_band, max_stride_time_jitter_s, "
-                                 "max_leg_collisions, max_hip_extensor_saturation) need cost = \"tiered\"");
-      if (auto v = r.integer(*t, "objective.", "min_steps", 0, 100000)) o.min_steps = static_cast<std::size_t>(*v);
-      if (const toml::node* n = t->get("torso_pitch_band")) {
-        const auto band = range_pair(r, *n, "objective.torso_pitch_band", -1.0, 1.0);
-        o.torso_pitch_min = band.first, o.torso_pitch_max = band.second;
-      }
-      if (auto v = r.number(*t, "objective.", "max_stride_time_jitter_s", 0, 10)) o.max_stride_time_jitter_s = *v;
-      if (auto v = r.number(*t, "objective.", "max_leg_collisions", 0, 1e6)) o.max_leg_collisions = *v;
-      if (auto v = r.number(*t, "objective.", "max_hip_extensor_saturation", 0, 1)) o.max_hip_extensor_saturation = *v;
-      for (const WalkTerm& term : walk_terms())
-        if (auto v = r.number(*t, "objective.", std::string(term.key), 0, term.max_weight)) o.*term.weight = *v;
-      if (auto v = r.number(*t, "objective.", "torso_pitch_ref", -0.5, 0.5)) o.torso_pitch_ref = *v;
-      if (auto v = r.number(*t, "objective.", "step_time_max", 0.1, 2.0)) o.step_time_max = *v;
-      if (const toml::node* n = t->get("v_refs")) {
-        if (!n->is_array()) r.fail("objective.v_refs", "expected a list of speeds [m/s]");
-        o.v_refs = axis_values(r, *n, "objective.v_refs", kVRefMin, kVRefMax);
-      }
-      if (const toml::node* n = t->get("start_speeds")) {
-        if (!n->is_array()) r.fail("objective.start_speeds", "expected a list of speeds [m/s]");
-        o.start_speeds = axis_values(r, *n, "objective.start_speeds", 0.0, kMaxStartSpeedMps);
-        for (double s : o.start_speeds)
-          if (!(s > 0)) r.fail("objective.start_speeds", fmt::format("{} m/s: a start speed must be positive", s));
-      }
-    } else if (o.type == ObjectiveType::turning) {
-      // Section 3.3: cost = -(the turning fitness) [rad] + collision_weight x leg collisions per second
-      r.allow(*t, "objective.", {"type", "trials", "training_seeds", "collision_weight", "v_refs"});
-      if (auto v = r.number(*t, "objective.", "collision_weight", 0, 1e5)) o.collision_weight = *v;
-      if (const toml::node* n = t->get("v_refs")) {
-        if (!n->is_array()) r.fail("objective.v_refs", "expected a list of speeds [m/s]");
-        o.v_refs = axis_values(r, *n, "objective.v_refs", kVRefMin, kVRefMax);
-      }
-    } else {
-      r.allow(*t, "objective.", {"type", "trials", "training_seeds"});
-    }
-    if (auto v = r.integer(*t, "objective.", "trials", 1, 1000)) o.trials = static_cast<std::size_t>(*v);
-    if (t->contains("training_seeds"))
-      o.fixed_seeds = r.choice(*t, "objective.", "training_seeds", {"fresh", "fixed"}, "") == "fixed";
-    if (!o.v_refs.empty() && o.start_speeds.empty() && o.trials % o.v_refs.size() != 0)
-      r.fail("objective.trials", fmt::format("{} is not a multiple of the {} speeds in objective.v_refs (every speed "
-                                             "gets the same number of trials)",
-                                             o.trials, o.v_refs.size()));
-    if (!o.start_speeds.empty() && o.trials % o.conditions() != 0)
-      r.fail("objective.trials",
-             fmt::format("{} is not a multiple of the {} (v_ref, start speed) conditions of objective.v_refs x "
-                         "objective.start_speeds (every condition gets the same number of trials)",
-                         o.trials, o.conditions()));
-    if (!o.v_refs.empty() && c.axis_index("v_ref") >= 0)
-      r.fail("objective.v_refs", "conflicts with the grid.v_ref axis (a job's speed is one or the other)");
+// [objective] of the walk objective: its weighted terms (objective_terms), the tiered cost's
+// constraints, the target and start speeds.
+void read_walk_objective(const Reader& r, const toml::table& objective, ObjectiveConfig& o) {
+  const toml::table* t = &objective;
+  std::set<std::string> allowed{"type", "trials", "training_seeds", "torso_pitch_ref", "step_time_max", "v_refs",
+                                "start_speeds", "cost", "min_steps", "torso_pitch_band", "max_stride_time_jitter_s",
+                                "max_leg_collisions", "max_hip_extensor_saturation"};
+  for (const WalkTerm& term : walk_terms()) allowed.emplace(term.key);
+  r.allow(*t, "objective.", allowed);
+  if (t->contains("cost")) o.tiered = r.choice(*t, "objective.", "cost", {"sum", "tiered"}, "") == "tiered";
+  const bool tier_keys = t->contains("min_steps") || t->contains("torso_pitch_band") ||
+                         t->contains("max_stride_time_jitter_s") || t->contains("max_leg_collisions") ||
+                         t->contains("max_hip_extensor_saturation");
+  if (tier_keys && !o.tiered)
+    r.fail("objective.cost", "the gait constraints (min_steps, torso_pitch_band, max_stride_time_jitter_s, "
+                             "max_leg_collisions, max_hip_extensor_saturation) need cost = \"tiered\"");
+  if (auto v = r.integer(*t, "objective.", "min_steps", 0, 100000)) o.min_steps = static_cast<std::size_t>(*v);
+  if (const toml::node* n = t->get("torso_pitch_band")) {
+    const auto band = range_pair(r, *n, "objective.torso_pitch_band", -1.0, 1.0);
+    o.torso_pitch_min = band.first, o.torso_pitch_max = band.second;
   }
+  if (auto v = r.number(*t, "objective.", "max_stride_time_jitter_s", 0, 10)) o.max_stride_time_jitter_s = *v;
+  if (auto v = r.number(*t, "objective.", "max_leg_collisions", 0, 1e6)) o.max_leg_collisions = *v;
+  if (auto v = r.number(*t, "objective.", "max_hip_extensor_saturation", 0, 1)) o.max_hip_extensor_saturation = *v;
+  for (const WalkTerm& term : walk_terms())
+    if (auto v = r.number(*t, "objective.", std::string(term.key), 0, term.max_weight)) o.*term.weight = *v;
+  if (auto v = r.number(*t, "objective.", "torso_pitch_ref", -0.5, 0.5)) o.torso_pitch_ref = *v;
+  if (auto v = r.number(*t, "objective.", "step_time_max", 0.1, 2.0)) o.step_time_max = *v;
+  if (const toml::node* n = t->get("v_refs")) {
+    if (!n->is_array()) r.fail("objective.v_refs", "expected a list of speeds [m/s]");
+    o.v_refs = axis_values(r, *n, "objective.v_refs", kVRefMin, kVRefMax);
+  }
+  if (const toml::node* n = t->get("start_speeds")) {
+    if (!n->is_array()) r.fail("objective.start_speeds", "expected a list of speeds [m/s]");
+    o.start_speeds = axis_values(r, *n, "objective.start_speeds", 0.0, kMaxStartSpeedMps);
+    for (double s : o.start_speeds)
+      if (!(s > 0)) r.fail("objective.start_speeds", fmt::format("{} m/s: a start speed must be positive", s));
+  }
+}
 
-  // [scenario]
+// [objective]: the cost, its trials and seeds, and the walk objective's terms and constraints.
+void read_objective(const Reader& r, const toml::table& root, CampaignConfig& c) {
+  const auto* t = r.table(root, "", "objective", true);
+  const std::string type = r.choice(*t, "objective.", "type", {"walk", "stand", "analytic_sphere", "turning"}, "");
+  ObjectiveConfig& o = c.objective;
+  o.type = type == "walk"      ? ObjectiveType::walk
+           : type == "stand"   ? ObjectiveType::stand
+           : type == "turning" ? ObjectiveType::turning
+                               : ObjectiveType::analytic_sphere;
+  if (o.type == ObjectiveType::analytic_sphere) {
+    r.allow(*t, "objective.", {"type", "trials", "training_seeds", "centre", "noise", "fail_threshold", "delay_s"});
+    if (auto v = r.number(*t, "objective.", "centre", 0, 1)) o.centre = *v;
+    if (auto v = r.number(*t, "objective.", "noise", 0, 1e6)) o.noise = *v;
+    if (auto v = r.number(*t, "objective.", "fail_threshold", -1e300, 1e300)) o.fail_threshold = *v;
+    if (auto v = r.number(*t, "objective.", "delay_s", 0, 10)) o.delay_s = *v;
+  } else if (o.type == ObjectiveType::walk) {
+    read_walk_objective(r, *t, o);
+  } else if (o.type == ObjectiveType::turning) {
+    // Section 3.3: cost = -(the turning fitness) [rad] + collision_weight x leg collisions per second
+    r.allow(*t, "objective.", {"type", "trials", "training_seeds", "collision_weight", "v_refs"});
+    if (auto v = r.number(*t, "objective.", "collision_weight", 0, 1e5)) o.collision_weight = *v;
+    if (const toml::node* n = t->get("v_refs")) {
+      if (!n->is_array()) r.fail("objective.v_refs", "expected a list of speeds [m/s]");
+      o.v_refs = axis_values(r, *n, "objective.v_refs", kVRefMin, kVRefMax);
+    }
+  } else {
+    r.allow(*t, "objective.", {"type", "trials", "training_seeds"});
+  }
+  if (auto v = r.integer(*t, "objective.", "trials", 1, 1000)) o.trials = static_cast<std::size_t>(*v);
+  if (t->contains("training_seeds"))
+    o.fixed_seeds = r.choice(*t, "objective.", "training_seeds", {"fresh", "fixed"}, "") == "fixed";
+  if (!o.v_refs.empty() && o.start_speeds.empty() && o.trials % o.v_refs.size() != 0)
+    r.fail("objective.trials", fmt::format("{} is not a multiple of the {} speeds in objective.v_refs (every speed "
+                                           "gets the same number of trials)",
+                                           o.trials, o.v_refs.size()));
+  if (!o.start_speeds.empty() && o.trials % o.conditions() != 0)
+    r.fail("objective.trials",
+           fmt::format("{} is not a multiple of the {} (v_ref, start speed) conditions of objective.v_refs x "
+                       "objective.start_speeds (every condition gets the same number of trials)",
+                       o.trials, o.conditions()));
+  if (!o.v_refs.empty() && c.axis_index("v_ref") >= 0)
+    r.fail("objective.v_refs", "conflicts with the grid.v_ref axis (a job's speed is one or the other)");
+}
+
+// [scenario]: a scenario file or the flat form, and what a campaign scenario must satisfy.
+void read_scenario(const Reader& r, const toml::table& root, CampaignConfig& c) {
+  auto resolve = [&](const std::string& p) { return resolve_path(c.base_dir, p); };
   if (const auto* t = r.table(root, "", "scenario", c.objective.needs_robot())) {
     c.has_scenario = true;
     if (t->contains("file")) {
@@ -494,8 +492,10 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
   }
   if (!c.objective.start_speeds.empty() && c.scenario.options.start_state != "walking")
     r.fail("objective.start_speeds", "needs the scenario's walking start (start_state = \"walking\")");
+}
 
-  // [physics]
+// [physics]: the campaign's physics.
+void read_physics(const Reader& r, const toml::table& root, CampaignConfig& c) {
   if (const auto* t = r.table(root, "", "physics", false)) {
     try {
       read_physics_table(*t, c.physics);
@@ -503,8 +503,10 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       r.fail(e.key, e.what());
     }
   }
+}
 
-  // [robustness]
+// [robustness]: the per-trial draws of friction, contact, masses and the alternate physics.
+void read_robustness(const Reader& r, const toml::table& root, CampaignConfig& c) {
   if (const auto* t = r.table(root, "", "robustness", false)) {
     if (!c.objective.needs_robot()) r.fail("robustness", "only for the walk and stand objectives");
     RobustnessConfig& rb = c.robustness;
@@ -539,70 +541,72 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     if (t->contains("physics") && rb.alternate_trials == 0)
       r.fail("robustness.physics", "no trial runs under it: set robustness.alternate_trials >= 1");
   }
+}
 
-  // [optimizer]
-  {
-    const auto* t = r.table(root, "", "optimizer", true);
-    const std::string type = r.choice(*t, "optimizer.", "type", {"pso", "cmaes", "nlopt"}, "");
-    OptimizerConfig& o = c.optimizer;
-    if (type == "pso") {
-      o.type = OptimizerType::pso;
-      r.allow(*t, "optimizer.",
-              {"type", "variant", "swarm", "iterations", "max_velocity", "start_from_base", "init_radius",
-               "reevaluate"});
-      o.start_from_base = r.boolean(*t, "optimizer.", "start_from_base").value_or(false);
-      const std::string variant = r.choice(*t, "optimizer.", "variant", {"inertia", "spso2011"}, "inertia");
-      o.pso = variant == "inertia" ? optim::PsoOptions::inertia_vdn() : optim::PsoOptions::spso2011();
-      if (auto v = r.integer(*t, "optimizer.", "swarm", 2, 100000)) o.pso.swarm_size = static_cast<std::size_t>(*v);
-      if (auto v = r.integer(*t, "optimizer.", "iterations", 1, 10000000))
-        o.pso.max_iterations = static_cast<std::size_t>(*v);
-      if (auto v = r.number(*t, "optimizer.", "max_velocity", 0, 1)) o.pso.max_velocity = *v;
-      if (auto v = r.number(*t, "optimizer.", "init_radius", 0, 1)) o.pso.init_radius = *v;
-      if (auto v = r.integer(*t, "optimizer.", "reevaluate", 0, static_cast<std::int64_t>(o.pso.swarm_size)))
-        o.pso.reevaluate = static_cast<std::size_t>(*v);
-      if (o.pso.init_radius > 0 && !o.start_from_base)
-        r.fail("optimizer.init_radius", "needs start_from_base = true (the swarm is drawn around the base)");
-      if (o.pso.reevaluate > 0 && c.objective.fixed_seeds)
-        r.fail("optimizer.reevaluate", "re-draws the personal bests on fresh seeds; with objective.training_seeds = "
-                                       "\"fixed\" every draw of a point is the same (use one or the other)");
-      std::string err;
-      if (!o.pso.is_valid(&err)) r.fail("optimizer", err);
-    } else if (type == "cmaes") {
-      o.type = OptimizerType::cmaes;
-      r.allow(*t, "optimizer.", {"type", "population", "iterations", "sigma0", "start_from_base"});
-      o.start_from_base = r.boolean(*t, "optimizer.", "start_from_base").value_or(false);
-      if (auto v = r.integer(*t, "optimizer.", "population", 5, 100000)) o.cmaes.population = static_cast<std::size_t>(*v);
-      if (auto v = r.integer(*t, "optimizer.", "iterations", 1, 10000000))
-        o.cmaes.max_iterations = static_cast<std::size_t>(*v);
-      if (auto v = r.number(*t, "optimizer.", "sigma0", 1e-6, 1)) o.cmaes.sigma0 = *v;
-      std::string err;
-      if (!o.cmaes.is_valid(&err)) r.fail("optimizer", err);
-    } else {
-      o.type = OptimizerType::nlopt;
-      r.allow(*t, "optimizer.",
-              {"type", "algorithm", "budget", "population", "iteration_size", "initial_step", "failure_cost"});
-      const std::string alg =
-          r.choice(*t, "optimizer.", "algorithm", {"crs2_lm", "esch", "isres", "subplex", "bobyqa"}, "crs2_lm");
-      o.nlopt.algorithm = optim::nlopt_algorithm_from_string(alg);
-      const auto budget = r.integer(*t, "optimizer.", "budget", 1, 1000000000);
-      if (!budget) r.fail("optimizer.budget", "missing (evaluations per job)");
-      o.budget = static_cast<std::size_t>(*budget);
-      if (auto v = r.integer(*t, "optimizer.", "population", 0, 1000000))
-        o.nlopt.population = static_cast<std::size_t>(*v);
-      if (auto v = r.integer(*t, "optimizer.", "iteration_size", 1, 1000000))
-        o.iteration_size = static_cast<std::size_t>(*v);
-      if (auto v = r.number(*t, "optimizer.", "initial_step", 0, 1)) o.nlopt.initial_step = *v;
-      if (auto v = r.number(*t, "optimizer.", "failure_cost", -1e300, std::numeric_limits<double>::infinity()))
-        o.nlopt.failure_cost = *v;
-      try {
-        optim::NloptMinimiser check(c.space.dimension(), o.nlopt);
-      } catch (const std::invalid_argument& e) {
-        r.fail("optimizer", e.what());
-      }
+// [optimizer]: PSO, CMA-ES or NLopt and their options.
+void read_optimizer(const Reader& r, const toml::table& root, CampaignConfig& c) {
+  const auto* t = r.table(root, "", "optimizer", true);
+  const std::string type = r.choice(*t, "optimizer.", "type", {"pso", "cmaes", "nlopt"}, "");
+  OptimizerConfig& o = c.optimizer;
+  if (type == "pso") {
+    o.type = OptimizerType::pso;
+    r.allow(*t, "optimizer.",
+            {"type", "variant", "swarm", "iterations", "max_velocity", "start_from_base", "init_radius",
+             "reevaluate"});
+    o.start_from_base = r.boolean(*t, "optimizer.", "start_from_base").value_or(false);
+    const std::string variant = r.choice(*t, "optimizer.", "variant", {"inertia", "spso2011"}, "inertia");
+    o.pso = variant == "inertia" ? optim::PsoOptions::inertia_vdn() : optim::PsoOptions::spso2011();
+    if (auto v = r.integer(*t, "optimizer.", "swarm", 2, 100000)) o.pso.swarm_size = static_cast<std::size_t>(*v);
+    if (auto v = r.integer(*t, "optimizer.", "iterations", 1, 10000000))
+      o.pso.max_iterations = static_cast<std::size_t>(*v);
+    if (auto v = r.number(*t, "optimizer.", "max_velocity", 0, 1)) o.pso.max_velocity = *v;
+    if (auto v = r.number(*t, "optimizer.", "init_radius", 0, 1)) o.pso.init_radius = *v;
+    if (auto v = r.integer(*t, "optimizer.", "reevaluate", 0, static_cast<std::int64_t>(o.pso.swarm_size)))
+      o.pso.reevaluate = static_cast<std::size_t>(*v);
+    if (o.pso.init_radius > 0 && !o.start_from_base)
+      r.fail("optimizer.init_radius", "needs start_from_base = true (the swarm is drawn around the base)");
+    if (o.pso.reevaluate > 0 && c.objective.fixed_seeds)
+      r.fail("optimizer.reevaluate", "re-draws the personal bests on fresh seeds; with objective.training_seeds = "
+                                     "\"fixed\" every draw of a point is the same (use one or the other)");
+    std::string err;
+    if (!o.pso.is_valid(&err)) r.fail("optimizer", err);
+  } else if (type == "cmaes") {
+    o.type = OptimizerType::cmaes;
+    r.allow(*t, "optimizer.", {"type", "population", "iterations", "sigma0", "start_from_base"});
+    o.start_from_base = r.boolean(*t, "optimizer.", "start_from_base").value_or(false);
+    if (auto v = r.integer(*t, "optimizer.", "population", 5, 100000)) o.cmaes.population = static_cast<std::size_t>(*v);
+    if (auto v = r.integer(*t, "optimizer.", "iterations", 1, 10000000))
+      o.cmaes.max_iterations = static_cast<std::size_t>(*v);
+    if (auto v = r.number(*t, "optimizer.", "sigma0", 1e-6, 1)) o.cmaes.sigma0 = *v;
+    std::string err;
+    if (!o.cmaes.is_valid(&err)) r.fail("optimizer", err);
+  } else {
+    o.type = OptimizerType::nlopt;
+    r.allow(*t, "optimizer.",
+            {"type", "algorithm", "budget", "population", "iteration_size", "initial_step", "failure_cost"});
+    const std::string alg =
+        r.choice(*t, "optimizer.", "algorithm", {"crs2_lm", "esch", "isres", "subplex", "bobyqa"}, "crs2_lm");
+    o.nlopt.algorithm = optim::nlopt_algorithm_from_string(alg);
+    const auto budget = r.integer(*t, "optimizer.", "budget", 1, 1000000000);
+    if (!budget) r.fail("optimizer.budget", "missing (evaluations per job)");
+    o.budget = static_cast<std::size_t>(*budget);
+    if (auto v = r.integer(*t, "optimizer.", "population", 0, 1000000))
+      o.nlopt.population = static_cast<std::size_t>(*v);
+    if (auto v = r.integer(*t, "optimizer.", "iteration_size", 1, 1000000))
+      o.iteration_size = static_cast<std::size_t>(*v);
+    if (auto v = r.number(*t, "optimizer.", "initial_step", 0, 1)) o.nlopt.initial_step = *v;
+    if (auto v = r.number(*t, "optimizer.", "failure_cost", -1e300, std::numeric_limits<double>::infinity()))
+      o.nlopt.failure_cost = *v;
+    try {
+      optim::NloptMinimiser check(c.space.dimension(), o.nlopt);
+    } catch (const std::invalid_argument& e) {
+      r.fail("optimizer", e.what());
     }
   }
+}
 
-  // the effective content: this file, the scenario file and the base controller file
+// The effective content: this file, the scenario file and the base controller file.
+std::uint64_t config_hash(const std::string& text, const CampaignConfig& c) {
   std::uint64_t h = fnv1a64("neurowalk-campaign-config-v1\n");
   h = fnv1a64(text, h);
   h = fnv1a64("\n--scenario--\n", h);
@@ -610,7 +614,35 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
   h = fnv1a64("\n--controller--\n", h);
   if (!c.base_controller_file.empty())
     h = fnv1a64(without_controller_file_markers(read_text(c.base_controller_file, "controller file")), h);
-  c.hash = h;
+  return h;
+}
+
+CampaignConfig parse(const std::string& text, const std::string& source, const std::string& base_dir) {
+  const Reader r{source};
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw CampaignError(fmt::format("{}:{}:{}: TOML syntax error: {}", source, e.source().begin.line,
+                                    e.source().begin.column, e.description()));
+  }
+  r.allow(root, "", {"campaign", "grid", "scenario", "physics", "controller", "free", "optimizer", "objective",
+                     "robustness"});
+  CampaignConfig c;
+  c.source = source;
+  c.base_dir = base_dir;
+  // In this order: the free parameters need the controller, the grid the free parameters, the
+  // scenario's checks the objective and the grid, the robustness the physics and the objective.
+  read_campaign_table(r, root, c);
+  read_controller(r, root, c);
+  read_free(r, root, c);
+  read_grid(r, root, c);
+  read_objective(r, root, c);
+  read_scenario(r, root, c);
+  read_physics(r, root, c);
+  read_robustness(r, root, c);
+  read_optimizer(r, root, c);
+  c.hash = config_hash(text, c);
   return c;
 }
 
