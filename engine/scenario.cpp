@@ -1,4 +1,6 @@
 #include "engine/scenario.hpp"
+
+#include "engine/io/toml_reader.hpp"
 #include "engine/scenario_toml.hpp"
 
 #include <algorithm>
@@ -214,99 +216,38 @@ void validate(const Scenario& sc, const std::string& source) {
 
 namespace {
 
-class Reader {
+// The shared checked reader (engine/io/toml_reader.hpp) with the scenario's own forms: values read
+// into their defaults, and command schedules.
+class Reader : public io::TomlReader<ScenarioError> {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+  using TomlReader::TomlReader;
+  using TomlReader::boolean;
+  using TomlReader::number;
+  using TomlReader::string;
+  using TomlReader::strings;
 
   [[noreturn]] void fail_at(const toml::node* n, const std::string& key, const std::string& why) const {
-    if (n != nullptr && n->source().begin.line > 0)
-      throw ScenarioError(fmt::format("{}:{}: key '{}': {}", source_, n->source().begin.line, key, why));
-    fail(source_, key, why);
+    fail(key, why, n);
   }
-
   void allow_only(const toml::table& t, const std::string& prefix, const std::vector<std::string>& allowed) const {
-    for (auto&& [k, v] : t) {
-      const std::string name(k.str());
-      if (std::none_of(allowed.begin(), allowed.end(), [&](const std::string& a) { return name == a; })) {
-        std::string list;
-        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail_at(&v, join(prefix, name), fmt::format("unknown key (allowed here: {})", list));
-      }
-    }
+    allow(t, prefix, allowed);
   }
-
-  static std::string join(const std::string& prefix, const std::string& k) { return join_key(prefix, k); }
+  static std::string join(const std::string& prefix, const std::string& k) { return key(prefix, k); }
 
   void number(const toml::table& t, const std::string& prefix, const char* k, double& out) const {
-    const toml::node* n = t.get(k);
-    if (n == nullptr) return;
-    const std::string key = join(prefix, k);
-    if (!n->is_number()) fail_at(n, key, fmt::format("expected a number, got {}", type_name(*n)));
-    const double v = n->is_integer() ? static_cast<double>(n->as_integer()->get())
-                                     : n->as_floating_point()->get();
-    if (!std::isfinite(v)) fail_at(n, key, fmt::format("value {} is not finite", v));
-    out = v;
+    if (auto v = number(t, prefix, k)) out = *v;
   }
-
   void boolean(const toml::table& t, const std::string& prefix, const char* k, bool& out) const {
-    const toml::node* n = t.get(k);
-    if (n == nullptr) return;
-    if (!n->is_boolean())
-      fail_at(n, join(prefix, k), fmt::format("expected a boolean (true or false), got {}", type_name(*n)));
-    out = n->as_boolean()->get();
+    if (auto v = boolean(t, prefix, k)) out = *v;
   }
-
   void string(const toml::table& t, const std::string& prefix, const char* k, std::string& out) const {
-    const toml::node* n = t.get(k);
-    if (n == nullptr) return;
-    if (!n->is_string())
-      fail_at(n, join(prefix, k), fmt::format("expected a string, got {}", type_name(*n)));
-    out = n->as_string()->get();
+    if (auto v = string(t, prefix, k)) out = std::move(*v);
   }
-
   void strings(const toml::table& t, const std::string& prefix, const char* k, std::vector<std::string>& out) const {
-    const toml::node* n = t.get(k);
-    if (n == nullptr) return;
-    const std::string key = join(prefix, k);
-    if (!n->is_array()) fail_at(n, key, fmt::format("expected an array of strings, got {}", type_name(*n)));
-    std::vector<std::string> v;
-    const toml::array& a = *n->as_array();
-    for (size_t i = 0; i < a.size(); ++i) {
-      if (!a[i].is_string())
-        fail_at(&a[i], fmt::format("{}[{}]", key, i), fmt::format("expected a string, got {}", type_name(a[i])));
-      v.push_back(a[i].as_string()->get());
-    }
-    out = std::move(v);
+    if (auto v = strings(t, prefix, k)) out = std::move(*v);
   }
-
   const toml::table* table(const toml::table& t, const std::string& prefix, const char* k) const {
-    const toml::node* n = t.get(k);
-    if (n == nullptr) return nullptr;
-    if (!n->is_table())
-      fail_at(n, join(prefix, k), fmt::format("expected a table, got {}", type_name(*n)));
-    return n->as_table();
-  }
-
-  // An array of tables (either `[[a.b]]` blocks or an inline array of inline tables).
-  std::vector<const toml::table*> tables(const toml::table& t, const std::string& prefix,
-                                         const char* k) const {
-    std::vector<const toml::table*> out;
-    const toml::node* n = t.get(k);
-    if (n == nullptr) return out;
-    const std::string key = join(prefix, k);
-    if (!n->is_array()) fail_at(n, key, fmt::format("expected an array of tables, got {}", type_name(*n)));
-    const toml::array& a = *n->as_array();
-    for (size_t i = 0; i < a.size(); ++i) {
-      if (!a[i].is_table())
-        fail_at(&a[i], fmt::format("{}[{}]", key, i),
-                fmt::format("expected a table, got {}", type_name(a[i])));
-      out.push_back(a[i].as_table());
-    }
-    return out;
-  }
-
-  void require(const toml::table& t, const std::string& prefix, const char* k) const {
-    if (t.get(k) == nullptr) fail_at(&t, join(prefix, k), "missing required key");
+    return TomlReader::table(t, prefix, k, false);
   }
 
   Schedule schedule(const toml::table& root, const char* k, double default_value) const {
@@ -351,25 +292,6 @@ class Reader {
     return s;
   }
 
-  static std::string type_name(const toml::node& n) {
-    switch (n.type()) {
-      case toml::node_type::table: return "a table";
-      case toml::node_type::array: return "an array";
-      case toml::node_type::string: return "a string";
-      case toml::node_type::integer: return "an integer";
-      case toml::node_type::floating_point: return "a float";
-      case toml::node_type::boolean: return "a boolean";
-      case toml::node_type::date: return "a date";
-      case toml::node_type::time: return "a time";
-      case toml::node_type::date_time: return "a date-time";
-      default: return "nothing";
-    }
-  }
-
-  const std::string& source() const { return source_; }
-
- private:
-  std::string source_;
 };
 
 // The keys of a scenario's options, and how they are read (a scenario file's [options], or the

@@ -20,6 +20,7 @@
 #include "engine/episode.hpp"
 #include "engine/farm.hpp"
 #include "engine/gnuplot.hpp"
+#include "engine/io/toml_reader.hpp"
 #include "engine/metrics/heading.hpp"
 #include "engine/metrics/report.hpp"
 #include "engine/metrics/trace.hpp"
@@ -47,53 +48,8 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& what) {
-  throw std::runtime_error(fmt::format("{}: key '{}': {}", source, key, what));
-}
-
-void allow(const toml::table& t, const std::string& source, const std::string& prefix, const std::set<std::string>& keys) {
-  for (const auto& [k, v] : t)
-    if (!keys.count(std::string(k.str()))) {
-      std::string list;
-      for (const auto& a : keys) list += (list.empty() ? "" : ", ") + a;
-      fail(source, prefix + std::string(k.str()), "unknown key (allowed: " + list + ")");
-    }
-}
-
-double number(const toml::node& n, const std::string& source, const std::string& key, double lo, double hi) {
-  if (!n.is_number()) fail(source, key, "expected a number");
-  const double v = n.value<double>().value();
-  if (!(v >= lo && v <= hi)) fail(source, key, fmt::format("{} outside the allowed range [{}, {}]", v, lo, hi));
-  return v;
-}
-
-// A list of values or { from, to, step } (the campaign grid's two forms, the same rounding).
-std::vector<double> axis_values(const toml::node& n, const std::string& source, const std::string& key, double lo,
-                                double hi) {
-  std::vector<double> out;
-  if (const auto* arr = n.as_array()) {
-    if (arr->empty()) fail(source, key, "empty list of values");
-    for (std::size_t i = 0; i < arr->size(); ++i)
-      out.push_back(number(*arr->get(i), source, fmt::format("{}[{}]", key, i), lo, hi));
-  } else if (const auto* t = n.as_table()) {
-    allow(*t, source, key + ".", {"from", "to", "step"});
-    if (!t->get("from") || !t->get("to") || !t->get("step")) fail(source, key, "a range needs from, to and step");
-    const double from = number(*t->get("from"), source, key + ".from", lo, hi);
-    const double to = number(*t->get("to"), source, key + ".to", lo, hi);
-    const double step = number(*t->get("step"), source, key + ".step", 1e-12, 1e12);
-    if (to < from) fail(source, key + ".to", fmt::format("{} is below from = {}", to, from));
-    const double count = std::floor((to - from) / step + 1e-9) + 1;
-    if (count > 100000) fail(source, key, "more than 100000 values");
-    for (long k = 0; k < static_cast<long>(count); ++k)
-      out.push_back(std::clamp(std::stod(fmt::format("{:.12g}", from + static_cast<double>(k) * step)), from, to));
-  } else {
-    fail(source, key, "expected a list of values or a table { from, to, step }");
-  }
-  for (std::size_t i = 1; i < out.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (out[i] == out[j]) fail(source, key, fmt::format("value {} appears twice", out[i]));
-  return out;
-}
+// Error reporting and typed access for a sweep file (engine/io/toml_reader.hpp).
+using Reader = io::TomlReader<std::runtime_error>;
 
 int axis_index(const SweepConfig& c, const std::string& name) {
   for (std::size_t i = 0; i < c.axes.size(); ++i)
@@ -346,60 +302,43 @@ SweepConfig load_sweep_config(const std::string& path) {
                                          e.source().begin.column, e.description()));
   }
   const std::string& src = c.source;
-  allow(root, src, "", {"sweep", "grid", "scenario", "physics", "controller", "measure"});
-  auto table = [&](const std::string& k, bool required) -> const toml::table* {
-    const toml::node* n = root.get(k);
-    if (!n) {
-      if (required) fail(src, k, "missing table");
-      return nullptr;
-    }
-    if (!n->is_table()) fail(src, k, "expected a table");
-    return n->as_table();
-  };
+  const Reader r(src);
+  r.allow(root, "", {"sweep", "grid", "scenario", "physics", "controller", "measure"});
+  auto table = [&](const std::string& k, bool required) { return r.table(root, "", k, required); };
   auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (fs::path(c.base_dir) / p).string(); };
   auto string_of = [&](const toml::table& t, const std::string& prefix, const std::string& k) {
-    const toml::node* n = t.get(k);
-    if (!n->is_string()) fail(src, prefix + k, "expected a string");
-    return n->value<std::string>().value();
+    return r.string(t, prefix, k).value();  // present: the callers checked
   };
   // [sweep]
   {
     const auto* t = table("sweep", true);
-    allow(*t, src, "sweep.", {"name", "description", "seed", "trials"});
+    r.allow(*t, "sweep", {"name", "description", "seed", "trials"});
     c.name = t->get("name") ? string_of(*t, "sweep.", "name") : fs::path(path).stem().string();
     if (t->get("description")) c.description = string_of(*t, "sweep.", "description");
-    if (const auto* n = t->get("seed")) {
-      if (!n->is_integer() || n->value<std::int64_t>().value() < 0) fail(src, "sweep.seed", "expected an integer >= 0");
-      c.seed = static_cast<std::uint64_t>(n->value<std::int64_t>().value());
-    }
-    if (const auto* n = t->get("trials")) {
-      if (!n->is_integer() || n->value<std::int64_t>().value() < 1 || n->value<std::int64_t>().value() > 10000)
-        fail(src, "sweep.trials", "expected an integer in [1, 10000]");
-      c.trials = static_cast<std::size_t>(n->value<std::int64_t>().value());
-    }
+    if (auto v = r.integer(*t, "sweep", "seed", 0, std::numeric_limits<std::int64_t>::max()))
+      c.seed = static_cast<std::uint64_t>(*v);
+    if (auto v = r.integer(*t, "sweep", "trials", 1, 10000)) c.trials = static_cast<std::size_t>(*v);
   }
   // [controller]
   {
     const auto* t = table("controller", true);
-    allow(*t, src, "controller.", {"base", "set"});
-    if (!t->get("base")) fail(src, "controller.base", "missing (a controller type or file)");
+    r.allow(*t, "controller", {"base", "set"});
+    if (!t->get("base")) r.fail("controller.base", "missing (a controller type or file)");
     const std::string base = string_of(*t, "controller.", "base");
     const bool is_file = base.find('/') != std::string::npos || fs::path(base).extension() == ".toml";
     if (is_file) c.controller_file = resolve(base);
     try {
       c.controller = load_controller_config(is_file ? c.controller_file : base);
       if (const auto* n = t->get("set")) {
-        if (!n->is_table()) fail(src, "controller.set", "expected a table of parameter = value");
+        if (!n->is_table()) r.fail("controller.set", "expected a table of parameter = value", n);
         std::map<std::string, double> values;
-        for (const auto& [k, v] : *n->as_table()) {
-          if (!v.is_number()) fail(src, "controller.set." + std::string(k.str()), "expected a number");
-          values[std::string(k.str())] = v.value<double>().value();
-        }
+        const toml::table& set = *n->as_table();
+        for (const auto& entry : set) values[std::string(entry.first.str())] = *r.number(set, "controller.set", entry.first.str());
         apply_params(c.controller, values, src + " [controller.set]");
       }
     } catch (const std::runtime_error& e) {
       if (std::string(e.what()).rfind(src, 0) == 0) throw;
-      fail(src, "controller", e.what());
+      r.fail("controller", e.what());
     }
   }
   // [scenario]
@@ -407,14 +346,14 @@ SweepConfig load_sweep_config(const std::string& path) {
     const auto* t = table("scenario", true);
     try {
       if (t->get("file")) {
-        allow(*t, src, "scenario.", {"file"});
+        r.allow(*t, "scenario", {"file"});
         c.scenario_file = resolve(string_of(*t, "scenario.", "file"));
         c.scenario = load_scenario(c.scenario_file);
       } else {
         c.scenario = scenario_from_flat_table(*t, src, "scenario");
       }
     } catch (const ScenarioError& e) {
-      fail(src, "scenario", e.what());
+      r.fail("scenario", e.what());
     }
   }
   // [physics]: the controller's declared physics, with this table's keys replaced
@@ -423,19 +362,17 @@ SweepConfig load_sweep_config(const std::string& path) {
     try {
       read_physics_table(*t, c.physics);
     } catch (const PhysicsTableError& e) {
-      fail(src, "physics." + e.key, e.what());
+      r.fail("physics." + e.key, e.what());
     }
   }
   // [measure]
   if (const auto* t = table("measure", false)) {
-    allow(*t, src, "measure.", {"steady_from_s", "curvature_from_s", "time_walked_from_s", "sample_rate_hz"});
+    r.allow(*t, "measure", {"steady_from_s", "curvature_from_s", "time_walked_from_s", "sample_rate_hz"});
     const double T = c.scenario.options.duration_s;
-    if (const auto* n = t->get("steady_from_s")) c.steady_from_s = number(*n, src, "measure.steady_from_s", 0, T);
-    if (const auto* n = t->get("curvature_from_s")) c.curvature_from_s = number(*n, src, "measure.curvature_from_s", 0, T);
-    if (const auto* n = t->get("time_walked_from_s"))
-      c.time_walked_from_s = number(*n, src, "measure.time_walked_from_s", 0, T);
-    if (const auto* n = t->get("sample_rate_hz"))
-      c.sample_rate_hz = number(*n, src, "measure.sample_rate_hz", 1, 1.0 / c.physics.dt);
+    if (auto v = r.number(*t, "measure", "steady_from_s", 0, T)) c.steady_from_s = *v;
+    if (auto v = r.number(*t, "measure", "curvature_from_s", 0, T)) c.curvature_from_s = *v;
+    if (auto v = r.number(*t, "measure", "time_walked_from_s", 0, T)) c.time_walked_from_s = *v;
+    if (auto v = r.number(*t, "measure", "sample_rate_hz", 1, 1.0 / c.physics.dt)) c.sample_rate_hz = *v;
   }
   // [grid]
   if (const auto* t = table("grid", false)) {
@@ -443,15 +380,15 @@ SweepConfig load_sweep_config(const std::string& path) {
     for (const auto& [k, v] : *t) {
       const std::string name(k.str());
       SweepAxis a{name, {}};
-      if (name == "v_ref") a.values = axis_values(v, src, "grid.v_ref", kVRefMin, kVRefMax);
-      else if (name == "h_ref") a.values = axis_values(v, src, "grid.h_ref", kHRefMin, kHRefMax);
-      else if (name == "push_N") a.values = axis_values(v, src, "grid.push_N", 0, 1000);
+      if (name == "v_ref") a.values = r.values(v, "grid.v_ref", kVRefMin, kVRefMax);
+      else if (name == "h_ref") a.values = r.values(v, "grid.h_ref", kHRefMin, kHRefMax);
+      else if (name == "push_N") a.values = r.values(v, "grid.push_N", 0, 1000);
       else {
         const auto& defs = params.defs();
         const auto d = std::find_if(defs.begin(), defs.end(), [&](const model::ParamDef& p) { return p.name == name; });
         if (d == defs.end())
-          fail(src, "grid." + name, "not v_ref, h_ref, push_N nor a registered parameter of the controller");
-        a.values = axis_values(v, src, "grid." + name, d->lower, d->upper);
+          r.fail("grid." + name, "not v_ref, h_ref, push_N nor a registered parameter of the controller", &v);
+        a.values = r.values(v, "grid." + name, d->lower, d->upper);
       }
       c.axes.push_back(std::move(a));
     }
@@ -459,7 +396,7 @@ SweepConfig load_sweep_config(const std::string& path) {
   }
   std::size_t n = 1;
   for (const auto& a : c.axes) n *= a.values.size();
-  if (n > 1000000) fail(src, "grid", fmt::format("{} conditions (at most 1000000)", n));
+  if (n > 1000000) r.fail("grid", fmt::format("{} conditions (at most 1000000)", n));
   for (std::size_t id = 0; id < n; ++id) {
     SweepCondition cond{id, std::vector<double>(c.axes.size())};
     std::size_t rest = id;

@@ -13,6 +13,7 @@
 #include <toml++/toml.h>
 
 #include "engine/campaign/objective_terms.hpp"
+#include "engine/io/toml_reader.hpp"
 #include "engine/physics_table.hpp"
 #include "engine/scenario_toml.hpp"
 
@@ -81,12 +82,6 @@ Scenario CampaignConfig::job_scenario(const JobSpec& job) const {
 
 namespace {
 
-std::string join(const std::set<std::string>& s) {
-  std::string out;
-  for (const auto& a : s) out += (out.empty() ? "" : ", ") + a;
-  return out;
-}
-
 std::string read_text(const std::string& path, const std::string& what) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw CampaignError(fmt::format("{}: is a directory, not a {}", path, what));
@@ -99,135 +94,16 @@ std::string read_text(const std::string& path, const std::string& what) {
 
 std::string fmt_num(double v) { return fmt::format("{}", v); }
 
-// Error reporting and typed access for one file.
-struct Reader {
-  std::string file;
+// Error reporting and typed access for one file (engine/io/toml_reader.hpp).
+using Reader = io::TomlReader<CampaignError>;
 
-  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    throw CampaignError(fmt::format("{}: key '{}': {}", file, key, why));
-  }
-
-  void allow(const toml::table& t, const std::string& prefix, const std::set<std::string>& allowed) const {
-    for (const auto& [k, v] : t) {
-      const std::string name(k.str());
-      if (!allowed.count(name))
-        fail(prefix + name, "unknown key (allowed: " + join(allowed) + ")");
-    }
-  }
-
-  const toml::table* table(const toml::table& t, const std::string& prefix, const std::string& k,
-                           bool required) const {
-    const toml::node* n = t.get(k);
-    if (!n) {
-      if (required) fail(prefix + k, "missing table");
-      return nullptr;
-    }
-    const auto* tt = n->as_table();
-    if (!tt) fail(prefix + k, "expected a table");
-    return tt;
-  }
-
-  std::optional<double> number(const toml::table& t, const std::string& prefix, const std::string& k,
-                               double lo, double hi) const {
-    const toml::node* n = t.get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_number()) fail(prefix + k, "expected a number");
-    const double v = n->value<double>().value();
-    if (std::isnan(v)) fail(prefix + k, "NaN is not allowed");
-    if (!(v >= lo && v <= hi))
-      fail(prefix + k, fmt::format("{} outside the allowed range [{}, {}]", fmt_num(v), fmt_num(lo), fmt_num(hi)));
-    return v;
-  }
-
-  std::optional<std::int64_t> integer(const toml::table& t, const std::string& prefix, const std::string& k,
-                                      std::int64_t lo, std::int64_t hi) const {
-    const toml::node* n = t.get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_integer()) fail(prefix + k, "expected an integer");
-    const std::int64_t v = n->value<std::int64_t>().value();
-    if (v < lo || v > hi) fail(prefix + k, fmt::format("{} outside the allowed range [{}, {}]", v, lo, hi));
-    return v;
-  }
-
-  std::optional<std::string> string(const toml::table& t, const std::string& prefix, const std::string& k) const {
-    const toml::node* n = t.get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_string()) fail(prefix + k, "expected a string");
-    return n->value<std::string>().value();
-  }
-
-  std::optional<bool> boolean(const toml::table& t, const std::string& prefix, const std::string& k) const {
-    const toml::node* n = t.get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_boolean()) fail(prefix + k, "expected true or false");
-    return n->value<bool>().value();
-  }
-
-  std::string choice(const toml::table& t, const std::string& prefix, const std::string& k,
-                     const std::set<std::string>& allowed, const std::string& def) const {
-    const auto s = string(t, prefix, k);
-    if (!s) {
-      if (def.empty()) fail(prefix + k, "missing (allowed: " + join(allowed) + ")");
-      return def;
-    }
-    if (!allowed.count(*s)) fail(prefix + k, "'" + *s + "' is not allowed (allowed: " + join(allowed) + ")");
-    return *s;
-  }
-};
-
-// A range [lo, hi] within [min, max]: a two-number list with lo <= hi.
 std::pair<double, double> range_pair(const Reader& r, const toml::node& n, const std::string& key, double min,
                                      double max) {
-  const auto* arr = n.as_array();
-  if (!arr || arr->size() != 2 || !arr->get(0)->is_number() || !arr->get(1)->is_number())
-    r.fail(key, fmt::format("expected [lo, hi], two numbers within [{}, {}]", fmt_num(min), fmt_num(max)));
-  const double lo = arr->get(0)->value<double>().value(), hi = arr->get(1)->value<double>().value();
-  for (double v : {lo, hi})
-    if (!(v >= min && v <= max))
-      r.fail(key, fmt::format("{} outside the allowed range [{}, {}]", fmt_num(v), fmt_num(min), fmt_num(max)));
-  if (hi < lo) r.fail(key, fmt::format("hi = {} is below lo = {}", fmt_num(hi), fmt_num(lo)));
-  return {lo, hi};
+  return r.range(n, key, min, max);
 }
 
-// Values of one grid axis: a list, or { from, to, step }.
 std::vector<double> axis_values(const Reader& r, const toml::node& n, const std::string& key, double lo, double hi) {
-  std::vector<double> out;
-  auto check = [&](double v, const std::string& k) {
-    if (!std::isfinite(v)) r.fail(k, "values must be finite");
-    if (!(v >= lo && v <= hi))
-      r.fail(k, fmt::format("{} outside the allowed range [{}, {}]", fmt_num(v), fmt_num(lo), fmt_num(hi)));
-  };
-  if (const auto* arr = n.as_array()) {
-    if (arr->empty()) r.fail(key, "empty list of values");
-    for (std::size_t i = 0; i < arr->size(); ++i) {
-      const toml::node& e = *arr->get(i);
-      const std::string k = fmt::format("{}[{}]", key, i);
-      if (!e.is_number()) r.fail(k, "expected a number");
-      const double v = e.value<double>().value();
-      check(v, k);
-      out.push_back(v);
-    }
-  } else if (const auto* t = n.as_table()) {
-    r.allow(*t, key + ".", {"from", "to", "step"});
-    const auto from = r.number(*t, key + ".", "from", lo, hi);
-    const auto to = r.number(*t, key + ".", "to", lo, hi);
-    const auto step = r.number(*t, key + ".", "step", 1e-12, 1e12);
-    if (!from || !to || !step) r.fail(key, "a range needs from, to and step");
-    if (*to < *from) r.fail(key + ".to", fmt::format("{} is below from = {}", fmt_num(*to), fmt_num(*from)));
-    const double count = std::floor((*to - *from) / *step + 1e-9) + 1;
-    if (count > 100000) r.fail(key, "more than 100000 values");
-    for (long k = 0; k < static_cast<long>(count); ++k) {
-      // from + k step, rounded to 12 significant digits (0.4 + 11 * 0.05 is 0.95, not 0.9500000000000001)
-      const double v = std::stod(fmt::format("{:.12g}", *from + static_cast<double>(k) * *step));
-      out.push_back(std::clamp(v, *from, *to));
-    }
-  } else {
-    r.fail(key, "expected a list of values or a table { from, to, step }");
-  }
-  for (std::size_t i = 1; i < out.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (out[i] == out[j]) r.fail(key, fmt::format("value {} appears twice", fmt_num(out[i])));
-  return out;
+  return r.values(n, key, lo, hi);
 }
 
 // Flattens [free] (nested tables give dotted names) into name -> node.
@@ -378,10 +254,10 @@ void read_grid(const Reader& r, const toml::table& root, CampaignConfig& c) {
 // constraints, the target and start speeds.
 void read_walk_objective(const Reader& r, const toml::table& objective, ObjectiveConfig& o) {
   const toml::table* t = &objective;
-  std::set<std::string> allowed{"type", "trials", "training_seeds", "torso_pitch_ref", "step_time_max", "v_refs",
+  std::vector<std::string> allowed{"type", "trials", "training_seeds", "torso_pitch_ref", "step_time_max", "v_refs",
                                 "start_speeds", "cost", "min_steps", "torso_pitch_band", "max_stride_time_jitter_s",
                                 "max_leg_collisions", "max_hip_extensor_saturation"};
-  for (const WalkTerm& term : walk_terms()) allowed.emplace(term.key);
+  for (const WalkTerm& term : walk_terms()) allowed.emplace_back(term.key);
   r.allow(*t, "objective.", allowed);
   if (t->contains("cost")) o.tiered = r.choice(*t, "objective.", "cost", {"sum", "tiered"}, "") == "tiered";
   const bool tier_keys = t->contains("min_steps") || t->contains("torso_pitch_band") ||
