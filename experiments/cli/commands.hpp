@@ -14,4 +14,5 @@ void add_campaign_command(CLI::App& app);  // cmd_campaign.cpp
 void add_analyze_command(CLI::App& app);   // cmd_analyze.cpp
 void add_sweep_command(CLI::App& app);     // cmd_sweep.cpp
 void add_replay_command(CLI::App& app);    // cmd_replay.cpp
+void add_probe_command(CLI::App& app);     // cmd_probe.cpp
 }  // namespace nw::cli

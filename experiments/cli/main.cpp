@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   nw::cli::add_analyze_command(app);
   nw::cli::add_sweep_command(app);
   nw::cli::add_replay_command(app);
+  nw::cli::add_probe_command(app);
   // A first word that is not a command gets a message naming it (CLI11 would only say one is required).
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
