@@ -144,7 +144,8 @@ ControllerConfig parse_controller_config(const std::string& text, const std::str
     flatten(*p, "", file, values);
   }
   apply_params(cfg, values, file);
-  for (const auto& [name, v] : values) cfg.listed.push_back(name);
+  for (const auto& [name, v] : values)  // by registered name (a former name counts as its new one)
+    if (const auto* d = cfg.params.def(name)) cfg.listed.push_back(d->name);
   if (root.contains("start")) {
     const auto* st = root["start"].as_table();
     if (!st) fail(file, "start", "expected a table");
@@ -180,9 +181,16 @@ ControllerConfig parse_controller_config(const std::string& text, const std::str
 }
 
 void apply_params(ControllerConfig& cfg, const std::map<std::string, double>& values, const std::string& source) {
+  std::map<std::string, std::string> given;  // registered name -> the name it was given as
   for (const auto& [name, v] : values) {
     if (!cfg.params.contains(name))
       fail(source, "params." + name, "unknown parameter for controller type '" + cfg.type + "'");
+    if (const auto* d = cfg.params.def(name)) {
+      const auto [it, fresh] = given.emplace(d->name, name);
+      if (!fresh) fail(source, "params." + name, "names the same parameter as '" + it->second + "' (a former name)");
+    }
+  }
+  for (const auto& [name, v] : values) {
     try {
       cfg.params.set(name, v);
     } catch (const model::ParamError& e) {

@@ -447,9 +447,8 @@ SweepConfig load_sweep_config(const std::string& path) {
       else if (name == "h_ref") a.values = axis_values(v, src, "grid.h_ref", kHRefMin, kHRefMax);
       else if (name == "push_N") a.values = axis_values(v, src, "grid.push_N", 0, 1000);
       else {
-        const auto& defs = params.defs();
-        const auto d = std::find_if(defs.begin(), defs.end(), [&](const model::ParamDef& p) { return p.name == name; });
-        if (d == defs.end())
+        const model::ParamDef* d = params.def(name);  // a former name (alias) resolves too
+        if (d == nullptr)
           fail(src, "grid." + name, "not v_ref, h_ref, push_N nor a registered parameter of the controller");
         a.values = axis_values(v, src, "grid." + name, d->lower, d->upper);
       }

@@ -300,13 +300,16 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
     const auto* t = r.table(root, "", "free", true);
     std::map<std::string, const toml::node*> leaves;
     flatten_free(r, *t, "", leaves);
+    std::map<std::string, std::string> free_registered;  // registered name -> the name given
     if (leaves.empty()) r.fail("free", "no free parameter (name = [lower, upper])");
     for (const auto& [name, node] : leaves) {
       const std::string key = "free." + name;
-      const model::ParamDef* def = nullptr;
-      for (const auto& d : registered.defs())
-        if (d.name == name) def = &d;
+      // A former name (an alias) is accepted and kept as written, so that a campaign's names (and
+      // its checkpoints) stay as they were.
+      const model::ParamDef* def = registered.def(name);
       if (!def) r.fail(key, fmt::format("unknown parameter for controller type '{}'", c.base.type));
+      if (const auto [it, fresh] = free_registered.emplace(def->name, name); !fresh)
+        r.fail(key, fmt::format("names the same parameter as free.{}", it->second));
       double lo = def->lower, hi = def->upper;
       if (const auto* arr = node->as_array()) {
         if (arr->size() != 2 || !arr->get(0)->is_number() || !arr->get(1)->is_number())
@@ -330,7 +333,11 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       r.fail("free", e.what());
     }
   }
-  auto is_free = [&](const std::string& n) { return c.space.contains(n); };
+  auto is_free = [&](const std::string& n) {
+    for (const auto& f : c.free)
+      if (registered.canonical(f.name) == registered.canonical(n)) return true;
+    return c.space.contains(n);
+  };
 
   // [grid]
   if (const auto* t = r.table(root, "", "grid", false)) {
@@ -346,11 +353,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
         lo = kVRefMin, hi = kVRefMax;
       } else if (name == "h_ref") {
         lo = kHRefMin, hi = kHRefMax;
-      } else if (registered.contains(name)) {
+      } else if (const model::ParamDef* def = registered.def(name)) {
         if (is_free(name)) r.fail(key, "a free parameter cannot also be a grid axis");
-        const model::ParamDef* def = nullptr;
-        for (const auto& d : registered.defs())
-          if (d.name == name) def = &d;
         lo = def->lower, hi = def->upper;
       } else if (v.is_table() && !v.as_table()->contains("from")) {
         r.fail(key, "unknown grid axis (use v_ref, h_ref, repeats or a controller parameter; dotted names "

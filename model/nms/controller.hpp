@@ -1,9 +1,10 @@
 #pragma once
-// The neuromuscular walking controller (paper Secs. 2-3, Appendices 7.1-7.2), controller type
+// The neuromuscular walking controller of the paper (Secs. 2-3, Appendices 7.1-7.2), controller type
 // "nms". Reads only SensorData (encoders, rates, torque sensors, waist IMU, foot F/T), drives the
 // leg joints and the sagittal arm joints with muscle torques (torque mode) and servoes the waist and
-// the shoulder roll/yaw joints (position mode), as in research/nms_walk_spec.md 10-11.
-// docs/controller.md maps every equation to the function that computes it.
+// the shoulder roll/yaw joints (position mode), as the authors' controller does (docs/sources.md).
+// docs/controller.md maps every equation to the function that computes it; the variants added
+// after the paper live in variants/ and act at named hook points of update().
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -20,12 +21,13 @@
 #include "model/nms/reflexes.hpp"
 #include "model/nms/speed_laws.hpp"
 #include "model/nms/turning.hpp"
+#include "model/nms/variants/variants.hpp"
 #include "model/params.hpp"
 #include "model/stand_controller.hpp"
 
 namespace nw::model::nms {
 
-/// Soft joint limit (spec 2.5): one-sided nonlinear spring-damper outside [q_min, q_max].
+/// Soft joint limit (the authors' controller; docs/controller.md, "Soft joint limits"): one-sided nonlinear spring-damper outside [q_min, q_max].
 struct SoftLimit {
   double q_min = -1e9, q_max = 1e9, k = 0;
 };
@@ -33,11 +35,11 @@ struct SoftLimit {
 /// and qd > -w; else 0 (w = omega_th).
 double soft_limit_torque(const SoftLimit& s, double q, double qd, double omega_th);
 
-/// The start procedure (spec 9.2 simplified, A9): a joint PD holding the start pose while the
+/// The start procedure (docs/controller.md, "Start procedure"): a joint PD holding the start pose while the
 /// COM shifts over the first stance foot, then WALK with a CPG kick and a torque blend from the
 /// PD to the muscles.
 struct StartParams {
-  double stand_duration = 1.0;  ///< [s] UPRIGHT phase (spec: 2 s)
+  double stand_duration = 1.0;  ///< [s] UPRIGHT phase (the authors': 2 s)
   double ramp_duration = 0.8;   ///< [s] COM shift and upper-body references ramp
   double blend_duration = 0.1;  ///< [s] PD -> muscle torque blend after the switch
   double pd_scale = 1.0;        ///< scale of the stand PD gains (StandParams::default_gains)
@@ -53,7 +55,7 @@ struct MuscleRunOptions {
   double noise_amplitude = 0.0;    ///< stimulation noise S (1 + n), n piecewise linear in [-a, a]
   double noise_period = 0.1;       ///< [s] between noise nodes
   std::uint64_t noise_seed = 1;
-  /// Per muscle type, a factor on F_max (both sides; default 1 = the spec's table). Exposed because
+  /// Per muscle type, a factor on F_max (both sides; default 1 = the table of docs/muscles.md). Exposed because
   /// the table's hip yaw muscles give only 4-6 N m (docs/walking.md, "Session 2").
   std::array<double, kNumMuscleTypes> fmax_scale = filled_ones();
   static std::array<double, kNumMuscleTypes> filled_ones() {
@@ -74,35 +76,7 @@ struct NmsParams {
   TurningLaws turning;
   SagittalParams sagittal;
   LateralParams lateral;
-  SwingPlacementParams placement;  ///< sagittal swing-leg placement (variant; off = the paper)
   bool lateral_torque_mode = true;  ///< 3D rules drive hip roll/yaw and ankle roll in torque mode
-  /// Variant: the two ankle roll joints position-servoed at 0 (as in the authors' code, spec 11.3)
-  /// while the hip roll/yaw stay muscle-driven; EVE/INV then do not act. false = muscle-driven.
-  bool ankle_roll_servo = false;
-  /// Variant (not the paper; docs/walking.md, session 11): the ankle muscle torques capped at what a
-  /// flat sole can bear, from the foot's measured vertical force F_z (the ankle F/T sensor):
-  ///   roll:  |tau| <= roll_limit x F_z x half-width + roll_free,
-  ///   pitch: plantarflexion (tau > 0) <= pitch_limit x F_z x x_front + pitch_free,
-  ///          dorsiflexion <= pitch_limit x F_z x |x_back| + pitch_free.
-  /// A limit of 1 lets the centre of pressure reach the sole's edge and no further, so the ankle
-  /// cannot tip the box sole onto an edge (in roll) or lift its heel (in pitch); on a toe edge with
-  /// the heel up, a rolled foot stands on one corner, which has no friction torque and pivots in yaw.
-  /// The free torques hold an unloaded foot. A limit of 0 (the default) turns that axis off.
-  struct FootCopGuard {
-    double roll_limit = 0, roll_free = 1;    ///< [-], [N m]
-    double pitch_limit = 0, pitch_free = 3;  ///< [-], [N m]
-  } foot_guard;
-  /// Diagnostic variant (not the paper; docs/walking.md, session 9): the hip roll joints get ideal
-  /// torques instead of HAB/HAD's. The supporting leg levels the pelvis (tau = kp_stance p +
-  /// kd_stance p', p the pelvis roll), the other leg tracks the foot-placement rule's reference
-  /// (tau = kp_swing (ref - q) - kd_swing q', in absolute leg roll with lat.swing_absolute), blended
-  /// by its foot load into the stance law. Asks whether a gait can be balanced laterally by a
-  /// lateral layer free of muscle limits and dynamics. kp_stance = 0 (the default) = off.
-  struct IdealHipRoll {
-    double kp_stance = 0, kd_stance = 0;  ///< [N m/rad], [N m s/rad]
-    double kp_swing = 0, kd_swing = 0;    ///< [N m/rad], [N m s/rad]
-    bool on() const { return kp_stance > 0; }
-  } ideal_hip_roll;
   ArmParams arm;
   double shoulder_roll_ref = 0.09, shoulder_yaw_ref = 0.14;  ///< position refs (R: -, L: +) [rad]
   std::array<double, 3> waist_ref{};                          ///< roll, pitch, yaw [rad]
@@ -113,6 +87,7 @@ struct NmsParams {
   DelayTicks delays;
   StartParams start;
   double com_rate_filter_tau = 0.01;  ///< [s] low-pass of finite-difference rates (0 = none)
+  VariantParams var;  ///< the variants (variants/variants.hpp; all off by default = the paper)
 
   static std::array<SoftLimit, kNumJoints> default_soft_limits();
   /// The named, bounded parameters (names: docs/controller.md).
@@ -162,8 +137,23 @@ class NmsController final : public Controller {
   const NmsParams& params() const { return p_; }
 
  private:
-  void sense(const SensorData& s, double dt);
-  void start_walking(double t);
+  // The steps of one tick, in the order update() calls them (docs/controller.md, "One tick").
+  double tick_interval(double t);                       // control period since the last tick
+  void sense(const SensorData& s, double dt);           // sensing: kinematics, loads, muscle signals
+  void start_walking(double t);                         // end of the standing phase (start procedure)
+  void step_gait(double t);                             // gait state machine
+  const SensoryInputs& delay_signals();                 // neural delays (Sec. 2.1)
+  void evaluate_laws(double v_ref);                     // speed laws (Sec. 2.2), turning values (Sec. 3.3)
+  void latch_turning_commands(double h_ref);            // Gamma at the strikes (Sec. 3.1)
+  CpgOutput step_cpg(double dt);                        // CPG (Eq. 1), TR neurons (Eq. 2), refs (Eq. 3)
+  std::array<LegStim, 2> leg_stimulations(const SensoryInputs& d, const CpgOutput& y, const HipCpgStim& hip,
+                                          double v_ref);  // CPG drive + sagittal reflexes (Sec. 2.2)
+  void lateral_stimulations(const SensoryInputs& d, const HipCpgStim& hip,
+                            std::array<LegStim, 2>& leg);  // lateral and transverse rules (App. 7.1)
+  void set_stimulations(const SensorData& s, const std::array<LegStim, 2>& leg);  // + arm reflex
+  double stimulation_noise(double t);                   // the noise phase of this tick
+  void step_muscles(const SensorData& s, double t, double dt);  // Hill muscles -> joint torques (Sec. 2.1)
+  void joint_commands(const SensorData& s, double t, double dt, ActuatorCommand& out);  // soft limits, blend
 
   const RobotModel& model_;
   const NmsParams p_;
@@ -182,7 +172,7 @@ class NmsController final : public Controller {
   double t_prev_ = 0, t0_ = 0;
   std::array<double, kNumJoints> q0_{};
   double sway_ = 0;  // final hip/ankle roll sway of the standing phase [rad]
-  double yaw0_ = 0;  // IMU yaw of the waist at reset: the heading that lat.swing_yaw_heading holds [rad]
+  double yaw0_ = 0;  // IMU yaw of the waist at reset: the heading that var.hip_yaw holds [rad]
   std::array<double, 2> sole_height_{};  // waist origin above each sole point [m]
   std::array<double, 2> foot_pitch_{};
   bool pending_virtual_strike_ = false;

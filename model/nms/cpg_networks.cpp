@@ -96,7 +96,7 @@ MatsuokaNetwork make_cpg12_network(const Cpg12Params& p, int substeps) {
 }
 
 MatsuokaNetwork make_cpg6_network(const Cpg6Params& p, int substeps) {
-  // Row i is inhibited by column j (spec 6.1).
+  // Row i is inhibited by column j (docs/cpg.md).
   const double eA = p.eta_A, eB = p.eta_B, eC = p.eta_C, eD = p.eta_D, eE = p.eta_E,
                eF = p.eta_F, eG = p.eta_G;
   std::vector<double> eta = {

@@ -46,7 +46,7 @@ struct Cpg12Params {
   double u_pf = 0.0;                          ///< tonic input of the PF neurons
 };
 
-/// Tuned values of the authors' 6-neuron network (spec 6.2; their tau law: spec 6.6).
+/// Tuned values of the authors' 6-neuron network (docs/cpg.md; their tau law: docs/controller.md, "Speed laws").
 struct Cpg6Params {
   double tau = 0.142185;
   double beta_A = 6.043252, beta_B = 5.067806, beta_C = 4.382409;

@@ -3,7 +3,7 @@
 //
 // One FIFO per signal, filled once per controller tick. A pathway with a delay of d ticks returns
 // the sample pushed d ticks before the current one (the authors' buffers of N samples give
-// d = N - 1: 9 / 4 / 2 ms for the nominal 10 / 5 / 2.5 ms, spec A11). Until d + 1 samples have been
+// d = N - 1: 9 / 4 / 2 ms for the nominal 10 / 5 / 2.5 ms; docs/controller.md, "Sensory delays"). Until d + 1 samples have been
 // pushed the pathway returns 0, as the authors' buffers do. Fixed capacity, no allocation.
 #include <array>
 #include <cstddef>

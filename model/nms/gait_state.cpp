@@ -65,8 +65,7 @@ void update_gait(const GaitParams& p, GaitState& s, const GaitInputs& in) {
       }
     } else {
       // Touch-down.
-      if (!unloaded && in.load_mean[i] >= p.touchdown_mean_load &&
-          std::abs(in.foot_pitch[i]) < p.max_strike_foot_pitch && in.t - l.takeoff_t >= p.min_swing) {
+      if (!unloaded && std::abs(in.foot_pitch[i]) < p.max_strike_foot_pitch && in.t - l.takeoff_t >= p.min_swing) {
         l.swing = false;
         l.strike = true;
         l.touchdown_t = in.t;

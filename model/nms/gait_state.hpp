@@ -1,7 +1,7 @@
 #pragma once
-// Gait state machine of the walking controller (research/nms_walk_spec.md 3.2-3.4, controller.md
-// 6.2): stance/swing per leg from the foot force sensors, supporting leg, strikes, trailing leg.
-// Index 0 right, 1 left. Loads are |F_z| of each foot in the world frame, clipped, with a running
+// Gait state machine of the walking controller (paper Sec. 2.2, the authors' gait states;
+// docs/controller.md, "Gait state machine"): stance/swing per leg from the foot force sensors,
+// supporting leg, strikes, trailing leg. Index 0 right, 1 left. Loads are |F_z| of each foot in the world frame, clipped, with a running
 // mean; the robot has rigid feet, so the authors' toe-load conditions do not apply.
 #include <array>
 
@@ -17,12 +17,6 @@ struct GaitParams {
   double min_swing = 0.15;               ///< [s] since this leg's take-off before touch-down
   double max_strike_foot_pitch = 0.6;    ///< [rad] |foot pitch| at touch-down
   double no_transition_window = 0.2;     ///< [s] after the walk start, no transitions
-  /// Variant (not the authors'; docs/walking.md, session 17): a touch-down also needs the running
-  /// mean of the foot's load at or above this [N], so that a swing foot's brief scuff (a few ms
-  /// of instantaneous load, a mean near 0) is not taken for a landing and the CPG is not told of a
-  /// strike that did not happen. 0 (the default) = the authors' rule (either load above the
-  /// unload threshold).
-  double touchdown_mean_load = 0.0;
 };
 
 /// Running mean over a fixed window (preallocated ring, exact sum refreshed each wrap).
@@ -54,7 +48,7 @@ struct GaitState {
   int supporting = 1;  ///< leg that struck last (initially the first stance leg)
   int strikes = 0;
   bool any_strike = false;  ///< one-tick flag
-  // Trailing leg (spec 3.4).
+  // Trailing leg.
   int trailing = -1;        ///< leg flagged trailing, -1 none
   int lifted = -1;          ///< the leg that was lifted in the last single support
   bool after_landing = false;

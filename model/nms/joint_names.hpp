@@ -2,7 +2,7 @@
 // The robot's 23 actuated joints, in the robot's order (index 0..22). Shared by the robot model and
 // the neuromuscular controller, which index joint-angle and torque arrays with these indices.
 //
-// Sign convention (research/nms_walk_spec.md 1.1, coman.md 1): all pitch joints rotate about +y,
+// Sign convention (docs/model.md): all pitch joints rotate about +y,
 // roll about +x, yaw about +z, with every link frame parallel to the world frame at q = 0
 // (x forward, y left, z up). Hence hip pitch > 0 = extension (flexion negative), knee > 0 = flexion,
 // ankle pitch > 0 = plantar flexion, right hip roll < 0 = abduction (left mirrored), right hip yaw

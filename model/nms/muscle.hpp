@@ -1,6 +1,6 @@
 #pragma once
 // Hill-type muscle-tendon unit (Geyer & Herr 2010 as coded by Van der Noot; paper Sec. 2.1,
-// research/nms_walk_spec.md 2.4, controller.md 3.1-3.2). Units: SI (m, m/s, N, s, W, J);
+// docs/muscles.md). Units: SI (m, m/s, N, s, W, J);
 // v_max is in optimal lengths per second. Velocities are negative when shortening.
 //
 //   S   = clamp(stim, S_min, 1)                       (NaN stimulation reads as S_min)

@@ -1,5 +1,5 @@
 #pragma once
-// Lever-arm and MTU-length models (research/nms_walk_spec.md 2.3), in the robot's joint sign
+// Lever-arm and MTU-length models (docs/muscles.md), in the robot's joint sign
 // convention (joint_names.hpp). Per spanned joint j, with q the link-side joint angle [rad]:
 //   kConstant: r = r0,                         dl = s rho r0 (q - phi_ref)
 //   kCosine:   r = r0 cos(q - phi_max),        dl = s rho r0 [sin(q - phi_max) - sin(phi_ref - phi_max)]

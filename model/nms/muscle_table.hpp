@@ -1,6 +1,6 @@
 #pragma once
 // The 27 muscle types of the controller (paper Fig. 1) with their COMAN constants and geometry
-// (research/nms_walk_spec.md 2.1-2.3; the authors' human values scaled to COMAN: F_max x 0.354,
+// (docs/muscles.md, docs/sources.md; the authors' human values scaled to COMAN: F_max x 0.354,
 // lengths x 0.425, v_max x 1.5), instantiated per side: 13 leg types x 2 + 6 torso + 8 arm types
 // x 2 = 48 muscle-tendon units. The rectus femoris of the authors' code (running only, never
 // stimulated in walking) is left out, which gives the paper's count of 27 types.
@@ -43,7 +43,7 @@ int joint_of(JointRole role, Side side);
 /// True for roll and yaw roles of the limbs: their left-side geometry is the mirror image.
 bool is_mirrored(JointRole role);
 
-/// Geometry of a type on the right side (angles in degrees, as tabulated in the spec).
+/// Geometry of a type on the right side (angles in degrees, as tabulated in docs/muscles.md).
 struct TypeAttachment {
   JointRole role;
   LeverForm form;

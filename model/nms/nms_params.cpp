@@ -1,9 +1,11 @@
 // The ParamSet registry of the nms controller: every tunable value by name with bounds. One visitor
-// lists the fields once; registry() reads the defaults through it, from() writes a ParamSet back.
+// (param_visitor.hpp) lists the fields once; registry() reads the defaults through it, from() writes
+// a ParamSet back. The variants register theirs in their own files (variants/).
 #include <cmath>
 #include <string>
 
 #include "model/nms/controller.hpp"
+#include "model/nms/param_visitor.hpp"
 
 namespace nw::model::nms {
 
@@ -11,22 +13,11 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-// f(name, double& value, lower, upper, doc) for every parameter.
-template <class F>
-void visit(NmsParams& p, F&& f) {
-  auto num = [&](const std::string& n, double& v, double lo, double hi, const char* doc) { f(n, v, lo, hi, doc); };
-  auto integer = [&](const std::string& n, int& v, int lo, int hi, const char* doc) {
-    double x = v;
-    f(n, x, lo, hi, doc);
-    if (x != std::round(x)) throw ParamError(n + " = " + std::to_string(x) + ": must be an integer");
-    v = static_cast<int>(x);
-  };
-  auto flag = [&](const std::string& n, bool& v, const char* doc) {
-    double x = v ? 1 : 0;
-    f(n, x, 0, 1, doc);
-    if (x != 0 && x != 1) throw ParamError(n + " = " + std::to_string(x) + ": must be 0 or 1");
-    v = x == 1;
-  };
+// Every parameter of the paper's controller, then the variants' (variants/variants.cpp).
+void visit(NmsParams& p, ParamVisitor& v) {
+  auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
+  auto integer = [&](const std::string& n, int& x, int lo, int hi, const char* doc) { v.integer(n, x, lo, hi, doc); };
+  auto flag = [&](const std::string& n, bool& x, const char* doc) { v.flag(n, x, doc); };
 
   // --- CPG -------------------------------------------------------------------------------------
   {
@@ -60,7 +51,7 @@ void visit(NmsParams& p, F&& f) {
   num("cpg12.beta_hab", c.beta_hab, 0, 10, "adaptation of NE, NF");
   num("cpg12.gamma_hab", c.gamma_hab, 0.1, 10, "adaptation time ratio of NE, NF");
   num("cpg12.u_pf", c.u_pf, -2, 2, "tonic input of the PF neurons");
-  auto& c6 = p.cpg6;  // bounds: the authors' running-paper ranges (spec 8.4), widened to include the defaults
+  auto& c6 = p.cpg6;  // bounds: the authors' ranges for their running controller (docs/cpg.md), widened to include the defaults
   num("cpg6.beta_A", c6.beta_A, 4.5, 6.5, "adaptation of x0, x3");
   num("cpg6.beta_B", c6.beta_B, 4.0, 6.0, "adaptation of x1, x4");
   num("cpg6.beta_C", c6.beta_C, 3.0, 6.0, "adaptation of x2, x5");
@@ -151,15 +142,6 @@ void visit(NmsParams& p, F&& f) {
   // --- lateral and transverse rules ----------------------------------------------------------------
   auto& l = p.lateral;
   flag("lat.torque_mode", p.lateral_torque_mode, "variant: 1 = 3D muscle rules in torque mode, 0 = leg roll/yaw servoed at 0");
-  flag("lat.ankle_roll_servo", p.ankle_roll_servo, "variant: 1 = ankle roll joints position-servoed at 0 (authors' code), 0 = EVE/INV muscles");
-  num("foot.roll_cop_limit", p.foot_guard.roll_limit, 0.0, 2.0, "ankle roll muscle torque capped at this x foot F_z x sole half-width (1 = centre of pressure at the edge; 0 = off)");
-  num("foot.roll_free_torque", p.foot_guard.roll_free, 0.0, 20.0, "allowance added to the roll cap, holding an unloaded foot [N m]");
-  num("foot.pitch_cop_limit", p.foot_guard.pitch_limit, 0.0, 2.0, "ankle pitch muscle torque capped at this x foot F_z x the toe (heel) distance from the ankle (1 = heel stays down; 0 = off)");
-  num("foot.pitch_free_torque", p.foot_guard.pitch_free, 0.0, 30.0, "allowance added to the pitch cap, holding an unloaded foot [N m]");
-  num("lat.ideal.kp_stance", p.ideal_hip_roll.kp_stance, 0.0, 5000.0, "diagnostic: ideal stance hip roll torque per rad of pelvis roll (0 = off, HAB/HAD) [N m/rad]");
-  num("lat.ideal.kd_stance", p.ideal_hip_roll.kd_stance, 0.0, 500.0, "diagnostic: ideal stance hip roll damping [N m s/rad]");
-  num("lat.ideal.kp_swing", p.ideal_hip_roll.kp_swing, 0.0, 5000.0, "diagnostic: ideal swing hip roll tracking [N m/rad]");
-  num("lat.ideal.kd_swing", p.ideal_hip_roll.kd_swing, 0.0, 500.0, "diagnostic: ideal swing hip roll damping [N m s/rad]");
   num("lat.kp_psi", l.kp_psi, 0.0, 50.0, "torso lean PD, proportional [1/rad]");
   num("lat.kd_psi", l.kd_psi, 0.0, 10.0, "torso lean PD, derivative [s/rad]");
   num("lat.psi_ref", l.psi_ref, -0.2, 0.3, "torso lean reference Psi_ref [rad]");
@@ -172,21 +154,8 @@ void visit(NmsParams& p, F&& f) {
   num("lat.kd_sa", l.kd_sa, 0.0, 10.0, "stance ankle roll, derivative [s/rad]");
   num("lat.kp_wa", l.kp_wa, 0.0, 50.0, "swing foot roll, proportional [1/rad]");
   num("lat.kd_wa", l.kd_wa, 0.0, 10.0, "swing foot roll, derivative [s/rad]");
-  flag("lat.swing_absolute", l.swing_absolute, "variant: 1 = swing hip tracks the absolute leg roll (joint + pelvis), 0 = the joint angle");
-  num("lat.swing_max_adduction", l.swing_max_adduction, 0.0, 10.0, "cap on the swing hip's adduction reference [rad] (10 = none)");
-  num("lat.swing_yaw_follow", l.swing_yaw_follow, 0.0, 1.5, "swing hip yaw reference += this x stance hip yaw (1 = feet parallel; 0 = paper)");
-  num("lat.swing_yaw_heading", l.swing_yaw_heading, 0.0, 1.5, "swing hip yaw reference -= this x pelvis yaw from the start heading (1 = swing foot lands on the heading; 0 = paper)");
-  flag("lat.foot_frame", l.foot_frame, "variant: 1 = lateral COM measured along each foot's yaw, 0 = along the pelvis yaw");
-  num("lat.stance_yaw_heading", l.stance_yaw_heading, 0.0, 3.0, "stance hip yaw reference += this x pelvis yaw from the start heading (turns the pelvis back over the stance foot; 0 = paper)");
   num("yaw.kp", l.kp_yaw, 0.0, 1000.0, "hip transverse PD, proportional (paper: 500) [1/rad]");
   num("yaw.kd", l.kd_yaw, 0.0, 100.0, "hip transverse PD, derivative (paper: 20) [s/rad]");
-  auto& fp = p.placement;
-  num("fp.kp", fp.kp, 0.0, 20.0, "variant: swing thigh placement PD, proportional (0 = off, paper) [1/rad]");
-  num("fp.kd", fp.kd, 0.0, 2.0, "variant: swing thigh placement PD, derivative [s/rad]");
-  num("fp.alpha0", fp.alpha0, -0.2, 0.8, "variant: swing thigh target ahead of vertical at v = v_ref, d = 0 [rad]");
-  num("fp.c_v", fp.c_v, -1.0, 2.0, "variant: swing thigh target further ahead per m/s of COM speed above v_ref [rad s/m]");
-  num("fp.c_d", fp.c_d, -3.0, 3.0, "variant: swing thigh target further ahead per m of COM ahead of the stance sole [rad/m]");
-  num("fp.d_sp", fp.d_sp, -0.3, 1.0, "variant: placement active while the COM is less than this ahead of the swing sole (1 = all swing) [m]");
 
   // --- upper body ------------------------------------------------------------------------------------
   num("upper.arm_gain", p.arm.gain, 0.0, 50.0, "arm position reflex gain [1/rad]");
@@ -238,7 +207,7 @@ void visit(NmsParams& p, F&& f) {
   {
     const auto names = muscle_type_names();
     for (std::size_t t = 0; t < names.size(); ++t) {
-      const std::string doc = "factor on F_max of the " + names[t] + " muscles, both sides (1 = the spec's table)";
+      const std::string doc = "factor on F_max of the " + names[t] + " muscles, both sides (1 = the table of docs/muscles.md)";
       num("muscle.fmax_scale." + names[t], p.muscles.fmax_scale[t], 0.25, 8.0, doc.c_str());
     }
   }
@@ -262,7 +231,6 @@ void visit(NmsParams& p, F&& f) {
   num("gait.min_swing", g.min_swing, 0.0, 1.0, "minimum swing before touch-down [s]");
   num("gait.max_strike_foot_pitch", g.max_strike_foot_pitch, 0.05, 1.5, "max |foot pitch| at touch-down [rad]");
   num("gait.no_transition_window", g.no_transition_window, 0.0, 1.0, "no transitions after the walk start [s]");
-  num("gait.touchdown_mean_load", g.touchdown_mean_load, 0.0, 300.0, "variant: a touch-down also needs the mean foot load at least this (a scuff is no landing; 0 = authors) [N]");
 
   // --- delays ------------------------------------------------------------------------------------
   integer("delay.long", p.delays.long_, 0, DelayLine::kMaxDelayTicks, "ankle pathways [ticks] (effective 9 ms; nominal 10)");
@@ -273,7 +241,7 @@ void visit(NmsParams& p, F&& f) {
 
   // --- start procedure -------------------------------------------------------------------------------
   auto& s = p.start;
-  num("start.stand_duration", s.stand_duration, 0.0, 5.0, "standing phase before WALK [s] (spec: 2)");
+  num("start.stand_duration", s.stand_duration, 0.0, 5.0, "standing phase before WALK [s] (the authors': 2)");
   num("start.ramp_duration", s.ramp_duration, 0.0, 5.0, "COM shift / upper-body ramp [s]");
   num("start.blend_duration", s.blend_duration, 0.0, 1.0, "PD -> muscle torque blend [s]");
   num("start.pd_scale", s.pd_scale, 0.0, 5.0, "scale of the standing PD gains");
@@ -281,20 +249,49 @@ void visit(NmsParams& p, F&& f) {
   num("start.com_medial", s.com_medial, -0.05, 0.08, "COM target medial of the first stance foot [m]");
   num("start.com_shift_gain", s.com_shift_gain, 0.0, 2.0, "fraction of the geometric COM shift");
   num("start.kick", s.kick, 0.0, 2.0, "initial state of the first-step CPG neurons");
+
+  // --- variants (not the paper; each in variants/, under var.<variant>.) -------------------------------
+  visit_params(p.var, v);
 }
+
+// Defines every parameter with its default (and the aliases and retired names) in a ParamSet.
+class Registrar final : public ParamVisitor {
+ public:
+  explicit Registrar(ParamSet& ps) : ps_(ps) {}
+  void value(const std::string& n, double& v, double lo, double hi, const char* doc) override { ps_.define(n, v, lo, hi, doc); }
+  void alias(const std::string& old_name, const std::string& n) override { ps_.alias(old_name, n); }
+  void retired(const std::string& n, double value, const char* why) override { ps_.retire(n, value, why); }
+
+ private:
+  ParamSet& ps_;
+};
+
+// Reads every parameter's value from a ParamSet into its field.
+class Reader final : public ParamVisitor {
+ public:
+  explicit Reader(const ParamSet& ps) : ps_(ps) {}
+  void value(const std::string& n, double& v, double, double, const char*) override { v = ps_.get(n); }
+  void alias(const std::string&, const std::string&) override {}
+  void retired(const std::string&, double, const char*) override {}
+
+ private:
+  const ParamSet& ps_;
+};
 
 }  // namespace
 
 ParamSet NmsParams::registry() {
   ParamSet ps;
   NmsParams p;
-  visit(p, [&](const std::string& n, double& v, double lo, double hi, const char* doc) { ps.define(n, v, lo, hi, doc); });
+  Registrar r(ps);
+  visit(p, r);
   return ps;
 }
 
 NmsParams NmsParams::from(const ParamSet& ps) {
   NmsParams p;
-  visit(p, [&](const std::string& n, double& v, double, double, const char*) { v = ps.get(n); });
+  Reader r(ps);
+  visit(p, r);
   return p;
 }
 

@@ -15,16 +15,15 @@ double torque_sign(MuscleType t, int side) {
   return (side == 1 && is_mirrored(a.role)) ? -sR : sR;
 }
 
-// Adds [T]^+ to the muscle of the pair whose torque is positive and [T]^- to the other.
-void distribute(double T, MuscleType a, MuscleType b, int side, LegStim& out) {
+}  // namespace
+
+void add_pair_demand(double T, MuscleType a, MuscleType b, int side, LegStim& out) {
   if (!std::isfinite(T)) return;
   const MuscleType plus = torque_sign(a, side) > 0 ? a : b;
   const MuscleType minus = plus == a ? b : a;
   out[static_cast<std::size_t>(plus)] += pos(T);
   out[static_cast<std::size_t>(minus)] += neg(T);
 }
-
-}  // namespace
 
 void sagittal_stimulations(const SagittalParams& p, const SagittalSpeedValues& v, const SensoryInputs& d,
                            const LegPhase& ph, const CpgOutput& y, const HipCpgStim& cpg,
@@ -70,23 +69,6 @@ void sagittal_stimulations(const SagittalParams& p, const SagittalSpeedValues& v
   }
 }
 
-double swing_placement_target(const SwingPlacementParams& p, const SensoryInputs& d, int supporting, double v_ref) {
-  const auto st = static_cast<std::size_t>(supporting == 1 ? 1 : 0);
-  return -(p.alpha0 + p.c_v * (d.com_fwd_rate[st] - v_ref) + p.c_d * d.com_fwd[st]);
-}
-
-void add_swing_placement(const SwingPlacementParams& p, const SensoryInputs& d, const LegPhase& ph, int supporting,
-                         double v_ref, std::array<LegStim, 2>& out) {
-  if (!p.on() || supporting < 0 || supporting > 1) return;
-  const int sw = 1 - supporting;
-  const auto k = static_cast<std::size_t>(sw);
-  if (ph.stance[k] || !(d.com_fwd[k] < p.d_sp)) return;
-  const double phi = d.hip[k] + d.pelvis_pitch;
-  const double phi_rate = d.hip_rate[k] + d.pelvis_pitch_rate;
-  const double T = p.kp * (swing_placement_target(p, d, supporting, v_ref) - phi) - p.kd * phi_rate;
-  distribute(T, kGLU, kHFL, sw, out[k]);
-}
-
 LateralDemand lateral_demands(const LateralParams& p, const LateralRefs& r, const SensoryInputs& d,
                               int supporting) {
   LateralDemand dem;
@@ -104,23 +86,13 @@ LateralDemand lateral_demands(const LateralParams& p, const LateralRefs& r, cons
     } else {
       // Contralateral support: lateral foot placement from the COM relative to the supporting foot.
       const auto o = static_cast<std::size_t>(st);
-      double ref = -p.kp_lambda * (-delta * r.lambda[k] - d.com_lat[o]) + p.kd_lambda * d.com_lat_rate[o];
-      // Adduction is a positive roll on the right leg, a negative one on the left.
-      ref = i == 0 ? std::min(ref, p.swing_max_adduction) : std::max(ref, -p.swing_max_adduction);
+      const double ref = -p.kp_lambda * (-delta * r.lambda[k] - d.com_lat[o]) + p.kd_lambda * d.com_lat_rate[o];
       dem.hip_roll_ref[k] = ref;
-      // Joint rule (paper) or absolute leg roll (variant).
-      const LegRoll leg = swing_leg_roll(d, k, p.swing_absolute);
-      dem.hip_roll[k] = p.kp_h * (ref - leg.q) - p.kd_h * leg.qd;
+      dem.hip_roll[k] = p.kp_h * (ref - d.hip_roll[k]) - p.kd_h * d.hip_roll_rate[k];
       dem.ankle_roll[k] = p.kp_wa * (0.0 - d.foot_roll[k]) - p.kd_wa * d.foot_roll_rate[k];
     }
-    // Both hip yaw joints turn about the pelvis's z axis, so a foot's yaw is the pelvis yaw plus its
-    // hip yaw angle: following the stance hip's angle keeps the swing foot parallel to the stance foot,
-    // and subtracting the pelvis yaw turns it back towards the start heading (two variants, 0 = paper).
-    // The supporting hip can instead turn the pelvis back towards the heading (a third variant).
-    const double offset = i == st ? p.stance_yaw_heading * d.pelvis_yaw
-                                  : p.swing_yaw_follow * d.hip_yaw[static_cast<std::size_t>(st)] -
-                                        p.swing_yaw_heading * d.pelvis_yaw;
-    dem.hip_yaw[k] = p.kp_yaw * (r.yaw[k] + offset - d.hip_yaw[k]) - p.kd_yaw * d.hip_yaw_rate[k];
+    // Hip transverse PD to the Eq. 3 reference (Appendix 7.1).
+    dem.hip_yaw[k] = p.kp_yaw * (r.yaw[k] - d.hip_yaw[k]) - p.kd_yaw * d.hip_yaw_rate[k];
   }
   return dem;
 }
@@ -131,9 +103,9 @@ void add_lateral_stimulations(const LateralDemand& dem, const HipCpgStim& cpg,
     const auto k = static_cast<std::size_t>(i);
     LegStim& s = out[k];
     s[kHAB] += cpg.HAB[k];  // CPG burst (N_E right, N_F left)
-    distribute(dem.hip_roll[k], kHAB, kHAD, i, s);
-    distribute(dem.ankle_roll[k], kEVE, kINV, i, s);
-    distribute(dem.hip_yaw[k], kHER, kHIR, i, s);
+    add_pair_demand(dem.hip_roll[k], kHAB, kHAD, i, s);
+    add_pair_demand(dem.ankle_roll[k], kEVE, kINV, i, s);
+    add_pair_demand(dem.hip_yaw[k], kHER, kHIR, i, s);
   }
 }
 

@@ -16,12 +16,12 @@ namespace nw::model::nms {
 using LegStim = std::array<double, kNumLegTypes>;
 
 enum class VasKneeRule : int {
-  kLiteral = 0,  ///< authors' StimWalkCtrl: S_VAS = S0 if q_k < phi_off and qd_k < 0 (spec A2)
+  kLiteral = 0,  ///< authors' StimWalkCtrl: S_VAS = S0 if q_k < phi_off and qd_k < 0
   kComan = 1,    ///< COMAN convention (VDN18): S_VAS += k_phi (q_k - phi_off) if q_k < phi_off, qd_k < 0
 };
 enum class TrailingSource : int {
-  kCpg = 0,   ///< authors: CPG neuron of the other leg's stance above a threshold (spec 5.1)
-  kGait = 1,  ///< the gait state machine's trailing flag (spec 3.4)
+  kCpg = 0,   ///< authors: CPG neuron of the other leg's stance above a threshold
+  kGait = 1,  ///< the gait state machine's trailing flag (gait_state.hpp)
 };
 
 struct SagittalParams {
@@ -52,43 +52,18 @@ struct LegPhase {
   std::array<bool, 2> trailing_gait{};  ///< from the gait state machine
 };
 
-/// Sagittal rules (spec 5.1) with the CPG hip drive `cpg` added; writes SOL, TA, GAS, VAS, HAM,
+/// Sagittal rules (paper Sec. 2.2; docs/controller.md, "Sagittal") with the CPG hip drive `cpg` added; writes SOL, TA, GAS, VAS, HAM,
 /// GLU, HFL of both legs. `d` are the delayed signals.
 void sagittal_stimulations(const SagittalParams& p, const SagittalSpeedValues& v, const SensoryInputs& d,
                            const LegPhase& ph, const CpgOutput& y, const HipCpgStim& cpg,
                            std::array<LegStim, 2>& out);
 
-/// Variant (not the paper; docs/walking.md, session 17): sagittal foot placement of the swing leg.
-/// The paper's swing hip is driven by the CPG alone, open loop in the COM's state; this adds the
-/// leg-angle target of Song and Geyer (2015) / SIMBICON as a PD on the swing thigh's absolute pitch
-/// (hip pitch joint + pelvis pitch, > 0 = foot behind), with
-///   target = -(alpha0 + c_v (v - v_ref) + c_d d),
-/// v the COM's forward speed and d its forward distance from the stance sole (along the pelvis
-/// yaw). A faster or further-ahead COM asks for a longer step, the stride-to-stride speed feedback
-/// the CPG lacks. The demand T = kp (target - phi) - kd phi' goes to GLU ([T]^+, extension) and HFL
-/// ([T]^-), while the swing foot is less than d_sp behind the COM (d_sp >= 1 m: all of swing).
-/// kp = kd = 0 (the default) = off, the paper's controller.
-struct SwingPlacementParams {
-  double kp = 0.0;      ///< [1/rad] stimulation per rad of thigh-angle error
-  double kd = 0.0;      ///< [s/rad]
-  double alpha0 = 0.35; ///< [rad] target thigh angle ahead of vertical at v = v_ref, d = 0
-  double c_v = 0.0;     ///< [rad s/m] further ahead per m/s of COM speed above v_ref
-  double c_d = 0.0;     ///< [rad/m] further ahead per m of COM ahead of the stance sole
-  double d_sp = 1.0;    ///< [m] active while the COM is less than this ahead of the swing sole
-  bool on() const { return kp != 0.0 || kd != 0.0; }
-};
+/// Adds a signed joint-torque demand T (stimulation units, robot torque sign) to the agonist/
+/// antagonist pair (a, b) of one joint on `side` (0 right, 1 left): the muscle whose torque is
+/// positive gets [T]^+, the other [T]^-. Nothing for a non-finite T.
+void add_pair_demand(double T, MuscleType a, MuscleType b, int side, LegStim& out);
 
-/// The swing leg's target thigh pitch of SwingPlacementParams (absolute, > 0 = foot behind), for
-/// the stance leg `supporting` (0 right, 1 left).
-double swing_placement_target(const SwingPlacementParams& p, const SensoryInputs& d, int supporting, double v_ref);
-
-/// Adds the swing-placement demand to GLU/HFL of the non-supporting leg when it is in swing and
-/// within the d_sp window; nothing when off, before the first support (supporting < 0) or in
-/// double support.
-void add_swing_placement(const SwingPlacementParams& p, const SensoryInputs& d, const LegPhase& ph, int supporting,
-                         double v_ref, std::array<LegStim, 2>& out);
-
-/// Lateral (roll) and transverse (yaw) rules of Appendix 7.1 (and spec 5.2 for the ankles).
+/// Lateral (roll) and transverse (yaw) rules of Appendix 7.1 (and the authors' ankle roll rules, docs/controller.md).
 struct LateralParams {
   double kp_psi = 5.0, kd_psi = 0.0;      ///< torso-lean PD of the supporting hip (k_p,Psi, k_d,Psi)
   double psi_ref = 0.1;                   ///< Psi_ref [rad]: lean toward the supporting leg
@@ -98,32 +73,6 @@ struct LateralParams {
   double kp_sa = 10.0, kd_sa = 1.0;       ///< stance ankle roll to 0
   double kp_wa = 5.0, kd_wa = 1.0;        ///< swing foot roll to 0 (absolute)
   double kp_yaw = 500.0, kd_yaw = 20.0;   ///< hip transverse PD (Appendix 7.1: 500, 20)
-  /// Variant (docs/walking.md, session 3): the swing-hip foot-placement rule tracks the leg's
-  /// absolute roll (hip roll joint + pelvis roll) instead of the joint angle alone, so that a
-  /// pelvis drop does not carry the swing foot inwards. false = the paper's joint-angle rule.
-  bool swing_absolute = false;
-  /// Variant: the lateral COM position relative to a foot is measured along that foot's own yaw
-  /// instead of the pelvis yaw (which swings with the hip rotation). false = pelvis yaw.
-  bool foot_frame = false;
-  /// Variant: cap on the swing hip's adduction reference [rad] (right leg: ref <= cap, left leg:
-  /// ref >= -cap), a guard against leg-leg collisions (the paper's Discussion proposes a swing-phase
-  /// guard). The default 10 rad never binds.
-  double swing_max_adduction = 10.0;
-  /// Variant: the swing hip's yaw reference follows the stance hip's yaw angle by this factor
-  /// (1 = the swing foot lands parallel to the stance foot, from the encoders alone), so a pelvis
-  /// rotation over the stance foot no longer turns the next step. 0 = the paper's rule.
-  double swing_yaw_follow = 0.0;
-  /// Variant: the swing hip's yaw reference -= this x the pelvis yaw from the IMU (relative to the
-  /// heading at the controller's reset), so the swing foot lands turned back towards that heading
-  /// (1 = aligned with it) and the next stance's hip yaw PD turns the pelvis back over it. A heading
-  /// hold for straight walking (it resists turning commands). 0 = the paper's rule.
-  double swing_yaw_heading = 0.0;
-  /// Variant: the supporting hip's yaw reference += this x the pelvis yaw from the IMU (relative to
-  /// the heading at reset), so the stance hip turns the pelvis back towards that heading whatever
-  /// the other joints of the stance leg do to it (with the foot held, a factor k leaves 1 / (1 + k) of
-  /// the pelvis's yaw from the foot's). A heading hold for straight walking, like swing_yaw_heading;
-  /// it resists turning commands. 0 = the paper's rule.
-  double stance_yaw_heading = 0.0;
 };
 
 /// Per-tick references coming from the turning pathway (turning.hpp).
@@ -141,19 +90,9 @@ struct LateralDemand {
   std::array<double, 2> hip_roll_ref{};    ///< phi_h,l,ref of a non-supporting leg
 };
 
-/// supporting: the supporting leg (0 right, 1 left). The supporting leg gets the torso-lean PD
-/// weighted by its load, the other leg the COM-based foot placement; ankles: stance joint roll
-/// to 0, swing foot roll to 0; hip yaw: PD to the Eq. 3 reference.
-/// The roll of leg k that the swing rule tracks, and its rate: the hip roll joint, or with
-/// `absolute` the leg's absolute roll (joint + pelvis roll: both turn about the pelvis's x axis).
-struct LegRoll {
-  double q = 0, qd = 0;
-};
-inline LegRoll swing_leg_roll(const SensoryInputs& d, std::size_t k, bool absolute) {
-  return absolute ? LegRoll{d.hip_roll[k] + d.pelvis_roll, d.hip_roll_rate[k] + d.pelvis_roll_rate}
-                  : LegRoll{d.hip_roll[k], d.hip_roll_rate[k]};
-}
-
+/// supporting: the supporting leg (0 right, 1 left; < 0 counts as right). The supporting leg gets
+/// the torso-lean PD weighted by its load, the other leg the COM-based foot placement on its hip
+/// roll joint; ankles: stance joint roll to 0, swing foot roll to 0; hip yaw: PD to `r.yaw` (Eq. 3).
 LateralDemand lateral_demands(const LateralParams& p, const LateralRefs& r, const SensoryInputs& d,
                               int supporting);
 
@@ -162,7 +101,7 @@ LateralDemand lateral_demands(const LateralParams& p, const LateralRefs& r, cons
 void add_lateral_stimulations(const LateralDemand& dem, const HipCpgStim& cpg,
                               std::array<LegStim, 2>& out);
 
-/// Arm position reflex (spec 10): S_agonist = [g e]^+, S_antagonist = [g e]^-, e = q_ref - q.
+/// Arm position reflex (docs/controller.md, "Arms and upper body"): S_agonist = [g e]^+, S_antagonist = [g e]^-, e = q_ref - q.
 struct ArmStim {
   std::array<double, 2> SFL{}, SET{}, EFL{}, EET{};
 };

@@ -39,8 +39,8 @@ inline constexpr std::array<bool, kNumSpeedParams> kSpeedParamQuadratic = {
 struct SpeedLaws {
   double v_star = 0.65;  ///< centre of the speed range [m/s]
   std::array<SpeedLaw, kNumSpeedParams> law{};
-  /// Defaults: the authors' 2016 walking laws (spec 6.6, v* = 0.6) re-centred on 0.65 m/s; k_GLU
-  /// constant as in that code; k_HAB 1; G_SOL, G_VAS the StimWalkCtrl constants (spec 5.4).
+  /// Defaults: the authors' 2016 walking laws (v* = 0.6; docs/controller.md, "Speed laws") re-centred on 0.65 m/s; k_GLU
+  /// constant as in that code; k_HAB 1; G_SOL, G_VAS the StimWalkCtrl constants.
   static SpeedLaws defaults();
   /// The nine values at v_ref.
   std::array<double, kNumSpeedParams> eval(double v_ref) const;

@@ -233,35 +233,12 @@ TEST(NmsController, SoftLimitsPushBackOutsideTheComfortRange) {
   EXPECT_LT(nms::soft_limit_torque(s, 0.3, 1.0, 0.01745), 0.0);
 }
 
-// Variant lat.ankle_roll_servo: the ankle roll joints are position-servoed at 0, the hip roll and
-// yaw stay muscle-driven.
-TEST(NmsController, AnkleRollServoPutsOnlyTheAnkleRollsInPositionMode) {
-  nms::NmsParams p;
-  p.start.stand_duration = 0.0;
-  p.ankle_roll_servo = true;
-  ode_thread_init();
-  Robot robot(coman(), RobotOptions{}, 3);
-  robot.place(stance_pose());
-  nms::NmsController c(coman(), p);
-  c.reset(robot.sense());
-  ActuatorCommand out{};
-  for (int k = 0; k < 20; ++k) {
-    c.update(robot.sense(), Command{0.65, 0.0}, out);
-    robot.step(out);
-  }
-  for (int j : {RAnkLat, LAnkLat}) {
-    EXPECT_EQ(out.mode[j], JointMode::Position) << j;
-    EXPECT_EQ(out.q_ref[j], 0.0) << j;
-  }
-  for (int j : {RHipLat, LHipLat, RHipYaw, LHipYaw, RAnkSag}) EXPECT_EQ(out.mode[j], JointMode::Torque) << j;
-}
-
 TEST(NmsController, IdealHipRollLevelsThePelvisOnTheSupportingLegAndTracksThePlacementOnTheOther) {
   // The diagnostic ideal hip roll layer replaces HAB/HAD's torques: on the supporting leg
   // kp_stance x pelvis roll (the IMU rolled by 0.04 rad, no rate), on an unloaded other leg
   // kp_swing x (the placement rule's reference - the joint angle) (encoders still, no rate).
   Synthetic g;
-  g.p.ideal_hip_roll = {200.0, 10.0, 120.0, 6.0};
+  g.p.var.ideal_hip_roll = {200.0, 10.0, 120.0, 6.0};
   g.p.lateral.kp_lambda = 3.0;  // a visible placement reference
   const double roll = 0.04;
   int checked_stance = 0, checked_swing = 0;
@@ -303,12 +280,12 @@ TEST(NmsController, IdealHipRollLevelsThePelvisOnTheSupportingLegAndTracksThePla
 
 TEST(NmsController, PelvisYawIsMeasuredFromTheHeadingAtResetAndTurnsOnlyTheSwingHip) {
   // The robot is reset facing 0.5 rad and then turned to 0.6 rad: the sensed pelvis yaw is 0.1 rad
-  // (relative to the heading at reset, not absolute). With lat.swing_yaw_heading = 1 the unloaded
+  // (relative to the heading at reset, not absolute). With var.hip_yaw.swing_heading = 1 the unloaded
   // leg's hip yaw demand moves by -kp_yaw x 0.1 against the paper's rule; the supporting leg's does not.
   auto run = [](double k, double& swing_demand, double& stance_demand, double& yaw) {
     nms::NmsParams p;
     p.start.stand_duration = 0.2;
-    p.lateral.swing_yaw_heading = k;
+    p.var.hip_yaw.swing_heading = k;
     nms::NmsController c(coman(), p);
     SensorData s;
     s.q = stance_pose();
@@ -400,10 +377,10 @@ TEST(NmsController, FootCopGuardCapsOnlyTheAnkleTorquesByTheMeasuredFootLoad) {
   p.muscles.fmax_scale[nms::kEVE] = 4.0;
   p.muscles.fmax_scale[nms::kINV] = 4.0;
   nms::NmsParams pg = p;
-  pg.foot_guard.roll_limit = 0.3;
-  pg.foot_guard.roll_free = 0.3;
-  pg.foot_guard.pitch_limit = 0.2;
-  pg.foot_guard.pitch_free = 0.5;
+  pg.var.foot_guard.roll_limit = 0.3;
+  pg.var.foot_guard.roll_free = 0.3;
+  pg.var.foot_guard.pitch_limit = 0.2;
+  pg.var.foot_guard.pitch_free = 0.5;
   nms::NmsController a(coman(), p), b(coman(), pg);
   SensorData s;
   s.q = stance_pose();
@@ -456,9 +433,9 @@ TEST(NmsController, SwingPlacementChangesOnlyTheSwingLegsHipMusclesWhileItSwings
   nms::NmsParams p;
   p.start.stand_duration = 0.2;
   nms::NmsParams pf = p;
-  pf.placement.kp = 2.0;
-  pf.placement.kd = 0.05;
-  pf.placement.d_sp = 1.0;
+  pf.var.swing_placement.kp = 2.0;
+  pf.var.swing_placement.kd = 0.05;
+  pf.var.swing_placement.d_sp = 1.0;
   nms::NmsController a(coman(), p), b(coman(), pf);
   SensorData s;
   s.q = stance_pose();

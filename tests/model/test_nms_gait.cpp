@@ -113,29 +113,3 @@ TEST(NmsGait, MinimumStanceBeforeTakeOff) {
   EXPECT_GE(g.takeoffs_R.back() - t_td, g.p.min_stance - 1e-9);
   EXPECT_LT(g.takeoffs_R.back() - t_td, g.p.min_stance + 0.003);
 }
-
-// Variant (docs/walking.md, session 17): with gait.touchdown_mean_load set, a swing foot's scuff
-// (8 ms at 60 N, a 50-tick mean below 10 N) is no landing, a real landing (300 N) still is, a few
-// ticks later than the authors' rule; with the default 0 the same scuff is a strike.
-TEST(NmsGait, TouchdownMeanLoadIgnoresAScuffButNotALanding) {
-  auto run = [](double mean_load, std::vector<double>& strikes) {
-    Sim g;
-    g.p.touchdown_mean_load = mean_load;
-    for (int k = 0; k < 500; ++k) g.tick(140, 140);
-    for (int k = 0; k < 300; ++k) g.tick(0, 280);    // right take-off, swing
-    for (int k = 0; k < 8; ++k) g.tick(60, 280);     // the scuff
-    for (int k = 0; k < 100; ++k) g.tick(0, 280);    // still swinging
-    const double landing = g.t;
-    for (int k = 0; k < 100; ++k) g.tick(300, 280);  // the landing
-    strikes = g.strikes_R;
-    return landing;
-  };
-  std::vector<double> authors, variant;
-  const double landing = run(0.0, authors);
-  run(20.0, variant);
-  ASSERT_EQ(authors.size(), 1u);
-  EXPECT_LT(authors[0], landing);  // the authors' rule strikes at the scuff
-  ASSERT_EQ(variant.size(), 1u);
-  EXPECT_GE(variant[0], landing);  // the variant waits for the landing ...
-  EXPECT_LT(variant[0], landing + 0.006);  // ... for the 50-tick mean to reach 20 N (4 ticks)
-}

@@ -6,6 +6,7 @@
 
 #include "model/nms/muscle_geometry.hpp"
 #include "model/nms/reflexes.hpp"
+#include "model/nms/variants/variants.hpp"
 
 namespace nms = nw::model::nms;
 using nms::Side;
@@ -239,9 +240,9 @@ TEST(NmsReflexes, AnklesAndArms) {
   EXPECT_GT(torque_dir(nms::kEET, Side::kLeft), 0.0);
 }
 
-// Variant lat.swing_absolute: the swing hip tracks joint + pelvis roll. With the pelvis dropped
-// towards the swing side, the joint rule is satisfied while the absolute rule asks for a torque
-// that lifts the leg back out.
+// Variant var.swing_roll.absolute (formerly lat.swing_absolute): the swing hip tracks joint + pelvis
+// roll. With the pelvis dropped towards the swing side, the joint rule is satisfied while the
+// absolute rule asks for a torque that lifts the leg back out.
 TEST(NmsReflexes, SwingAbsoluteTracksJointPlusPelvisRoll) {
   nms::LateralParams p;
   p.kd_h = 0.5;
@@ -253,36 +254,49 @@ TEST(NmsReflexes, SwingAbsoluteTracksJointPlusPelvisRoll) {
   d.pelvis_roll = -0.1;     // pelvis rolled about +x by -0.1: its left (swing) side drops
   d.pelvis_roll_rate = 0.2;
   d.hip_roll_rate = {0.0, 0.1};
-  auto joint = nms::lateral_demands(p, r, d, 0);
+  const auto joint = nms::lateral_demands(p, r, d, 0);
   EXPECT_NEAR(joint.hip_roll[1], p.kp_h * (0.0 - 0.0) - p.kd_h * 0.1, 1e-12);
-  p.swing_absolute = true;
-  auto abs = nms::lateral_demands(p, r, d, 0);
+  nms::SwingRollParams v;
+  auto unchanged = joint;
+  nms::apply_swing_roll(v, p, d, 0, unchanged);  // off by default: nothing changes
+  EXPECT_EQ(unchanged.hip_roll, joint.hip_roll);
+  EXPECT_EQ(unchanged.hip_roll_ref, joint.hip_roll_ref);
+  v.absolute = true;
+  auto abs = joint;
+  nms::apply_swing_roll(v, p, d, 0, abs);
   EXPECT_NEAR(abs.hip_roll[1], p.kp_h * (0.0 - (0.0 - 0.1)) - p.kd_h * (0.1 + 0.2), 1e-12);
   EXPECT_NEAR(abs.hip_roll_ref[1], joint.hip_roll_ref[1], 1e-15);  // same reference
   // The stance leg's rule does not change.
   EXPECT_EQ(abs.hip_roll[0], joint.hip_roll[0]);
 }
 
-// Variant lat.swing_max_adduction: the swing reference never asks for more adduction than the
-// cap, on either side; abduction is untouched.
+// Variant var.swing_roll.max_adduction (formerly lat.swing_max_adduction): the swing reference never
+// asks for more adduction than the cap, on either side; abduction is untouched.
 TEST(NmsReflexes, SwingAdductionCapIsMirrored) {
   nms::LateralParams p;
-  p.swing_max_adduction = 0.05;
+  nms::SwingRollParams v;
+  v.max_adduction = 0.05;
   nms::LateralRefs r;
   r.lambda = {0.04, 0.04};
   nms::SensoryInputs d;
+  auto demands = [&](int supporting) {
+    auto dem = nms::lateral_demands(p, r, d, supporting);
+    nms::apply_swing_roll(v, p, d, supporting, dem);
+    return dem;
+  };
   // Left stance, COM far left of its target (+0.04 m from the left foot is 0.08 m off): the right
   // swing leg would adduct (positive roll) by kp_lambda * 0.08 = 0.56 rad.
   d.com_lat = {0.0, 0.04};
-  auto dem = nms::lateral_demands(p, r, d, 1);
+  auto dem = demands(1);
   EXPECT_NEAR(dem.hip_roll_ref[0], 0.05, 1e-15);
+  EXPECT_NEAR(dem.hip_roll[0], p.kp_h * 0.05, 1e-12);
   // Right stance, COM far right: the left leg would adduct (negative roll).
   d.com_lat = {-0.04, 0.0};
-  dem = nms::lateral_demands(p, r, d, 0);
+  dem = demands(0);
   EXPECT_NEAR(dem.hip_roll_ref[1], -0.05, 1e-15);
   // Abduction (COM left of its target in right stance) is not capped.
   d.com_lat = {0.1, 0.0};
-  dem = nms::lateral_demands(p, r, d, 0);
+  dem = demands(0);
   EXPECT_NEAR(dem.hip_roll_ref[1], p.kp_lambda * (0.1 - 0.04), 1e-12);
 }
 
@@ -290,8 +304,15 @@ TEST(NmsReflexes, SwingAdductionCapIsMirrored) {
 // (the right hip turned by 0.06), the pelvis turned 0.1 rad left of the start heading, every variant off.
 struct YawCase {
   nms::LateralParams p;
+  nms::HipYawHeadingParams v;
   nms::LateralRefs r;
   nms::SensoryInputs d;
+  // The transverse demands with the variant's offsets on the Eq. 3 references (hook "hip yaw references").
+  nms::LateralDemand demands(int supporting) const {
+    nms::LateralRefs with = r;
+    nms::apply_hip_yaw_heading(v, d, supporting, with.yaw);
+    return nms::lateral_demands(p, with, d, supporting);
+  }
 };
 YawCase yaw_case() {
   YawCase c;
@@ -301,53 +322,56 @@ YawCase yaw_case() {
   return c;
 }
 
-// Variant lat.swing_yaw_follow: the swing hip's yaw reference is the stance hip's angle times the
-// factor (added to the turning reference); the stance leg's rule is unchanged.
+// Variant var.hip_yaw.swing_follow (formerly lat.swing_yaw_follow): the swing hip's yaw reference is
+// the stance hip's angle times the factor (added to the turning reference); the stance leg's rule is
+// unchanged.
 TEST(NmsReflexes, SwingYawFollowsTheStanceHip) {
-  auto [p, r, d] = yaw_case();  // right stance hip turned by 0.06
-  const auto plain = nms::lateral_demands(p, r, d, 0);
-  p.swing_yaw_follow = 1.0;
-  const auto follow = nms::lateral_demands(p, r, d, 0);
+  YawCase c = yaw_case();  // right stance hip turned by 0.06
+  const auto plain = c.demands(0);
+  EXPECT_EQ(plain.hip_yaw, nms::lateral_demands(c.p, c.r, c.d, 0).hip_yaw);  // off: the paper's rule
+  c.v.swing_follow = 1.0;
+  const auto follow = c.demands(0);
   EXPECT_EQ(follow.hip_yaw[0], plain.hip_yaw[0]);
-  EXPECT_NEAR(follow.hip_yaw[1], p.kp_yaw * (-0.01 + 0.06 - 0.01), 1e-12);
+  EXPECT_NEAR(follow.hip_yaw[1], c.p.kp_yaw * (-0.01 + 0.06 - 0.01), 1e-12);
   // Left stance: the right (swing) leg follows the left hip.
-  const auto left = nms::lateral_demands(p, r, d, 1);
-  EXPECT_NEAR(left.hip_yaw[0], p.kp_yaw * (0.02 + 0.01 - 0.06), 1e-12);
+  const auto left = c.demands(1);
+  EXPECT_NEAR(left.hip_yaw[0], c.p.kp_yaw * (0.02 + 0.01 - 0.06), 1e-12);
 }
 
-// Variant lat.swing_yaw_heading: the swing hip's yaw reference turns the swing foot back towards the
-// start heading by the factor times the pelvis yaw; the stance leg's rule is unchanged.
+// Variant var.hip_yaw.swing_heading (formerly lat.swing_yaw_heading): the swing hip's yaw reference
+// turns the swing foot back towards the start heading by the factor times the pelvis yaw; the stance
+// leg's rule is unchanged.
 TEST(NmsReflexes, SwingYawTurnsTheSwingFootBackToTheHeading) {
-  auto [p, r, d] = yaw_case();  // the pelvis has turned 0.1 rad left of the start heading
-  const auto plain = nms::lateral_demands(p, r, d, 0);
-  p.swing_yaw_heading = 1.0;
-  const auto held = nms::lateral_demands(p, r, d, 0);
+  YawCase c = yaw_case();  // the pelvis has turned 0.1 rad left of the start heading
+  const auto plain = c.demands(0);
+  c.v.swing_heading = 1.0;
+  const auto held = c.demands(0);
   EXPECT_EQ(held.hip_yaw[0], plain.hip_yaw[0]);
   // Right stance, left swing: reference -0.01 - 0.1, so the foot's yaw (pelvis + hip) ends near 0.
-  EXPECT_NEAR(held.hip_yaw[1], p.kp_yaw * (-0.01 - 0.1 - 0.01), 1e-12);
-  p.swing_yaw_heading = 0.5;
-  const auto left = nms::lateral_demands(p, r, d, 1);
-  EXPECT_NEAR(left.hip_yaw[0], p.kp_yaw * (0.02 - 0.05 - 0.06), 1e-12);
-  EXPECT_EQ(left.hip_yaw[1], nms::lateral_demands(nms::LateralParams{}, r, d, 1).hip_yaw[1]);
+  EXPECT_NEAR(held.hip_yaw[1], c.p.kp_yaw * (-0.01 - 0.1 - 0.01), 1e-12);
+  c.v.swing_heading = 0.5;
+  const auto left = c.demands(1);
+  EXPECT_NEAR(left.hip_yaw[0], c.p.kp_yaw * (0.02 - 0.05 - 0.06), 1e-12);
+  EXPECT_EQ(left.hip_yaw[1], nms::lateral_demands(c.p, c.r, c.d, 1).hip_yaw[1]);
 }
 
-// Variant lat.stance_yaw_heading: the supporting hip's yaw reference adds the factor times the pelvis
-// yaw, so a pelvis turned left (positive) is turned back by a positive (external) demand on the
-// stance hip; the swing leg's rule is unchanged.
+// Variant var.hip_yaw.stance_heading (formerly lat.stance_yaw_heading): the supporting hip's yaw
+// reference adds the factor times the pelvis yaw, so a pelvis turned left (positive) is turned back by
+// a positive (external) demand on the stance hip; the swing leg's rule is unchanged.
 TEST(NmsReflexes, StanceYawTurnsThePelvisBackToTheHeading) {
-  auto [p, r, d] = yaw_case();
-  d.hip_yaw_rate = {0.3, -0.2};
-  const auto plain = nms::lateral_demands(p, r, d, 0);
-  p.stance_yaw_heading = 2.0;
-  const auto held = nms::lateral_demands(p, r, d, 0);
-  EXPECT_NEAR(held.hip_yaw[0], p.kp_yaw * (0.02 + 0.2 - 0.06) - p.kd_yaw * 0.3, 1e-12);
+  YawCase c = yaw_case();
+  c.d.hip_yaw_rate = {0.3, -0.2};
+  const auto plain = c.demands(0);
+  c.v.stance_heading = 2.0;
+  const auto held = c.demands(0);
+  EXPECT_NEAR(held.hip_yaw[0], c.p.kp_yaw * (0.02 + 0.2 - 0.06) - c.p.kd_yaw * 0.3, 1e-12);
   EXPECT_EQ(held.hip_yaw[1], plain.hip_yaw[1]);
-  const auto left = nms::lateral_demands(p, r, d, 1);
-  EXPECT_NEAR(left.hip_yaw[1], p.kp_yaw * (-0.01 + 0.2 - 0.01) + p.kd_yaw * 0.2, 1e-12);
-  EXPECT_EQ(left.hip_yaw[0], nms::lateral_demands(nms::LateralParams{}, r, d, 1).hip_yaw[0]);
+  const auto left = c.demands(1);
+  EXPECT_NEAR(left.hip_yaw[1], c.p.kp_yaw * (-0.01 + 0.2 - 0.01) + c.p.kd_yaw * 0.2, 1e-12);
+  EXPECT_EQ(left.hip_yaw[0], nms::lateral_demands(c.p, c.r, c.d, 1).hip_yaw[0]);
 }
 
-// Swing placement (variant, docs/walking.md session 17): a PD on the swing thigh's absolute pitch
+// Swing placement (variant var.swing_placement, formerly fp.*; docs/walking.md session 17): a PD on the swing thigh's absolute pitch
 // (hip joint + pelvis) towards -(alpha0 + c_v (v - v_ref) + c_d d), v and d the COM's forward
 // speed and distance from the stance sole; the demand goes to GLU (extension) / HFL (flexion).
 TEST(NmsReflexes, SwingPlacementDrivesTheSwingThighToItsSpeedDependentTarget) {

@@ -233,7 +233,7 @@ TEST(RobotModel, AllocationFreeForwardKinematicsEqualsTheVectorForm) {
   }
 }
 
-// The `lat.swing_absolute` variant of the foot-placement rule (docs/walking.md, session 3) takes
+// The `var.swing_roll.absolute` variant of the foot-placement rule (docs/walking.md, session 3) takes
 // the leg's absolute roll as hip-roll joint angle + pelvis roll. Check that sum against the
 // kinematics: the hip-to-ankle direction of a straight leg, seen from behind, for a pelvis rolled
 // by a and a hip roll b, on both sides.
@@ -256,7 +256,7 @@ TEST(RobotModel, AbsoluteLegRollIsHipRollPlusPelvisRoll) {
       }
 }
 
-// `lat.swing_yaw_follow` assumes a foot's yaw is the pelvis yaw plus its hip yaw angle, for both
+// `var.hip_yaw.swing_follow` assumes a foot's yaw is the pelvis yaw plus its hip yaw angle, for both
 // legs (the same +z axis on both sides); check it on the kinematics with the legs straight.
 TEST(RobotModel, FootYawIsPelvisYawPlusHipYaw) {
   const auto& m = nw::model::coman();
