@@ -171,4 +171,5 @@ void NmsController::probe(std::vector<double>& v) const {
   for (std::size_t i = 0; i < muscles_.size(); ++i) v.push_back(tel_.stim[i]);
   for (std::size_t i = 0; i < muscles_.size(); ++i) v.push_back(ms_[i].F);
 }
+
 }  // namespace nw::model::nms

@@ -83,7 +83,7 @@ double buffer_force(const MuscleParams& p, double l_ce);           ///< F_be
 double force_velocity(const MuscleParams& p, double vn);
 /// Inverse: normalised velocity vn [l_opt/s] for a factor f_v (clamped to [0, f_v_max]).
 double inverse_force_velocity(const MuscleParams& p, double f_v);
-/// Metabolic power [W] (Bhargava 2004 / Wang 2012, controller.md 3.2).
+/// Metabolic power [W] (Bhargava 2004 / Wang 2012; docs/muscles.md).
 double metabolic_rate(const MuscleParams& p, double S, double A, double l_ce, double v_ce,
                       double F, double F_ce);
 /// The same power from sin(pi/2 S), 1 - cos(pi/2 S), sin(pi/2 A), 1 - cos(pi/2 A), the mass m, the

@@ -70,7 +70,7 @@ void visit(NmsParams& p, ParamVisitor& v) {
   // --- speed laws ------------------------------------------------------------------------------
   num("speed.v_star", p.speed.v_star, 0.3, 1.0, "centre of the speed laws [m/s] (paper: 0.65)");
   {
-    // Coefficient bounds: K in [0, K0 + |K0| + 1] (an optimizer may narrow them, controller.md G6),
+    // Coefficient bounds: K in [0, K0 + |K0| + 1] (an optimizer may narrow them),
     // slopes within +-(3 |K0| + 1) per m/s, curvatures within +-(20 |K0| + 5) per (m/s)^2; tau is
     // boxed to [0.05, 0.3] s, theta_ref to [0, 0.3] rad.
     for (int i = 0; i < kNumSpeedParams; ++i) {

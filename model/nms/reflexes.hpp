@@ -52,8 +52,8 @@ struct LegPhase {
   std::array<bool, 2> trailing_gait{};  ///< from the gait state machine
 };
 
-/// Sagittal rules (paper Sec. 2.2; docs/controller.md, "Sagittal") with the CPG hip drive `cpg` added; writes SOL, TA, GAS, VAS, HAM,
-/// GLU, HFL of both legs. `d` are the delayed signals.
+/// Sagittal rules (paper Sec. 2.2; docs/controller.md, "Sagittal") with the CPG hip drive `cpg`
+/// added; writes SOL, TA, GAS, VAS, HAM, GLU, HFL of both legs. `d` are the delayed signals.
 void sagittal_stimulations(const SagittalParams& p, const SagittalSpeedValues& v, const SensoryInputs& d,
                            const LegPhase& ph, const CpgOutput& y, const HipCpgStim& cpg,
                            std::array<LegStim, 2>& out);
@@ -63,7 +63,8 @@ void sagittal_stimulations(const SagittalParams& p, const SagittalSpeedValues& v
 /// positive gets [T]^+, the other [T]^-. Nothing for a non-finite T.
 void add_pair_demand(double T, MuscleType a, MuscleType b, int side, LegStim& out);
 
-/// Lateral (roll) and transverse (yaw) rules of Appendix 7.1 (and the authors' ankle roll rules, docs/controller.md).
+/// Lateral (roll) and transverse (yaw) rules of Appendix 7.1 (and the authors' ankle roll rules,
+/// docs/controller.md). Their variants: variants/ (swing_roll, hip_yaw_heading).
 struct LateralParams {
   double kp_psi = 5.0, kd_psi = 0.0;      ///< torso-lean PD of the supporting hip (k_p,Psi, k_d,Psi)
   double psi_ref = 0.1;                   ///< Psi_ref [rad]: lean toward the supporting leg
@@ -101,7 +102,8 @@ LateralDemand lateral_demands(const LateralParams& p, const LateralRefs& r, cons
 void add_lateral_stimulations(const LateralDemand& dem, const HipCpgStim& cpg,
                               std::array<LegStim, 2>& out);
 
-/// Arm position reflex (docs/controller.md, "Arms and upper body"): S_agonist = [g e]^+, S_antagonist = [g e]^-, e = q_ref - q.
+/// Arm position reflex (docs/controller.md, "Arms and upper body"): S_agonist = [g e]^+,
+/// S_antagonist = [g e]^-, e = q_ref - q.
 struct ArmStim {
   std::array<double, 2> SFL{}, SET{}, EFL{}, EET{};
 };

@@ -1,8 +1,9 @@
 // Former parameter names (the variants' old names, docs/controller.md "Variants") stay loadable:
 // every committed controller file loads and gives each parameter it lists the value it lists; the
-// [free] names of every committed campaign config resolve; an old-name file and its re-written
-// new-name twin give the same trajectories; the alias rules (one name per parameter, retired names
-// at their former defaults only, `listed` by registered name) hold.
+// [free] names of every committed campaign config resolve (and a campaign keeps them as written);
+// an old-name file and its re-written new-name twin give the same trajectories; the alias rules
+// (one name per parameter, retired names at their former defaults only, `listed` by registered
+// name) hold.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 
 #include <toml++/toml.h>
 
+#include "engine/campaign/config.hpp"
 #include "engine/controller_file.hpp"
 #include "engine/episode.hpp"
 #include "engine/scenario_setup.hpp"
@@ -189,4 +191,34 @@ TEST(ControllerFileAliases, OneNamePerParameterAndRetiredNamesAtTheirDefaultsOnl
   EXPECT_EQ(reg.aliases().size(), 19u);
   for (const auto& a : reg.aliases()) EXPECT_EQ(a.name.rfind("var.", 0), 0u) << a.old_name;
   for (const auto& d : reg.defs()) EXPECT_FALSE(old_name(d.name)) << d.name;
+}
+
+
+TEST(ControllerFileAliases, CampaignFreeAndGridNamesAcceptFormerNamesAsWritten) {
+  auto config = [](const std::string& free, const std::string& grid) {
+    return "[campaign]\nseed = 1\n[grid]\nrepeats = 1\n" + grid + "[controller]\nbase = \"nms\"\n[free]\n" + free +
+           "[optimizer]\ntype = \"pso\"\nswarm = 4\niterations = 2\n[objective]\ntype = \"analytic_sphere\"\n";
+  };
+  const auto c = nw::engine::campaign::parse_campaign_config(config("\"fp.kp\" = [0.0, 1.0]\n\"reflex.G_TA_sw\" = \"registered\"\n", ""),
+                                           "c.toml", ".");
+  ASSERT_EQ(c.free.size(), 2u);
+  EXPECT_EQ(c.free[0].name, "fp.kp");  // kept as written: a campaign's names (and checkpoints) do not change
+  EXPECT_EQ(c.free[1].upper, 5.0);     // "registered": the registered range
+  auto error_of = [&](const std::string& free, const std::string& grid) {
+    try {
+      nw::engine::campaign::parse_campaign_config(config(free, grid), "c.toml", ".");
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  // The registered range of the new name bounds the old one.
+  EXPECT_NE(error_of("\"fp.kp\" = [0.0, 50.0]\n", "").find("registered range [0, 20]"), std::string::npos);
+  // One parameter, two names: refused, in [free] and across [free] and [grid].
+  EXPECT_NE(error_of("\"fp.kp\" = [0.0, 1.0]\n\"var.swing_placement.kp\" = [0.0, 1.0]\n", "").find("same parameter"),
+            std::string::npos);
+  EXPECT_NE(error_of("\"fp.kp\" = [0.0, 1.0]\n", "\"var.swing_placement.kp\" = [0.5]\n").find("grid axis"),
+            std::string::npos);
+  // A former name is a grid axis too.
+  EXPECT_EQ(error_of("\"reflex.G_TA_sw\" = [0.0, 1.0]\n", "\"lat.swing_absolute\" = [0, 1]\n"), "");
 }
