@@ -137,24 +137,26 @@ void NmsController::update(const SensorData& s, const Command& c, ActuatorComman
   const double v_ref = finite_or(c.v_ref, p_.speed.v_star);
   const double h_ref = std::clamp(finite_or(c.h_ref, 0.0), -2.0, 2.0);
 
-  sense(s, dt);
-  if (!tel_.walking && t >= tel_.walk_start) start_walking(t);
-  step_gait(t);
-  const SensoryInputs& d = delay_signals();
-  evaluate_laws(v_ref);
-  latch_turning_commands(h_ref);
-  const CpgOutput y = step_cpg(dt);
+  sense(s, dt);                                                  // sensors only
+  if (!tel_.walking && t >= tel_.walk_start) start_walking(t);   // start procedure
+  step_gait(t);                                                  // stance/swing, strikes
+  const SensoryInputs& d = delay_signals();                      // neural delays (Sec. 2.1)
+  evaluate_laws(v_ref);                                          // speed laws (Sec. 2.2), turning (Sec. 3.3)
+  latch_turning_commands(h_ref);                                 // Gamma (Sec. 3.1)
+  const CpgOutput y = step_cpg(dt);                              // Eq. 1, Eq. 2, Eq. 3
 
+  // Stimulations (Sec. 2.2, Appendix 7.1): the CPG drive of the hip muscles, the sagittal reflexes,
+  // the lateral and transverse rules, the arms.
   const CpgGains gains{tel_.speed[kSpGLU], tel_.speed[kSpHFL], tel_.speed[kSpHAM1], tel_.speed[kSpHAM2], tel_.speed[kSpHAB]};
   const HipCpgStim hip = hip_stimulations(y, gains);
   std::array<LegStim, 2> leg = leg_stimulations(d, y, hip, v_ref);
   lateral_stimulations(d, hip, leg);
   set_stimulations(s, leg);
 
-  step_muscles(s, t, dt);
+  step_muscles(s, t, dt);                                        // muscles -> joint torques (Sec. 2.1)
   hooks::muscle_torques(p_.var, {d, tel_.lateral, tel_.load, model_.foot, gait_.supporting, tel_.walking},
-                        tel_.tau_muscle);  // hook "muscle torques"
-  joint_commands(s, t, dt, out);
+                        tel_.tau_muscle);                        // hook "muscle torques" (variants)
+  joint_commands(s, t, dt, out);                                 // soft limits, start blend, commands
 }
 
 double NmsController::tick_interval(double t) {
