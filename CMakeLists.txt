@@ -24,12 +24,26 @@ find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # Boost.Math: incomplete gamma and beta functions for the analyzer
 find_package(pagmo REQUIRED)        # pagmo2: CMA-ES (optim/cmaes.hpp); brings Boost.Serialization
+# Optional: MPI (Debian's libopenmpi-dev) for the campaigns' MPI farm (`campaign run --mpi`,
+# engine/mpi_farm.cpp). Without it everything else builds and works; --mpi then says so.
+option(NW_WITH_MPI "build the MPI farm backend if MPI is found" ON)
+if(NW_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(MPI_CXX_FOUND)
+  set(NW_SOURCE_EXCLUDE "/engine/mpi_farm_none\\.cpp$")
+  message(STATUS "MPI farm: on (${MPIEXEC_EXECUTABLE})")
+else()
+  set(NW_SOURCE_EXCLUDE "/engine/mpi_farm\\.cpp$")
+  message(STATUS "MPI farm: off (no MPI found; `--mpi` reports it)")
+endif()
 
 # One static library per concern; sources are picked up per folder so that a new file needs no
 # edit here. Arrows run one way: experiments -> engine -> {model, optim}.
 function(nw_library name dir)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
   list(FILTER srcs EXCLUDE REGEX "/cli/")
+  list(FILTER srcs EXCLUDE REGEX "${NW_SOURCE_EXCLUDE}")
   if(srcs)
     add_library(${name} STATIC ${srcs})
     target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
@@ -77,6 +91,10 @@ if(_t STREQUAL "INTERFACE_LIBRARY")
 else()
   target_link_libraries(nw_engine PUBLIC nw_model nw_optim nlohmann_json::nlohmann_json Threads::Threads)
 endif()
+if(MPI_CXX_FOUND)
+  target_link_libraries(nw_engine PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(nw_engine PRIVATE NW_HAVE_MPI=1)
+endif()
 
 # The command-line front end (experiments/cli).
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/experiments/cli/*.cpp)
@@ -98,7 +116,8 @@ foreach(mod model optim engine cli)
     target_link_libraries(test_${mod} PRIVATE ${nw_test_lib_${mod}} GTest::gtest GTest::gtest_main
                                               nlohmann_json::nlohmann_json)
     target_compile_definitions(test_${mod} PRIVATE NW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                                                   NW_BINARY="$<TARGET_FILE:neurowalk>")
+                                                   NW_BINARY="$<TARGET_FILE:neurowalk>"
+                                                   NW_MPIEXEC="${MPIEXEC_EXECUTABLE}")
     if(mod STREQUAL "cli")
       add_dependencies(test_${mod} neurowalk)
     endif()

@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 DEB_PACKAGES := build-essential cmake pkg-config libode-dev libeigen3-dev libnlopt-cxx-dev \
   libsuitesparse-dev libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev \
   nlohmann-json3-dev libfmt-dev libboost-dev libpagmo-dev gnuplot-nox python3 \
-  libjs-three chromium
+  libjs-three chromium libopenmpi-dev openmpi-bin
 NW := $(BUILD)/neurowalk
 
 .PHONY: all deps configure build test run bench check-long clean

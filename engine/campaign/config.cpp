@@ -241,8 +241,16 @@ void flatten_free(const Reader& r, const toml::table& t, const std::string& pref
   }
 }
 
-CampaignConfig parse(const std::string& text, const std::string& source, const std::string& base_dir) {
+CampaignConfig parse(const std::string& text, const std::string& source, const std::string& base_dir,
+                     const std::map<std::string, std::string>* files) {
   const Reader r{source};
+  // a named file's text: from `files` when given, else from the disk
+  auto file_text = [&](const std::string& path, const std::string& what) {
+    if (!files) return read_text(path, what);
+    const auto it = files->find(path);
+    if (it == files->end()) throw CampaignError(fmt::format("{}: {} not among the config's files", path, what));
+    return it->second;
+  };
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -287,7 +295,9 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
         c.base = load_controller_config(*base);
       } else {
         c.base_controller_file = resolve(*base);
-        c.base = load_controller_config(c.base_controller_file);
+        c.base = files ? parse_controller_config(file_text(c.base_controller_file, "controller file"),
+                                                 c.base_controller_file)
+                       : load_controller_config(c.base_controller_file);
       }
     } catch (const ConfigError& e) {
       r.fail("controller.base", e.what());
@@ -480,7 +490,8 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
       r.allow(*t, "scenario.", {"file"});
       c.scenario_file = resolve(*r.string(*t, "scenario.", "file"));
       try {
-        c.scenario = load_scenario(c.scenario_file);
+        c.scenario = files ? parse_scenario(file_text(c.scenario_file, "scenario file"), c.scenario_file)
+                           : load_scenario(c.scenario_file);
       } catch (const ScenarioError& e) {
         r.fail("scenario.file", e.what());
       }
@@ -617,25 +628,31 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
   std::uint64_t h = fnv1a64("neurowalk-campaign-config-v1\n");
   h = fnv1a64(text, h);
   h = fnv1a64("\n--scenario--\n", h);
-  if (!c.scenario_file.empty()) h = fnv1a64(read_text(c.scenario_file, "scenario file"), h);
+  if (!c.scenario_file.empty()) {
+    c.files[c.scenario_file] = file_text(c.scenario_file, "scenario file");
+    h = fnv1a64(c.files[c.scenario_file], h);
+  }
   h = fnv1a64("\n--controller--\n", h);
-  if (!c.base_controller_file.empty())
-    h = fnv1a64(without_controller_file_markers(read_text(c.base_controller_file, "controller file")), h);
+  if (!c.base_controller_file.empty()) {
+    c.files[c.base_controller_file] = file_text(c.base_controller_file, "controller file");
+    h = fnv1a64(without_controller_file_markers(c.files[c.base_controller_file]), h);
+  }
   c.hash = h;
+  c.text = text;
   return c;
 }
 
 }  // namespace
 
 CampaignConfig parse_campaign_config(const std::string& toml_text, const std::string& source,
-                                     const std::string& base_dir) {
-  return parse(toml_text, source, base_dir);
+                                     const std::string& base_dir, const std::map<std::string, std::string>* files) {
+  return parse(toml_text, source, base_dir, files);
 }
 
 CampaignConfig load_campaign_config(const std::string& path) {
   const std::string text = read_text(path, "campaign config");
   const fs::path dir = fs::absolute(fs::path(path)).parent_path();
-  return parse(text, path, dir.string());
+  return parse(text, path, dir.string(), nullptr);
 }
 
 }  // namespace nw::engine::campaign

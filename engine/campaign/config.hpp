@@ -202,6 +202,12 @@ struct CampaignConfig {
   // controller file. Checkpoints carry it; resume refuses a different one unless forced.
   std::uint64_t hash = 0;
 
+  // What it was parsed from: the config's text and the text of each file it named (scenario, base
+  // controller), by resolved path. parse_campaign_config(text, source, base_dir, &files) gives the
+  // same config in another process without reading any file (the MPI farm's workers).
+  std::string text;
+  std::map<std::string, std::string> files;
+
   // index of a grid axis by name, or -1
   int axis_index(const std::string& name) const;
   // v_ref / h_ref of a job (grid value if the axis exists, else the scenario's constant value)
@@ -215,9 +221,11 @@ struct CampaignConfig {
 // Reads and validates a campaign config. Throws CampaignError naming the file, the key and the
 // allowed range. Unknown keys are rejected.
 CampaignConfig load_campaign_config(const std::string& path);
-// Same, from text; `source` names it in messages, `base_dir` resolves relative paths.
+// Same, from text; `source` names it in messages, `base_dir` resolves relative paths. With `files`,
+// the scenario and base controller files are taken from it (by resolved path) instead of the disk.
 CampaignConfig parse_campaign_config(const std::string& toml_text, const std::string& source,
-                                     const std::string& base_dir);
+                                     const std::string& base_dir,
+                                     const std::map<std::string, std::string>* files = nullptr);
 
 // FNV-1a 64 of bytes, continuing from `h`.
 std::uint64_t fnv1a64(const std::string& bytes, std::uint64_t h = 1469598103934665603ull);

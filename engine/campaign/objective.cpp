@@ -9,6 +9,8 @@
 #include <optional>
 #include <thread>
 
+#include <fmt/format.h>
+
 #include "engine/metrics/heading.hpp"
 #include "model/robot.hpp"
 
@@ -176,118 +178,152 @@ ControllerConfig JobEvaluator::controller_for(const optim::Point& x01) const {
   return c;
 }
 
-std::vector<CandidateOutcome> JobEvaluator::evaluate(Farm& farm, const std::vector<optim::Point>& xs,
+std::vector<CandidateOutcome> JobEvaluator::evaluate(TrialExecutor& exec, const std::vector<optim::Point>& xs,
                                                       std::size_t iteration, std::size_t first_particle) const {
-  return run_trials(farm, xs, cfg_.objective.trials, 0, [&](std::size_t k, std::size_t t) {
+  return run_trials(exec, xs, cfg_.objective.trials, 0, [&](std::size_t k, std::size_t t) {
     return cfg_.objective.fixed_seeds ? fixed_training_seed(job_seed_, t)
                                       : episode_seed(job_seed_, iteration, first_particle + k, t);
   });
 }
 
-std::vector<CandidateOutcome> JobEvaluator::validate(Farm& farm, const std::vector<optim::Point>& xs,
+std::vector<CandidateOutcome> JobEvaluator::evaluate(Farm& farm, const std::vector<optim::Point>& xs,
+                                                      std::size_t iteration, std::size_t first_particle) const {
+  FarmExecutor exec(farm);
+  return evaluate(exec, xs, iteration, first_particle);
+}
+
+std::vector<CandidateOutcome> JobEvaluator::validate(TrialExecutor& exec, const std::vector<optim::Point>& xs,
                                                       std::size_t first_trial, std::size_t trials) const {
-  return run_trials(farm, xs, trials, first_trial % setups_.size(),
+  return run_trials(exec, xs, trials, first_trial % setups_.size(),
                     [&](std::size_t, std::size_t t) { return validation_seed(job_seed_, first_trial + t); });
 }
 
-std::vector<CandidateOutcome> JobEvaluator::run_trials(
-    Farm& farm, const std::vector<optim::Point>& xs, std::size_t trials, std::size_t speed_offset,
-    const std::function<std::uint64_t(std::size_t, std::size_t)>& seed_of) const {
-  const ObjectiveConfig& obj = cfg_.objective;
-  struct Trial {
-    double cost = 0;
-    bool diverged = false;
-    EpisodeResult r;
-    double speed_mps = 0;  // the speed reported for the candidate (turning: the straight-walking speed)
-  };
-  std::vector<Trial> out(xs.size() * trials);
-  std::vector<std::shared_ptr<const model::ControllerSpec>> specs(xs.size());
-  std::vector<std::function<void()>> tasks;
-  tasks.reserve(out.size());
-  for (std::size_t k = 0; k < xs.size(); ++k) {
-    if (obj.needs_robot()) specs[k] = make_controller(controller_for(xs[k]));
-    const std::uint64_t first_seed = seed_of(k, 0);
-    for (std::size_t t = 0; t < trials; ++t) {
-      const std::uint64_t seed = seed_of(k, t);
-      Trial* slot = &out[k * trials + t];
-      const optim::Point* x = &xs[k];
-      const model::ControllerSpec* spec = specs[k].get();
-      const std::size_t speed = (t + speed_offset) % setups_.size();
-      tasks.push_back([this, slot, x, spec, seed, first_seed, t, trials, speed, &obj] {
-        if (obj.type == ObjectiveType::analytic_sphere) {
-          if (obj.delay_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(obj.delay_s));
-          bool failed = false;
-          slot->cost = sphere_cost(*x, obj, seed, &failed);
-          slot->diverged = failed;
-          return;
-        }
-        EpisodeSetup s = setups_[speed];
-        // robust training: this trial's drawn physics and plant (the controller keeps the nominal model)
-        const TrialPhysics tp = draw_trial_physics(cfg_.robustness, s.robot.world, trials, t, first_seed, seed);
-        s.robot.world = tp.world;
-        std::optional<model::RobotModel> plant;
-        if (!tp.mass_scales.empty()) {
-          plant.emplace(model::with_link_mass_scales(model::coman(), tp.mass_scales));
-          s.plant = &*plant;
-        }
-        bool have_origin = false;
-        double x0 = 0, y0 = 0, drift2 = 0;
-        if (obj.type == ObjectiveType::stand) {
-          s.on_step = [&](const model::Robot& robot) {
-            const auto p = robot.world().link_pose(model::kWaistBody).p;
-            if (!have_origin) {
-              x0 = p.x(), y0 = p.y(), have_origin = true;
-            }
-            drift2 = std::max(drift2, (p.x() - x0) * (p.x() - x0) + (p.y() - y0) * (p.y() - y0));
-          };
-        }
-        metrics::TurningMeter turning;
-        if (obj.type == ObjectiveType::turning) {
-          // one sample per physics step: the time and waist yaw after the step, the h_ref it ran under
-          double t_prev = 0;
-          const auto& command = s.command;
-          s.on_step = [&turning, &t_prev, &command](const model::Robot& robot) {
-            const auto& w = robot.world();
-            const auto R = w.link_pose(model::kWaistBody).R;
-            const auto com = w.com();
-            turning.sample(robot.time(), std::atan2(R(1, 0), R(0, 0)), command ? command(t_prev).h_ref : 0.0, com.x(),
-                           com.y());
-            t_prev = robot.time();
-          };
-        }
-        slot->r = run_episode(model::coman(), *spec, s, seed);
-        slot->diverged = slot->r.status == EpisodeStatus::Diverged;
-        slot->speed_mps = slot->r.mean_speed_mps;
-        if (slot->diverged) {
-          slot->cost = kInf;
-        } else if (obj.type == ObjectiveType::turning) {
-          slot->speed_mps = turning.straight_speed_mps();
-          slot->cost = turning_cost(turning.fitness().total_rad, slot->r, obj);
-        } else if (obj.type == ObjectiveType::walk) {
-          slot->cost = obj.tiered ? tiered_walk_cost(slot->r, v_refs_[speed], s.duration_s, obj)
-                                  : walk_cost(slot->r, v_refs_[speed], s.duration_s, obj);
-        } else {
-          slot->cost = stand_cost(slot->r, std::sqrt(drift2), s.duration_s);
-        }
-      });
+std::vector<CandidateOutcome> JobEvaluator::validate(Farm& farm, const std::vector<optim::Point>& xs,
+                                                      std::size_t first_trial, std::size_t trials) const {
+  FarmExecutor exec(farm);
+  return validate(exec, xs, first_trial, trials);
+}
+
+std::vector<TrialResult> FarmExecutor::run(const JobEvaluator& ev, const std::vector<TrialSpec>& trials) {
+  // one controller per candidate, built here (trials of a candidate are given together)
+  std::vector<std::shared_ptr<const model::ControllerSpec>> controllers(trials.size());
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    if (i > 0 && trials[i].candidate == trials[i - 1].candidate) {
+      controllers[i] = controllers[i - 1];
+    } else if (ev.needs_controller()) {
+      controllers[i] = make_controller(ev.controller_for(trials[i].x));
     }
   }
-  farm.run(std::move(tasks));
+  std::vector<TrialResult> out(trials.size());
+  std::vector<std::function<void()>> tasks;
+  tasks.reserve(trials.size());
+  for (std::size_t i = 0; i < trials.size(); ++i)
+    tasks.push_back([&, i] { out[i] = ev.run_trial(trials[i], controllers[i].get()); });
+  farm_.run(std::move(tasks));
+  return out;
+}
+
+TrialResult JobEvaluator::run_trial(const TrialSpec& spec, const model::ControllerSpec* controller) const {
+  const ObjectiveConfig& obj = cfg_.objective;
+  TrialResult res;
+  if (obj.type == ObjectiveType::analytic_sphere) {
+    if (obj.delay_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(obj.delay_s));
+    bool failed = false;
+    res.cost = sphere_cost(spec.x, obj, spec.seed, &failed);
+    res.diverged = failed;
+    return res;
+  }
+  if (spec.condition >= setups_.size())
+    throw CampaignError(fmt::format("trial condition {} out of range ({} conditions)", spec.condition, setups_.size()));
+  std::unique_ptr<model::ControllerSpec> own;
+  if (!controller) {
+    own = make_controller(controller_for(spec.x));
+    controller = own.get();
+  }
+  EpisodeSetup s = setups_[spec.condition];
+  // robust training: this trial's drawn physics and plant (the controller keeps the nominal model)
+  const TrialPhysics tp =
+      draw_trial_physics(cfg_.robustness, s.robot.world, spec.trials, spec.trial, spec.first_seed, spec.seed);
+  s.robot.world = tp.world;
+  std::optional<model::RobotModel> plant;
+  if (!tp.mass_scales.empty()) {
+    plant.emplace(model::with_link_mass_scales(model::coman(), tp.mass_scales));
+    s.plant = &*plant;
+  }
+  bool have_origin = false;
+  double x0 = 0, y0 = 0, drift2 = 0;
+  if (obj.type == ObjectiveType::stand) {
+    s.on_step = [&](const model::Robot& robot) {
+      const auto p = robot.world().link_pose(model::kWaistBody).p;
+      if (!have_origin) {
+        x0 = p.x(), y0 = p.y(), have_origin = true;
+      }
+      drift2 = std::max(drift2, (p.x() - x0) * (p.x() - x0) + (p.y() - y0) * (p.y() - y0));
+    };
+  }
+  metrics::TurningMeter turning;
+  if (obj.type == ObjectiveType::turning) {
+    // one sample per physics step: the time and waist yaw after the step, the h_ref it ran under
+    double t_prev = 0;
+    const auto& command = s.command;
+    s.on_step = [&turning, &t_prev, &command](const model::Robot& robot) {
+      const auto& w = robot.world();
+      const auto R = w.link_pose(model::kWaistBody).R;
+      const auto com = w.com();
+      turning.sample(robot.time(), std::atan2(R(1, 0), R(0, 0)), command ? command(t_prev).h_ref : 0.0, com.x(),
+                     com.y());
+      t_prev = robot.time();
+    };
+  }
+  const EpisodeResult r = run_episode(model::coman(), *controller, s, spec.seed);
+  res.diverged = r.status == EpisodeStatus::Diverged;
+  res.speed_mps = r.mean_speed_mps;
+  res.time_s = r.time_s;
+  res.distance_m = r.distance_m;
+  res.status = r.status;
+  res.fell = r.fell;
+  if (res.diverged) {
+    res.cost = kInf;
+  } else if (obj.type == ObjectiveType::turning) {
+    res.speed_mps = turning.straight_speed_mps();
+    res.cost = turning_cost(turning.fitness().total_rad, r, obj);
+  } else if (obj.type == ObjectiveType::walk) {
+    res.cost = obj.tiered ? tiered_walk_cost(r, v_refs_[spec.condition], s.duration_s, obj)
+                          : walk_cost(r, v_refs_[spec.condition], s.duration_s, obj);
+  } else {
+    res.cost = stand_cost(r, std::sqrt(drift2), s.duration_s);
+  }
+  return res;
+}
+
+std::vector<CandidateOutcome> JobEvaluator::run_trials(
+    TrialExecutor& exec, const std::vector<optim::Point>& xs, std::size_t trials, std::size_t speed_offset,
+    const std::function<std::uint64_t(std::size_t, std::size_t)>& seed_of) const {
+  std::vector<TrialSpec> specs;
+  specs.reserve(xs.size() * trials);
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    const std::uint64_t first_seed = seed_of(k, 0);
+    for (std::size_t t = 0; t < trials; ++t)
+      specs.push_back({k, xs[k], t, trials, (t + speed_offset) % setups_.size(), seed_of(k, t), first_seed});
+  }
+  const std::vector<TrialResult> out = exec.run(*this, specs);
+  if (out.size() != specs.size())
+    throw CampaignError(fmt::format("trial executor returned {} results for {} trials", out.size(), specs.size()));
 
   std::vector<CandidateOutcome> res(xs.size());
   for (std::size_t k = 0; k < xs.size(); ++k) {
     CandidateOutcome& c = res[k];
     double sum = 0;
     for (std::size_t t = 0; t < trials; ++t) {
-      const Trial& tr = out[k * trials + t];
+      const TrialResult& tr = out[k * trials + t];
       ++c.episodes;
       if (tr.diverged) ++c.diverged;
       sum += tr.cost;
-      c.sim_s += tr.r.time_s;
-      c.time_s += tr.r.time_s;
-      c.distance_m += tr.r.distance_m;
+      c.sim_s += tr.time_s;
+      c.time_s += tr.time_s;
+      c.distance_m += tr.distance_m;
       c.mean_speed_mps += tr.speed_mps;
-      if (!tr.diverged && tr.r.status == EpisodeStatus::Ok && !tr.r.fell) ++c.completed;
+      if (!tr.diverged && tr.status == EpisodeStatus::Ok && !tr.fell) ++c.completed;
     }
     c.failed = c.diverged > 0;
     c.cost = c.failed ? kInf : sum / static_cast<double>(trials);

@@ -94,27 +94,81 @@ inline constexpr std::uint64_t kRobustStream = 0x726f627573747068ull;     // "ro
 inline constexpr std::uint64_t kAlternateStream = 0x616c7465726e6174ull;  // "alternat"
 
 
+// One trial of a candidate, fully described by a few numbers: what the MPI farm sends to another
+// process (engine/campaign/mpi_trials.hpp). JobEvaluator::run_trial is a pure function of it.
+struct TrialSpec {
+  std::size_t candidate = 0;  // which candidate of its batch (its trials share one controller)
+  optim::Point x;             // the candidate, normalised
+  std::size_t trial = 0, trials = 1;
+  std::size_t condition = 0;  // the (v_ref, start speed) condition it runs in
+  std::uint64_t seed = 0, first_seed = 0;  // its episode seed, and its candidate's first trial's
+};
+// What a trial gave: all that the candidate's outcome is aggregated from.
+struct TrialResult {
+  double cost = 0;
+  bool diverged = false;
+  double time_s = 0, distance_m = 0;
+  double speed_mps = 0;  // the speed reported for the candidate (turning: the straight-walking speed)
+  EpisodeStatus status = EpisodeStatus::Ok;
+  bool fell = false;
+};
+
+class JobEvaluator;
+
+// Where a batch of trials runs: the thread farm (FarmExecutor) or the ranks of an MPI farm
+// (MpiTrialExecutor). Results by index, whatever ran where.
+class TrialExecutor {
+ public:
+  virtual ~TrialExecutor() = default;
+  // Runs every trial of `ev`'s job and blocks until all are done. If trials threw, the error of the
+  // lowest-index failing one is rethrown (after the whole batch). Thread-safe.
+  virtual std::vector<TrialResult> run(const JobEvaluator& ev, const std::vector<TrialSpec>& trials) = 0;
+  // trials it runs at once (threads over all processes)
+  virtual std::size_t slots() const = 0;
+};
+
+// The thread farm as an executor; the trials of one candidate share its controller.
+class FarmExecutor final : public TrialExecutor {
+ public:
+  explicit FarmExecutor(Farm& farm) : farm_(farm) {}
+  std::vector<TrialResult> run(const JobEvaluator& ev, const std::vector<TrialSpec>& trials) override;
+  std::size_t slots() const override { return farm_.threads(); }
+
+ private:
+  Farm& farm_;
+};
+
 // Evaluates candidates of one job on a farm. Immutable after construction; thread-safe.
 class JobEvaluator {
  public:
   JobEvaluator(const CampaignConfig& cfg, const JobSpec& job);
 
   // Candidate k of `xs` is particle first_particle + k of `iteration`. Results in order.
+  std::vector<CandidateOutcome> evaluate(TrialExecutor& exec, const std::vector<optim::Point>& xs,
+                                         std::size_t iteration, std::size_t first_particle) const;
   std::vector<CandidateOutcome> evaluate(Farm& farm, const std::vector<optim::Point>& xs, std::size_t iteration,
                                          std::size_t first_particle) const;
 
   // Candidate k runs validation trials first_trial .. first_trial + trials - 1 (validation_seed; the same
   // seeds for every candidate); trial t at v_refs[t % n] as in training.
+  std::vector<CandidateOutcome> validate(TrialExecutor& exec, const std::vector<optim::Point>& xs,
+                                         std::size_t first_trial, std::size_t trials) const;
   std::vector<CandidateOutcome> validate(Farm& farm, const std::vector<optim::Point>& xs, std::size_t first_trial,
                                          std::size_t trials) const;
 
+  // One trial. `controller`: the candidate's controller if the caller built it already (nullptr:
+  // built here from spec.x; unused by the analytic objective).
+  TrialResult run_trial(const TrialSpec& spec, const model::ControllerSpec* controller = nullptr) const;
+
   std::uint64_t seed() const { return job_seed_; }
+  std::size_t job_id() const { return job_.id; }
+  bool needs_controller() const { return cfg_.objective.needs_robot(); }
   // the job's controller config with a candidate's free parameters applied, declaring the campaign's [physics]
   ControllerConfig controller_for(const optim::Point& x01) const;
 
  private:
   // trial t of candidate k (t = 0 .. trials - 1) gets seed_of(k, t) and runs at speed (t + speed_offset) % n
-  std::vector<CandidateOutcome> run_trials(Farm& farm, const std::vector<optim::Point>& xs, std::size_t trials,
+  std::vector<CandidateOutcome> run_trials(TrialExecutor& exec, const std::vector<optim::Point>& xs, std::size_t trials,
                                            std::size_t speed_offset,
                                            const std::function<std::uint64_t(std::size_t, std::size_t)>& seed_of) const;
 

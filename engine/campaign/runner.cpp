@@ -265,8 +265,14 @@ HistoryRow stats(std::size_t iteration, const std::vector<CandidateOutcome>& out
 class Run {
  public:
   Run(const CampaignConfig& cfg, std::string dir, Meta meta, const RunOptions& opt, std::ostream& msg)
-      : cfg_(cfg), dir_(std::move(dir)), meta_(std::move(meta)), opt_(opt), msg_(msg),
-        farm_(opt.threads) {}
+      : cfg_(cfg), dir_(std::move(dir)), meta_(std::move(meta)), opt_(opt), msg_(msg) {
+    if (opt.executor) {
+      exec_ = opt.executor(cfg);
+    } else {
+      farm_ = std::make_unique<Farm>(opt.threads);
+      exec_ = std::make_unique<FarmExecutor>(*farm_);
+    }
+  }
 
   RunSummary go(std::vector<LoadedJob> jobs) {
     jobs_ = std::move(jobs);
@@ -287,7 +293,7 @@ class Run {
       }
     }
     std::size_t concurrent = opt_.concurrent_jobs ? opt_.concurrent_jobs : cfg_.concurrent_jobs;
-    if (concurrent == 0) concurrent = std::max<std::size_t>(2, 2 * farm_.threads());
+    if (concurrent == 0) concurrent = std::max<std::size_t>(2, 2 * exec_->slots());
     concurrent = std::clamp<std::size_t>(concurrent, 1, jobs_.size());
     std::thread ticker;
     if (opt_.progress_interval_s > 0) ticker = std::thread([this] { tick(); });
@@ -448,7 +454,7 @@ class Run {
       const auto t0 = Clock::now();
       const std::vector<optim::Point> xs = opt->ask();
       const std::size_t it = opt->iteration();
-      const auto outs = ev.evaluate(farm_, xs, it, 0);
+      const auto outs = ev.evaluate(*exec_, xs, it, 0);
       std::vector<double> costs(outs.size());
       for (std::size_t k = 0; k < outs.size(); ++k) costs[k] = outs[k].cost;
       const double prev = opt->best_cost();
@@ -507,7 +513,7 @@ class Run {
     const optim::Objective objective = [&](const optim::Point& x) {
       if (halted()) throw Stopped{};
       const std::size_t k = st.nlopt_log.size();
-      last = ev.evaluate(farm_, {x}, k / block, k % block).front();
+      last = ev.evaluate(*exec_, {x}, k / block, k % block).front();
       return last.cost;
     };
     const optim::EvaluationCallback on_eval = [&](std::size_t k, const optim::Evaluation& e) {
@@ -542,7 +548,8 @@ class Run {
   Meta meta_;
   const RunOptions& opt_;
   std::ostream& msg_;
-  Farm farm_;
+  std::unique_ptr<Farm> farm_;            // the local thread farm (when no executor is given)
+  std::unique_ptr<TrialExecutor> exec_;   // where the episodes run
   std::vector<LoadedJob> jobs_;
   std::atomic<std::size_t> next_{0};
   std::atomic<std::size_t> checkpoints_{0};

@@ -17,6 +17,7 @@
 #include <functional>
 #include <iosfwd>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,8 @@ struct JobState {
   static JobState from_json(const nlohmann::json& j);  // throws CampaignError
 };
 
+class TrialExecutor;  // engine/campaign/objective.hpp
+
 struct RunOptions {
   std::size_t threads = 0;          // farm threads; 0 = all hardware threads
   std::size_t concurrent_jobs = 0;  // 0 = the config's, else automatic
@@ -75,6 +78,10 @@ struct RunOptions {
   // Test hook: called after each checkpoint written in this run with their count so far; returning
   // true stops the run as a kill would (no further checkpoint, no export).
   std::function<bool(std::size_t)> stop_after_checkpoint;
+  // Where the episodes run, made once the config is loaded and checked (and the folder locked);
+  // unset: a thread farm of `threads` threads in this process. The MPI farm's executor is one
+  // (engine/campaign/mpi_trials.hpp); the results are the same bytes on any executor.
+  std::function<std::unique_ptr<TrialExecutor>(const CampaignConfig&)> executor;
 };
 
 struct RunSummary {

@@ -13,7 +13,10 @@
 #include "engine/bench.hpp"
 #include "engine/campaign/runner.hpp"
 #include "engine/farm.hpp"
+#include "engine/campaign/mpi_trials.hpp"
 #include "engine/controller_file.hpp"
+#include "engine/mpi_farm.hpp"
+#include "experiments/cli/bench_mpi.hpp"
 #include "experiments/cli/commands.hpp"
 #include "experiments/cli/common.hpp"
 
@@ -23,7 +26,7 @@ namespace {
 struct BenchFlags {
   int steps = 10000, reps = 5;
   std::string controller = "nms";  // the active (neuromuscular) controller
-  bool json = false, study = false, farm = false;
+  bool json = false, study = false, farm = false, mpi = false;
   int threads = 0;
   std::string campaign = "experiments/smoke.toml";
   std::string walker = "results/reference/straight.toml";
@@ -136,7 +139,11 @@ void add_bench_command(CLI::App& app) {
   b->add_option("--walk-seconds", f->walk_s, "seconds walked per repetition")->check(CLI::Range(0.1, 60.0))->capture_default_str();
   b->add_flag("--farm", f->farm,
               "farm efficiency (all threads over 1), dispatch overhead, checkpoint share and campaign throughput");
-  b->add_option("--threads", f->threads, "farm threads for --farm (0 = all hardware threads)")->check(CLI::Range(0, 1024));
+  b->add_option("--threads", f->threads, "farm threads for --farm (0 = all hardware threads; with --mpi, per rank)")
+      ->check(CLI::Range(0, 1024));
+  b->add_flag("--mpi", f->mpi,
+              "with --farm, under mpirun: also the MPI farm's round trip per task, message sizes and its efficiency "
+              "over a thread farm of as many threads on --campaign (rank 0 reports)");
   b->add_option("--campaign", f->campaign, "campaign config run by --farm (in a temporary folder)")->capture_default_str();
   b->add_flag("--solver-study", f->study,
               "accuracy versus cost of QuickStep iterations and dt against a dWorldStep 0.25 ms reference, and the yaw creep under a 10 N m couple");
@@ -149,8 +156,27 @@ void add_bench_command(CLI::App& app) {
       std::cerr << "error: " << e.what() << "\n";
       throw CLI::RuntimeError(2);
     }
+    if (f->mpi && !f->farm) {
+      std::cerr << "error: --mpi goes with --farm\n";
+      throw CLI::RuntimeError(2);
+    }
     if (f->farm) {
-      const nlohmann::json j = farm_bench(*f);
+      std::unique_ptr<engine::MpiFarm> mpi;
+      if (f->mpi) {
+        try {
+          mpi = std::make_unique<engine::MpiFarm>(static_cast<std::size_t>(f->threads),
+                                                  engine::campaign::campaign_trial_handler);
+        } catch (const engine::MpiError& e) {
+          std::cerr << "error: --mpi: " << e.what() << "\n";
+          throw CLI::RuntimeError(2);
+        }
+        if (mpi->rank() != 0) {
+          mpi->serve();
+          return;
+        }
+      }
+      nlohmann::json j = farm_bench(*f);
+      if (mpi) j["mpi"] = mpi_farm_bench(*mpi, f->campaign);
       std::cout << (f->json ? j.dump(2) : j.dump()) << "\n";
       return;
     }

@@ -13,8 +13,10 @@
 
 #include <fmt/format.h>
 
+#include "engine/campaign/mpi_trials.hpp"
 #include "engine/campaign/runner.hpp"
 #include "engine/campaign/validate.hpp"
+#include "engine/mpi_farm.hpp"
 #include "experiments/cli/common.hpp"
 
 namespace nw::cli {
@@ -34,6 +36,7 @@ struct CampaignFlags {
   bool force = false;
   bool json = false;
   bool no_progress = false;
+  bool mpi = false;
   double progress_interval_s = 60;
   std::string config_override;
   camp::ValidateOptions validate;
@@ -61,17 +64,21 @@ extern "C" void on_stop_signal(int sig) {
   [[maybe_unused]] const auto n = ::write(STDERR_FILENO, m, sizeof m - 1);
 }
 
-// Installs the handler for the life of a run; restores the previous ones after.
+// Installs the handler for the life of a run; restores the previous ones after. With --mpi, rank 0
+// also stops on SIGUSR1 (mpirun passes it on to every rank and kills none; it follows a SIGTERM
+// with a SIGKILL after a second), and the workers ignore all four: they serve until rank 0 ends.
 class StopSignals {
  public:
-  StopSignals() {
+  enum Mode { plain, mpi_rank0, mpi_worker };
+  explicit StopSignals(Mode mode = plain) {
     g_signal = 0;
     struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
+    sa.sa_handler = mode == mpi_worker ? SIG_IGN : on_stop_signal;
     sigemptyset(&sa.sa_mask);
     sa.sa_flags = SA_RESTART;
     for (std::size_t i = 0; i < kSignals.size(); ++i) {
       ::sigaction(kSignals[i], nullptr, &old_[i]);
+      if (kSignals[i] == SIGUSR1 && mode == plain) continue;
       // a signal ignored by whoever started us stays ignored (nohup: SIGHUP)
       if (old_[i].sa_handler != SIG_IGN) ::sigaction(kSignals[i], &sa, nullptr);
     }
@@ -83,8 +90,8 @@ class StopSignals {
   StopSignals& operator=(const StopSignals&) = delete;
 
  private:
-  static constexpr std::array<int, 3> kSignals = {SIGINT, SIGTERM, SIGHUP};
-  std::array<struct sigaction, 3> old_{};
+  static constexpr std::array<int, 4> kSignals = {SIGINT, SIGTERM, SIGHUP, SIGUSR1};
+  std::array<struct sigaction, 4> old_{};
 };
 
 const char* signal_name(int sig) {
@@ -92,6 +99,7 @@ const char* signal_name(int sig) {
     case SIGINT: return "SIGINT";
     case SIGTERM: return "SIGTERM";
     case SIGHUP: return "SIGHUP";
+    case SIGUSR1: return "SIGUSR1";
     default: return "a signal";
   }
 }
@@ -181,8 +189,52 @@ void print_status(const nlohmann::json& s, const std::string& dir) {
   }
 }
 
+// `campaign run` (resume = false) or `campaign resume`, on the thread farm or, with --mpi, on the
+// MPI farm: rank 0 runs the campaign (optimizers, checkpoints, lock), the other ranks serve episodes.
+void run_command(const CampaignFlags& f, bool resume) {
+  const auto go = [&](const camp::RunOptions& o) {
+    return resume ? camp::resume_campaign(f.dir, o, {f.force, f.config_override})
+                  : camp::run_campaign(f.config, f.dir, o);
+  };
+  std::unique_ptr<engine::MpiFarm> farm;
+  if (f.mpi) {
+    try {
+      farm = std::make_unique<engine::MpiFarm>(f.threads, camp::campaign_trial_handler);
+    } catch (const engine::MpiError& e) {
+      fail(std::string("--mpi: ") + e.what(), 2);
+    }
+    if (farm->rank() != 0) {
+      const StopSignals ignored(StopSignals::mpi_worker);
+      farm->serve();
+      return;
+    }
+  }
+  camp::RunSummary s;
+  {
+    const StopSignals signals(f.mpi ? StopSignals::mpi_rank0 : StopSignals::plain);
+    camp::RunOptions o = run_options(f);
+    if (farm)
+      o.executor = [&farm](const camp::CampaignConfig& cfg) -> std::unique_ptr<camp::TrialExecutor> {
+        farm->start_session(camp::config_bundle(cfg));
+        return std::make_unique<camp::MpiTrialExecutor>(*farm);
+      };
+    try {
+      s = go(o);
+    } catch (const camp::CampaignError& e) {
+      fail(e.what(), 2);
+    } catch (const std::exception& e) {
+      fail(e.what(), 1);
+    }
+  }
+  report(s, f.dir);
+}
+
 void add_common(CLI::App* c, CampaignFlags& f) {
-  c->add_option("--threads", f.threads, "farm threads (0 = all hardware threads)")
+  c->add_flag("--mpi", f.mpi,
+              "spread the episodes over the ranks of an MPI job (start with `mpirun -np N neurowalk ...`): rank 0 "
+              "runs the optimizers and writes the folder, every rank runs --threads episode threads; the results "
+              "are the same bytes as without it (docs/campaigns.md, \"MPI backend\")");
+  c->add_option("--threads", f.threads, "farm threads (0 = all hardware threads); with --mpi, per rank")
       ->check(count_range(0, kMaxThreads))
       ->capture_default_str();
   c->add_option("--concurrent-jobs", f.concurrent_jobs, "jobs optimized at once (0 = the config's, else 2 x threads)")
@@ -206,36 +258,14 @@ void add_campaign_command(CLI::App& app) {
   run->add_option("config", f->config, "campaign config (TOML)")->required();
   run->add_option("--out", f->dir, "campaign directory (must not exist or be empty)")->required();
   add_common(run, *f);
-  run->callback([f] {
-    camp::RunSummary s;
-    const StopSignals signals;
-    try {
-      s = camp::run_campaign(f->config, f->dir, run_options(*f));
-    } catch (const camp::CampaignError& e) {
-      fail(e.what(), 2);
-    } catch (const std::exception& e) {
-      fail(e.what(), 1);
-    }
-    report(s, f->dir);
-  });
+  run->callback([f] { run_command(*f, false); });
 
   auto* resume = cmd->add_subcommand("resume", "Continue a campaign from its checkpoints");
   resume->add_option("dir", f->dir, "campaign directory")->required();
   resume->add_flag("--force", f->force, "continue even if the config changed since the campaign started");
   resume->add_option("--config", f->config_override, "the campaign's config, if it moved");
   add_common(resume, *f);
-  resume->callback([f] {
-    camp::RunSummary s;
-    const StopSignals signals;
-    try {
-      s = camp::resume_campaign(f->dir, run_options(*f), {f->force, f->config_override});
-    } catch (const camp::CampaignError& e) {
-      fail(e.what(), 2);
-    } catch (const std::exception& e) {
-      fail(e.what(), 1);
-    }
-    report(s, f->dir);
-  });
+  resume->callback([f] { run_command(*f, true); });
 
   auto* status = cmd->add_subcommand("status", "Show the progress of a campaign (reads its checkpoints)");
   status->add_option("dir", f->dir, "campaign directory")->required();
