@@ -35,7 +35,7 @@ if(MPI_CXX_FOUND)
   message(STATUS "MPI farm: on (${MPIEXEC_EXECUTABLE})")
 else()
   set(NW_SOURCE_EXCLUDE "/engine/mpi_farm\\.cpp$")
-  message(STATUS "MPI farm: off (no MPI found; `--mpi` reports it)")
+  message(STATUS "MPI farm: off (NW_WITH_MPI=OFF or no MPI found; `--mpi` says so)")
 endif()
 
 # One static library per concern; sources are picked up per folder so that a new file needs no

@@ -9,7 +9,7 @@
 //   end       0 -> worker   (nothing): finish and finalise
 // All sends are nonblocking with their buffers kept until done, so two ranks sending to each other
 // can never wait on each other. MPI's order between one pair of ranks keeps a setup ahead of the
-// tasks that follow it.
+// tasks that follow it. An idle dispatcher polls (Backoff): a message waits at most 250 us.
 #include "engine/mpi_farm.hpp"
 
 #include <mpi.h>
@@ -127,19 +127,20 @@ char kind_of(const std::string& m) { return m.empty() ? 0 : m[0]; }
 std::string body_of(const std::string& m) { return m.size() > 1 ? m.substr(1) : std::string(); }
 
 // How a dispatcher waits when a round did nothing: a few yields, then sleeps of 20 us doubling up to
-// 1 ms (the latency bound for noticing a message), cut short by its condition variable.
+// 250 us (the bound on the delay in noticing a message; an idle rank's polling then costs about 1 %
+// of a core), cut short by its condition variable.
 class Backoff {
  public:
   void reset() { idle_ = 0; }
   void wait(std::unique_lock<std::mutex>& lock, std::condition_variable& cv) {
     ++idle_;
-    if (idle_ <= 32) {
+    if (idle_ <= 16) {
       lock.unlock();
       std::this_thread::yield();
       lock.lock();
       return;
     }
-    const int us = std::min(1000, 20 << std::min<std::size_t>(6, (idle_ - 32) / 8));
+    const int us = std::min(250, 20 << std::min<std::size_t>(4, (idle_ - 16) / 4));
     cv.wait_for(lock, std::chrono::microseconds(us));
   }
 

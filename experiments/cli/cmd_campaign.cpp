@@ -237,7 +237,7 @@ void add_common(CLI::App* c, CampaignFlags& f) {
   c->add_option("--threads", f.threads, "farm threads (0 = all hardware threads); with --mpi, per rank")
       ->check(count_range(0, kMaxThreads))
       ->capture_default_str();
-  c->add_option("--concurrent-jobs", f.concurrent_jobs, "jobs optimized at once (0 = the config's, else 2 x threads)")
+  c->add_option("--concurrent-jobs", f.concurrent_jobs, "jobs optimized at once (0 = the config's, else 2 x threads; with --mpi, of all ranks)")
       ->check(count_range(0, kMaxConcurrentJobs))
       ->capture_default_str();
   c->add_flag("--no-progress", f.no_progress, "no progress lines");

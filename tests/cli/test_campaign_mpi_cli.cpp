@@ -209,6 +209,31 @@ TEST_F(CampaignMpiCli, StoppedUnderThreeRanksResumedUnderTwoEndsIdentically) {
   EXPECT_EQ(line_count(dir / "log.jsonl"), 10u);  // every iteration ran once: none was lost or repeated
 }
 
+// Killed under 3 ranks (SIGTERM to mpirun, which passes it on and kills every rank a second later:
+// the iterations in flight are lost), resumed under 2: the same bytes.
+TEST_F(CampaignMpiCli, KilledUnderThreeRanksResumedUnderTwoEndsIdentically) {
+  ASSERT_NO_FATAL_FAILURE(reference());
+  const fs::path dir = d_ / "killed", log = d_ / "killed.log";
+  const pid_t pid = spawn(mpirun_, mpi_args(3, {"campaign", "run", cfg_, "--out", dir.string(), "--mpi", "--threads",
+                                                "1", "--no-progress"}),
+                          log);
+  const auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  bool ended = false;
+  while (line_count(dir / "log.jsonl") < 3 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60) &&
+         !(ended = ::waitpid(pid, &status, WNOHANG) == pid))
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_FALSE(ended) << "mpirun ended before the kill: " << read_file(log);
+  ::kill(pid, SIGTERM);
+  EXPECT_NE(wait_exit(pid), 0) << read_file(log);
+  ASSERT_FALSE(fs::exists(dir / "final.csv")) << "the run ended before the kill; the test needs a longer campaign";
+  const fs::path log2 = d_ / "resumed.log";
+  ASSERT_EQ(mpirun(2, {"campaign", "resume", dir.string(), "--mpi", "--threads", "1", "--no-progress"}, log2), 0)
+      << read_file(log2);
+  EXPECT_EQ(read_file(dir / "final.csv"), ref_final_);
+  EXPECT_EQ(read_file(dir / "history.csv"), ref_hist_);
+}
+
 // A config refused on rank 0 (resume of a folder that is no campaign): exit 2 with rank 0's message,
 // and the workers end instead of waiting for work.
 TEST_F(CampaignMpiCli, ErrorOnRankZeroEndsTheWholeJob) {
