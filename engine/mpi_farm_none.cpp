@@ -7,7 +7,7 @@ namespace nw::engine {
 namespace {
 [[noreturn]] void no_mpi() {
   throw MpiError(
-      "this build of neurowalk has no MPI (CMake found none when it was configured); install "
+      "this build of neurowalk has no MPI (configured with NW_WITH_MPI=OFF or where CMake found none); install "
       "libopenmpi-dev and openmpi-bin (`make deps`), configure and build again, or run without --mpi");
 }
 }  // namespace
