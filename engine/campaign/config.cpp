@@ -118,6 +118,16 @@ void flatten_free(const Reader& r, const toml::table& t, const std::string& pref
   }
 }
 
+// A named file's text: from `files` when given (a config rebuilt from its bundle, without the disk),
+// else from the disk.
+using FileTexts = std::map<std::string, std::string>;
+std::string file_text(const FileTexts* files, const std::string& path, const std::string& what) {
+  if (!files) return read_text(path, what);
+  const auto it = files->find(path);
+  if (it == files->end()) throw CampaignError(fmt::format("{}: {} not among the config's files", path, what));
+  return it->second;
+}
+
 std::string resolve_path(const std::string& base_dir, const std::string& p) {
   const fs::path path(p);
   return (path.is_absolute() ? path : fs::path(base_dir) / path).lexically_normal().string();
@@ -138,7 +148,7 @@ void read_campaign_table(const Reader& r, const toml::table& root, CampaignConfi
 }
 
 // [controller]: the base controller (a type name or a file, resolved against the config's folder).
-void read_controller(const Reader& r, const toml::table& root, CampaignConfig& c) {
+void read_controller(const Reader& r, const toml::table& root, CampaignConfig& c, const FileTexts* files) {
   auto resolve = [&](const std::string& p) { return resolve_path(c.base_dir, p); };
   const auto* t = r.table(root, "", "controller", true);
   r.allow(*t, "controller.", {"base"});
@@ -152,7 +162,9 @@ void read_controller(const Reader& r, const toml::table& root, CampaignConfig& c
       c.base = load_controller_config(*base);
     } else {
       c.base_controller_file = resolve(*base);
-      c.base = load_controller_config(c.base_controller_file);
+      c.base = files ? parse_controller_config(file_text(files, c.base_controller_file, "controller file"),
+                                               c.base_controller_file)
+                     : load_controller_config(c.base_controller_file);
     }
   } catch (const ConfigError& e) {
     r.fail("controller.base", e.what());
@@ -339,7 +351,7 @@ void read_objective(const Reader& r, const toml::table& root, CampaignConfig& c)
 }
 
 // [scenario]: a scenario file or the flat form, and what a campaign scenario must satisfy.
-void read_scenario(const Reader& r, const toml::table& root, CampaignConfig& c) {
+void read_scenario(const Reader& r, const toml::table& root, CampaignConfig& c, const FileTexts* files) {
   auto resolve = [&](const std::string& p) { return resolve_path(c.base_dir, p); };
   if (const auto* t = r.table(root, "", "scenario", c.objective.needs_robot())) {
     c.has_scenario = true;
@@ -347,7 +359,8 @@ void read_scenario(const Reader& r, const toml::table& root, CampaignConfig& c) 
       r.allow(*t, "scenario.", {"file"});
       c.scenario_file = resolve(*r.string(*t, "scenario.", "file"));
       try {
-        c.scenario = load_scenario(c.scenario_file);
+        c.scenario = files ? parse_scenario(file_text(files, c.scenario_file, "scenario file"), c.scenario_file)
+                           : load_scenario(c.scenario_file);
       } catch (const ScenarioError& e) {
         r.fail("scenario.file", e.what());
       }
@@ -485,19 +498,26 @@ void read_optimizer(const Reader& r, const toml::table& root, CampaignConfig& c)
   }
 }
 
-// The effective content: this file, the scenario file and the base controller file.
-std::uint64_t config_hash(const std::string& text, const CampaignConfig& c) {
+// The effective content: this file, the scenario file and the base controller file (whose texts
+// are kept in c.files, so that the config can be sent as one bundle and rebuilt elsewhere).
+std::uint64_t config_hash(const std::string& text, CampaignConfig& c, const FileTexts* files) {
   std::uint64_t h = fnv1a64("neurowalk-campaign-config-v1\n");
   h = fnv1a64(text, h);
   h = fnv1a64("\n--scenario--\n", h);
-  if (!c.scenario_file.empty()) h = fnv1a64(read_text(c.scenario_file, "scenario file"), h);
+  if (!c.scenario_file.empty()) {
+    c.files[c.scenario_file] = file_text(files, c.scenario_file, "scenario file");
+    h = fnv1a64(c.files[c.scenario_file], h);
+  }
   h = fnv1a64("\n--controller--\n", h);
-  if (!c.base_controller_file.empty())
-    h = fnv1a64(without_controller_file_markers(read_text(c.base_controller_file, "controller file")), h);
+  if (!c.base_controller_file.empty()) {
+    c.files[c.base_controller_file] = file_text(files, c.base_controller_file, "controller file");
+    h = fnv1a64(without_controller_file_markers(c.files[c.base_controller_file]), h);
+  }
   return h;
 }
 
-CampaignConfig parse(const std::string& text, const std::string& source, const std::string& base_dir) {
+CampaignConfig parse(const std::string& text, const std::string& source, const std::string& base_dir,
+                     const FileTexts* files) {
   const Reader r{source};
   toml::table root;
   try {
@@ -514,29 +534,30 @@ CampaignConfig parse(const std::string& text, const std::string& source, const s
   // In this order: the free parameters need the controller, the grid the free parameters, the
   // scenario's checks the objective and the grid, the robustness the physics and the objective.
   read_campaign_table(r, root, c);
-  read_controller(r, root, c);
+  read_controller(r, root, c, files);
   read_free(r, root, c);
   read_grid(r, root, c);
   read_objective(r, root, c);
-  read_scenario(r, root, c);
+  read_scenario(r, root, c, files);
   read_physics(r, root, c);
   read_robustness(r, root, c);
   read_optimizer(r, root, c);
-  c.hash = config_hash(text, c);
+  c.hash = config_hash(text, c, files);
+  c.text = text;
   return c;
 }
 
 }  // namespace
 
 CampaignConfig parse_campaign_config(const std::string& toml_text, const std::string& source,
-                                     const std::string& base_dir) {
-  return parse(toml_text, source, base_dir);
+                                     const std::string& base_dir, const std::map<std::string, std::string>* files) {
+  return parse(toml_text, source, base_dir, files);
 }
 
 CampaignConfig load_campaign_config(const std::string& path) {
   const std::string text = read_text(path, "campaign config");
   const fs::path dir = fs::absolute(fs::path(path)).parent_path();
-  return parse(text, path, dir.string());
+  return parse(text, path, dir.string(), nullptr);
 }
 
 }  // namespace nw::engine::campaign
