@@ -170,7 +170,7 @@ double yaw_under_couple(const model::WorldOptions& opt, double moment, double se
   const long settle = std::lround(0.3 / opt.dt), steps = settle + std::lround(seconds / opt.dt);
   auto yaw = [&] {
     const model::Mat3 R = w.body_rotation(model::kWaistBody);
-    return std::atan2(R(1, 0), R(0, 0));
+    return model::yaw_of(R);
   };
   double yaw0 = 0;
   const double half_gap = 0.1, force = moment / (2 * half_gap);

@@ -9,6 +9,7 @@
 #include "engine/metrics/scuff.hpp"
 #include "engine/metrics/speed.hpp"
 #include "engine/recorder.hpp"
+#include "model/splitmix.hpp"
 
 namespace nw::engine {
 namespace {
@@ -49,7 +50,6 @@ void fnv_add(std::uint64_t& h, double v) {
   }
 }
 
-double yaw_of(const model::Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
 double wrap_pi(double a) {
   while (a > M_PI) a -= 2 * M_PI;
@@ -90,7 +90,7 @@ void apply_walking_start(EpisodeSetup& setup, const WalkingStart& w) {
   q[LHipLat] = w.hip_roll, q[LAnkLat] = -w.hip_roll;
   q[RHipLat] = w.hip_roll, q[RAnkLat] = -w.hip_roll;
   q[WaistSag] = w.trunk_pitch;
-  // Arms in counter-phase (spec 9.1): R = 0.3 (q_h,L - q_h,R) - 0.3, L = -0.3 (q_h,L - q_h,R) - 0.3.
+  // Arms in counter-phase (docs/controller.md, the upper body): R = 0.3 (q_h,L - q_h,R) - 0.3, L = -0.3 (q_h,L - q_h,R) - 0.3.
   const double dh = q[LHipSag] - q[RHipSag], dhd = qd[LHipSag] - qd[RHipSag];
   q[RShSag] = 0.3 * dh - 0.3, qd[RShSag] = 0.3 * dhd;
   q[LShSag] = -0.3 * dh - 0.3, qd[LShSag] = -0.3 * dhd;
@@ -100,10 +100,7 @@ void apply_walking_start(EpisodeSetup& setup, const WalkingStart& w) {
 }
 
 std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b) {
-  std::uint64_t z = a + 0x9e3779b97f4a7c15ull * (b + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
+  return model::splitmix::mix(a + model::splitmix::kGolden * (b + 1));
 }
 
 EpisodeResult run_episode(const model::RobotModel& robot_model, const model::ControllerSpec& controller_spec,

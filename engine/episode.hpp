@@ -20,7 +20,7 @@ class Recorder;
 enum class EpisodeStatus { Ok, Fell, Diverged };
 std::string to_string(EpisodeStatus s);
 
-// The standard walking start (spec 9.1, our design): the robot placed in mid-stride with the base
+// The standard walking start (our design, docs/walking.md): the robot placed in mid-stride with the base
 // moving forward, so that episodes begin in a walking state instead of the stand-and-kick start.
 // The left leg is the stance leg (sole flat on the ground, moving backward under the body); the right
 // leg has just pushed off (behind, knee bent) and is about to swing, which matches the nms

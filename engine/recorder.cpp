@@ -96,7 +96,7 @@ void Recorder::sample(const Robot& r, const Command& c, bool fell, const Control
   std::fprintf(f_, ",%.6f,%.6f,%.6f,%.6f", fr.cop.x(), fr.cop.y(), fl.cop.x(), fl.cop.y());
   for (int b : {kRFootBody, kLFootBody}) {
     const LinkPose p = w.link_pose(b);
-    std::fprintf(f_, ",%.6f,%.6f,%.6f,%.6f", p.p.x(), p.p.y(), p.p.z(), std::atan2(p.R(1, 0), p.R(0, 0)));
+    std::fprintf(f_, ",%.6f,%.6f,%.6f,%.6f", p.p.x(), p.p.y(), p.p.z(), model::yaw_of(p.R));
   }
   std::fprintf(f_, ",%.6f,%.6f,%d,%d", c.v_ref, c.h_ref, w.leg_collision() ? 1 : 0, fell ? 1 : 0);
   for (const auto& sp : kPoints) {

@@ -135,7 +135,7 @@ ReplayTrack read_replay_csv(const std::string& path, const RobotModel& m, double
       for (int s = 0; s < 2; ++s)
         if (down[s] && !was_down[s]) {
           const LinkPose& p = poses[s == 0 ? kRFootBody : kLFootBody];
-          tr.footprints.push_back({t, double(s), p.p.x(), p.p.y(), std::atan2(p.R(1, 0), p.R(0, 0))});
+          tr.footprints.push_back({t, double(s), p.p.x(), p.p.y(), model::yaw_of(p.R)});
         }
     }
     was_down = down;

@@ -73,7 +73,7 @@ void append_sample(metrics::GaitTrace& tr, const model::Robot& robot, const mode
     tr.contact[f].push_back(fc.in_contact ? 1 : 0);
     const auto p = w.link_pose(f == 0 ? model::kRFootBody : model::kLFootBody);
     tr.foot_pos[f].push_back({p.p.x(), p.p.y(), p.p.z()});
-    tr.foot_yaw[f].push_back(std::atan2(p.R(1, 0), p.R(0, 0)));
+    tr.foot_yaw[f].push_back(model::yaw_of(p.R));
   }
   tr.v_ref.push_back(c.v_ref);
   tr.h_ref.push_back(c.h_ref);

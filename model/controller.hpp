@@ -14,7 +14,7 @@ namespace nw::model {
 
 enum class JointMode { Torque, Position };
 
-// References sent to the robot's low-level joint controllers (nms_walk_spec.md 11.2).
+// References sent to the robot's low-level joint controllers (docs/sources.md, "The earlier controller").
 struct ActuatorCommand {
   std::array<JointMode, kNumJoints> mode{};
   std::array<double, kNumJoints> tau_ref{};  // torque mode [Nm]

@@ -410,7 +410,7 @@ Vec3 World::sole_corner_in_link(int k) const {
 }
 
 // Stick-slip friction at the sole corners, in the spirit of the authors' contact model
-// (nms_walk_spec.md 13.2): a corner that touches down is anchored where it touched; while it stays
+// (the authors' stiction rule, docs/sources.md "Contact"): a corner that touches down is anchored where it touched; while it stays
 // in contact a spring-damper pulls it back to its anchor in the contact plane, capped at mu x its
 // (filtered) normal force; when the spring alone exceeds the cap the corner slides and the anchor is
 // dragged along.

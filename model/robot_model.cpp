@@ -73,7 +73,7 @@ RobotModel build_coman() {
   m.links[kWaistBody] = make_link(kWaist, Side::None);
   m.links[kWaistBody].lumped.push_back({"IMU", m.imu_mass, m.imu_position, sphere(m.imu_mass, 0.01)});
 
-  // Coulomb friction A_co per joint (nms_walk_spec.md 11.1), right / left.
+  // Coulomb friction A_co per joint (docs/model.md), right / left.
   const double aco_leg[2][6] = {{2.682984, 1.751820, 0.872477, 2.226734, 1.300777, 2.521183},
                                 {1.767830, 1.957402, 1.165841, 2.715265, 0.688135, 1.588422}};
   const double aco_arm[2][4] = {{1.372548, 1.790012, 1.384795, 0.803593},
@@ -151,14 +151,14 @@ RobotModel build_coman() {
                           sphere(0.26070556 + 0.054007518, 0.03)});
   }
 
-  // Low-level gains (nms_walk_spec.md 11.3): torque mode and position mode.
+  // Low-level gains (docs/sources.md, "The earlier controller"): torque mode and position mode.
   auto set_gains = [&](int j, LowLevelGains tq, LowLevelGains pos) {
     m.torque_mode_gains[j] = tq;
     m.position_mode_gains[j] = pos;
   };
   const LowLevelGains pos_leg{1000, 50, 0.445, 0.022}, pos_arm{500, 50, 0.445, 0.022};
   // Torque mode on the stiff (8400 Nm/rad) joints: the spec's values (P 4-10 V/Nm) were never used by the
-  // authors (nms_walk_spec.md A10) and are unstable in a 1 kHz sampled loop against the stiff spring
+  // authors (docs/model.md) and are unstable in a 1 kHz sampled loop against the stiff spring
   // (docs/physics.md). Ours: motor damping K_D = 2, P = 0.6 V/Nm, I = 20 V/(Nm s): stable, 5% in ~60 ms.
   const LowLevelGains tq_stiff{0, 2, 0.6, 20};
   for (int j0 : {RHipSag, LHipSag}) {

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -14,6 +16,9 @@ namespace nw::model {
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
+
+// The heading (yaw) of a rotation: the angle of its x axis in the ground plane [rad], in (-pi, pi].
+inline double yaw_of(const Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
 inline constexpr int kNumJoints = 23;
 inline constexpr int kNumBodies = 24;

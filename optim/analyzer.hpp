@@ -1,6 +1,6 @@
 // The analyzer: per parameter, polynomial fits of order 0, 1, 2 in v* = x - x_centre (default
 // x_centre = 0.65 m/s) to the per-x means of replicated optimisation results, with two p-values per
-// order and the order-selection rule of the paper (../shared/research/stats_style.md, section 1.7):
+// order and the order-selection rule of the paper (docs/optim.md):
 //
 //  * chi-square goodness of fit (primary; Numerical Recipes 15.1-15.2): weighted least squares on
 //    the m means with sigma_i = SEM_i = s_i / sqrt(n_i) (sample sd with n - 1),

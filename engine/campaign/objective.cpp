@@ -257,7 +257,7 @@ TrialResult JobEvaluator::run_trial(const TrialSpec& spec, const model::Controll
       const auto& w = robot.world();
       const auto R = w.link_pose(model::kWaistBody).R;
       const auto com = w.com();
-      turning.sample(robot.time(), std::atan2(R(1, 0), R(0, 0)), command ? command(t_prev).h_ref : 0.0, com.x(),
+      turning.sample(robot.time(), model::yaw_of(R), command ? command(t_prev).h_ref : 0.0, com.x(),
                      com.y());
       t_prev = robot.time();
     };

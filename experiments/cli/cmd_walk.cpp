@@ -59,7 +59,7 @@ void run_walk(const WalkFlags& f) {
 // staged "make it walk" work (docs/walking.md). Single-threaded. Until the campaign engine offers the
 // lateral assist and the walking start, this is how the straight-walking stages are optimized.
 //
-// Fitness per episode (maximised; spec 12 adapted, docs/walking.md): with T the duration, t the time
+// Fitness per episode (maximised; the paper's fitness adapted, docs/walking.md): with T the duration, t the time
 // walked, x the COM displacement along the heading, v2 the mean forward COM speed after t0 = 2 s,
 // theta the mean torso pitch after t0:
 //   F = 500 t/T + 500 min(1, x/(0.5 v_ref T)) + (t/T) S(v2 - v_ref) + (t/T) G(theta) - P_lat

@@ -6,6 +6,7 @@
 
 #include "model/controller.hpp"
 #include "model/robot_model.hpp"
+#include "model/splitmix.hpp"
 
 namespace nw::model::nms::detail {
 
@@ -15,7 +16,6 @@ inline constexpr double kGravity = 9.81;
 // forward), roll about x (> 0 tilts z toward -y, i.e. to the right).
 inline double pitch_of(const Mat3& R) { return std::atan2(-R(2, 0), std::hypot(R(0, 0), R(1, 0))); }
 inline double roll_of(const Mat3& R) { return std::atan2(R(2, 1), R(2, 2)); }
-inline double yaw_of(const Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
 inline double finite_or(double x, double fallback) { return std::isfinite(x) ? x : fallback; }
 
@@ -27,14 +27,10 @@ inline Mat3 imu_rotation(const SensorData& s) {
   return qw.normalized().toRotationMatrix();
 }
 
-// The stimulation noise's generator: splitmix64, and a uniform draw in [-1, 1).
-inline std::uint64_t splitmix(std::uint64_t& s) {
-  std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
+// The stimulation noise's draws: uniform in [-1, 1) from splitmix64.
+inline double uniform_pm1(std::uint64_t& s) {
+  return 2.0 * (static_cast<double>(splitmix::next(s) >> 11) * 0x1.0p-53) - 1.0;
 }
-inline double uniform_pm1(std::uint64_t& s) { return 2.0 * (static_cast<double>(splitmix(s) >> 11) * 0x1.0p-53) - 1.0; }
 
 inline bool is_leg_rollyaw(int j) {
   return j == RHipLat || j == RHipYaw || j == RAnkLat || j == LHipLat || j == LHipYaw || j == LAnkLat;

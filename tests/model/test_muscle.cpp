@@ -185,7 +185,7 @@ TEST(MuscleTable, Has27TypesAnd48Instances) {
 }
 
 TEST(MuscleTable, ConstantsMatchSpec) {
-  // Spot checks against research/nms_walk_spec.md 2.2-2.3.
+  // Spot checks against the muscle model of docs/muscles.md.
   const auto sol = nms::make_muscle(nms::kSOL, Side::kRight);
   EXPECT_DOUBLE_EQ(sol.params.F_max, 1415);
   EXPECT_DOUBLE_EQ(sol.params.v_max, 9);
@@ -259,7 +259,7 @@ bool flips_on_left(JointRole r) {
          r == JointRole::kShLat || r == JointRole::kShYaw;
 }
 
-// Test ranges per joint [deg] (right side): joint ranges of spec 2.5, narrowed where a cosine
+// Test ranges per joint [deg] (right side): joint ranges of docs/model.md, narrowed where a cosine
 // lever arm of the model changes sign 90 deg away from its phi_max (knee beyond 90 deg for HAM,
 // shoulder pitch below -120 deg for SFL/SET, shoulder yaw beyond 45 deg, waist pitch at 45 deg
 // for BET).

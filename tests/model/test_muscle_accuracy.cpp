@@ -158,7 +158,17 @@ TEST(MuscleAccuracy, DefaultSchemeDoesNotDegrade) {
   EXPECT_LE(e.rms_rel, 0.003);
 }
 
-TEST(MuscleAccuracy, SurveyOfSubstepCounts) {
+// Explicit Euler converges to the 50-sub-step reference as the sub-steps grow: the RMS error falls
+// with every refinement, and 20 sub-steps are at least twice as close as the default 5 (a
+// first-order scheme: about (1/n - 1/50), so 20 against 5 is about 0.2). The survey is printed.
+TEST(MuscleAccuracy, SubstepsConvergeToTheReference) {
   const Recording& rec = recording();
-  for (int n : {3, 5, 10, 20}) print(("explicit Euler x" + std::to_string(n)).c_str(), replay_error(rec, explicit_euler(n)));
+  std::vector<double> rms;
+  for (int n : {3, 5, 10, 20}) {
+    const Error e = replay_error(rec, explicit_euler(n));
+    print(("explicit Euler x" + std::to_string(n)).c_str(), e);
+    rms.push_back(e.rms_rel);
+  }
+  for (std::size_t i = 1; i < rms.size(); ++i) EXPECT_LT(rms[i], rms[i - 1]) << "refinement " << i;
+  EXPECT_LT(rms[3], 0.5 * rms[1]);
 }

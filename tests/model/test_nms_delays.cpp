@@ -1,4 +1,4 @@
-// Sensory pathways: each delay line delays by its number of ticks (spec 4).
+// Sensory pathways: each delay line delays by its number of ticks (docs/controller.md, sensory pathways).
 #include <gtest/gtest.h>
 
 #include "model/nms/delays.hpp"

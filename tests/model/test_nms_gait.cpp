@@ -1,4 +1,4 @@
-// Gait state machine on synthetic foot-force sequences (spec 3.3-3.4).
+// Gait state machine on synthetic foot-force sequences (docs/controller.md, gait state).
 #include <gtest/gtest.h>
 
 #include <vector>

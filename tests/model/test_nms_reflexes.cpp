@@ -1,4 +1,4 @@
-// Reflex rules on analytic inputs (spec 5, paper Appendix 7.1), with the anatomical signs checked
+// Reflex rules on analytic inputs (paper Appendix 7.1, docs/controller.md), with the anatomical signs checked
 // through the muscle geometry.
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@ namespace nms = nw::model::nms;
 TEST(NmsSpeedLaws, DefaultsReproduceTheAuthorsLawsAndAreCentredOnTheMidSpeed) {
   const auto s = nms::SpeedLaws::defaults();
   EXPECT_EQ(s.v_star, 0.65);
-  // The 2016 laws were written around 0.6 m/s (spec 6.6): at 0.6 m/s the P values come back.
+  // The 2016 laws were written around 0.6 m/s (docs/controller.md, speed laws): at 0.6 m/s the P values come back.
   const auto at06 = s.eval(0.6);
   EXPECT_NEAR(at06[nms::kSpTau], 0.142185, 1e-12);
   EXPECT_NEAR(at06[nms::kSpThetaRef], 0.053470, 1e-12);

@@ -1,4 +1,4 @@
-// The COMAN description against ../shared/research/coman.md, and its ODE instantiation.
+// The COMAN description against the published COMAN data (docs/model.md, docs/sources.md), and its ODE instantiation.
 #include <gtest/gtest.h>
 
 #include <cmath>

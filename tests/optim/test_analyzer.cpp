@@ -14,7 +14,7 @@
 namespace nw::optim {
 namespace {
 
-// ---- special functions: the vectors of ../shared/research/stats_style.md section 1.5 -----------
+// ---- special functions: reference values of the standard special functions (docs/optim.md) -----------
 
 TEST(AnalyzerStats, ChiSquareVectors) {
   // Q(nu/2, chi2/2)
