@@ -13,13 +13,11 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-// Every parameter of the paper's controller, then the variants' (variants/variants.cpp).
-void visit(NmsParams& p, ParamVisitor& v) {
+// CPG.
+void visit_cpg(NmsParams& p, ParamVisitor& v) {
   auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
   auto integer = [&](const std::string& n, int& x, int lo, int hi, const char* doc) { v.integer(n, x, lo, hi, doc); };
   auto flag = [&](const std::string& n, bool& x, const char* doc) { v.flag(n, x, doc); };
-
-  // --- CPG -------------------------------------------------------------------------------------
   {
     int net = p.cpg == CpgKind::kSixNeuron ? 6 : 12;
     integer("cpg.network", net, 6, 12, "variant: 12 = the paper's 12-neuron network, 6 = the authors' 6-neuron network");
@@ -66,8 +64,11 @@ void visit(NmsParams& p, ParamVisitor& v) {
   num("cpg6.eta_F", c6.eta_F, 2.0, 6.0, "inhibition x2<-x1, x5<-x4");
   num("cpg6.eta_G", c6.eta_G, 3.0, 6.5, "inhibition x2<-x4, x5<-x1");
   num("cpg6.u_tonic", c6.u_tonic, 0, 3, "tonic input");
+}
 
-  // --- speed laws ------------------------------------------------------------------------------
+// Speed laws.
+void visit_speed_laws(NmsParams& p, ParamVisitor& v) {
+  auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
   num("speed.v_star", p.speed.v_star, 0.3, 1.0, "centre of the speed laws [m/s] (paper: 0.65)");
   {
     // Coefficient bounds: K in [0, K0 + |K0| + 1] (an optimizer may narrow them),
@@ -87,8 +88,12 @@ void visit(NmsParams& p, ParamVisitor& v) {
         num(base + ".M", l.M, -20 * a - 5, 20 * a + 5, "quadratic term [per (m/s)^2]");
     }
   }
+}
 
-  // --- turning ---------------------------------------------------------------------------------
+// Turning.
+void visit_turning(NmsParams& p, ParamVisitor& v) {
+  auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
+  auto integer = [&](const std::string& n, int& x, int lo, int hi, const char* doc) { v.integer(n, x, lo, hi, doc); };
   {
     int mode = static_cast<int>(p.turning.mode);
     integer("turn.mode", mode, 0, 1, "variant: 0 = seven per-speed constants (Sec. 3.3), 1 = Appendix 7.2 polynomials");
@@ -110,8 +115,13 @@ void visit(NmsParams& p, ParamVisitor& v) {
       num(std::string("turn.poly.") + b.name, *fields[i], b.min, b.max, "Appendix 7.2 coefficient (Table 2 bounds)");
     }
   }
+}
 
-  // --- sagittal reflexes -----------------------------------------------------------------------
+// Sagittal reflexes.
+void visit_sagittal_reflexes(NmsParams& p, ParamVisitor& v) {
+  auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
+  auto integer = [&](const std::string& n, int& x, int lo, int hi, const char* doc) { v.integer(n, x, lo, hi, doc); };
+  auto flag = [&](const std::string& n, bool& x, const char* doc) { v.flag(n, x, doc); };
   auto& r = p.sagittal;
   num("reflex.S_min", r.S_min, 0.0, 0.1, "baseline stimulation");
   num("reflex.S0_VAS", r.S0_VAS, 0.0, 0.5, "VAS pre-stimulation");
@@ -138,8 +148,12 @@ void visit(NmsParams& p, ParamVisitor& v) {
   num("reflex.xi1", r.xi1, 0.0, 20.0, "trunk gain on the stance hip muscles (x load)");
   num("reflex.xi2", r.xi2, 0.0, 1.0, "trunk derivative gain [s]");
   num("reflex.lean_threshold", r.lean_threshold, 0.0, 0.6, "forward lean recruiting stance GLU [rad]");
+}
 
-  // --- lateral and transverse rules ----------------------------------------------------------------
+// Lateral and transverse rules.
+void visit_lateral_rules(NmsParams& p, ParamVisitor& v) {
+  auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
+  auto flag = [&](const std::string& n, bool& x, const char* doc) { v.flag(n, x, doc); };
   auto& l = p.lateral;
   flag("lat.torque_mode", p.lateral_torque_mode, "variant: 1 = 3D muscle rules in torque mode, 0 = leg roll/yaw servoed at 0");
   num("lat.kp_psi", l.kp_psi, 0.0, 50.0, "torso lean PD, proportional [1/rad]");
@@ -156,8 +170,11 @@ void visit(NmsParams& p, ParamVisitor& v) {
   num("lat.kd_wa", l.kd_wa, 0.0, 10.0, "swing foot roll, derivative [s/rad]");
   num("yaw.kp", l.kp_yaw, 0.0, 1000.0, "hip transverse PD, proportional (paper: 500) [1/rad]");
   num("yaw.kd", l.kd_yaw, 0.0, 100.0, "hip transverse PD, derivative (paper: 20) [s/rad]");
+}
 
-  // --- upper body ------------------------------------------------------------------------------------
+// Upper body.
+void visit_upper_body(NmsParams& p, ParamVisitor& v) {
+  auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
   num("upper.arm_gain", p.arm.gain, 0.0, 50.0, "arm position reflex gain [1/rad]");
   num("upper.arm_swing", p.arm.swing, -1.0, 1.0, "shoulder reference per hip difference");
   num("upper.shoulder_offset", p.arm.shoulder_offset, -1.0, 0.5, "shoulder pitch reference offset [rad]");
@@ -167,8 +184,11 @@ void visit(NmsParams& p, ParamVisitor& v) {
   num("upper.waist_roll_ref", p.waist_ref[0], -0.3, 0.3, "waist roll reference [rad]");
   num("upper.waist_pitch_ref", p.waist_ref[1], -0.2, 0.5, "waist pitch reference [rad]");
   num("upper.waist_yaw_ref", p.waist_ref[2], -0.3, 0.3, "waist yaw reference [rad]");
+}
 
-  // --- soft joint limits ---------------------------------------------------------------------------------
+// Soft joint limits.
+void visit_soft_limits(NmsParams& p, ParamVisitor& v) {
+  auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
   {
     static const char* roles[] = {"HipSag", "HipLat", "HipYaw", "KneeSag", "AnkLat", "AnkSag"};
     for (int k = 0; k < 6; ++k) {
@@ -195,8 +215,13 @@ void visit(NmsParams& p, ParamVisitor& v) {
   }
   num("soft.omega_th", p.soft_omega_th, 0.0, 1.0, "soft-limit velocity threshold [rad/s]");
   num("soft.filter_tau", p.soft_filter_tau, 0.0, 0.5, "soft-limit low-pass time constant [s]");
+}
 
-  // --- muscles ---------------------------------------------------------------------------------------------
+// Muscles.
+void visit_muscles(NmsParams& p, ParamVisitor& v) {
+  auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
+  auto integer = [&](const std::string& n, int& x, int lo, int hi, const char* doc) { v.integer(n, x, lo, hi, doc); };
+  auto flag = [&](const std::string& n, bool& x, const char* doc) { v.flag(n, x, doc); };
   integer("muscle.substeps", p.muscles.muscle.substeps, 1, 20, "contraction-dynamics Euler sub-steps per tick");
   {
     int act = p.muscles.muscle.activation == ActivationScheme::kImplicitEuler ? 1 : 0;
@@ -219,8 +244,12 @@ void visit(NmsParams& p, ParamVisitor& v) {
     if (seed != std::round(seed)) throw ParamError("muscle.noise_seed: must be an integer");
     p.muscles.noise_seed = static_cast<std::uint64_t>(seed);
   }
+}
 
-  // --- gait state machine ----------------------------------------------------------------------------
+// Gait state machine.
+void visit_gait_state(NmsParams& p, ParamVisitor& v) {
+  auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
+  auto integer = [&](const std::string& n, int& x, int lo, int hi, const char* doc) { v.integer(n, x, lo, hi, doc); };
   auto& g = p.gait;
   num("gait.unload_threshold", g.unload_threshold, 1.0, 200.0, "unloaded foot threshold [N]");
   num("gait.first_unload_threshold", g.first_unload_threshold, 1.0, 200.0, "the same before the first strike [N]");
@@ -231,15 +260,23 @@ void visit(NmsParams& p, ParamVisitor& v) {
   num("gait.min_swing", g.min_swing, 0.0, 1.0, "minimum swing before touch-down [s]");
   num("gait.max_strike_foot_pitch", g.max_strike_foot_pitch, 0.05, 1.5, "max |foot pitch| at touch-down [rad]");
   num("gait.no_transition_window", g.no_transition_window, 0.0, 1.0, "no transitions after the walk start [s]");
+}
 
-  // --- delays ------------------------------------------------------------------------------------
+// Delays.
+void visit_delays(NmsParams& p, ParamVisitor& v) {
+  auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
+  auto integer = [&](const std::string& n, int& x, int lo, int hi, const char* doc) { v.integer(n, x, lo, hi, doc); };
   integer("delay.long", p.delays.long_, 0, DelayLine::kMaxDelayTicks, "ankle pathways [ticks] (effective 9 ms; nominal 10)");
   integer("delay.medium", p.delays.medium, 0, DelayLine::kMaxDelayTicks, "knee pathways [ticks] (effective 4 ms; nominal 5)");
   integer("delay.short", p.delays.short_, 0, DelayLine::kMaxDelayTicks, "hip/trunk/load pathways [ticks] (effective 2 ms)");
   integer("delay.lateral", p.delays.lateral, 0, DelayLine::kMaxDelayTicks, "roll/yaw pathways [ticks] (authors: 0)");
   num("sense.rate_filter_tau", p.com_rate_filter_tau, 0.0, 0.1, "low-pass of finite-difference rates [s]");
+}
 
-  // --- start procedure -------------------------------------------------------------------------------
+// Start procedure.
+void visit_start_procedure(NmsParams& p, ParamVisitor& v) {
+  auto num = [&](const std::string& n, double& x, double lo, double hi, const char* doc) { v.num(n, x, lo, hi, doc); };
+  auto integer = [&](const std::string& n, int& x, int lo, int hi, const char* doc) { v.integer(n, x, lo, hi, doc); };
   auto& s = p.start;
   num("start.stand_duration", s.stand_duration, 0.0, 5.0, "standing phase before WALK [s] (the authors': 2)");
   num("start.ramp_duration", s.ramp_duration, 0.0, 5.0, "COM shift / upper-body ramp [s]");
@@ -249,8 +286,23 @@ void visit(NmsParams& p, ParamVisitor& v) {
   num("start.com_medial", s.com_medial, -0.05, 0.08, "COM target medial of the first stance foot [m]");
   num("start.com_shift_gain", s.com_shift_gain, 0.0, 2.0, "fraction of the geometric COM shift");
   num("start.kick", s.kick, 0.0, 2.0, "initial state of the first-step CPG neurons");
+}
 
-  // --- variants (not the paper; each in variants/, under var.<variant>.) -------------------------------
+// Every parameter of the paper's controller, section by section (this order is the registry's), then the
+// variants' (variants/variants.cpp).
+void visit(NmsParams& p, ParamVisitor& v) {
+  visit_cpg(p, v);
+  visit_speed_laws(p, v);
+  visit_turning(p, v);
+  visit_sagittal_reflexes(p, v);
+  visit_lateral_rules(p, v);
+  visit_upper_body(p, v);
+  visit_soft_limits(p, v);
+  visit_muscles(p, v);
+  visit_gait_state(p, v);
+  visit_delays(p, v);
+  visit_start_procedure(p, v);
+  // the variants (not the paper; each in variants/, under var.<variant>.)
   visit_params(p.var, v);
 }
 
