@@ -76,7 +76,7 @@ def stance_turns(path, rates):
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--controller", default="results/reference/straight_released_13z.toml")
-    p.add_argument("--scenario", default="experiments/walking_stages/heldout10/rel_all_lat0.3.toml")
+    p.add_argument("--scenario", default="experiments/lab/walking/heldout/heldout10/rel_all_lat0.3.toml")
     p.add_argument("--out", default="results/solver_friction/pivot.csv")
     args = p.parse_args()
     rows = []
