@@ -90,7 +90,9 @@ TEST(SteeringCli, SweepKilledAndResumedEqualsUninterrupted) {
   };
   int killed = 0, k = 0;
   for (std::size_t at : {0u, 1u, 2u}) {
-    const fs::path run = d / ("k" + std::to_string(k++));
+    std::string name = "k";  // (not "k" + to_string: GCC 12 warns a false -Wrestrict on it)
+    name += std::to_string(k++);
+    const fs::path run = d / name;
     killed += nw::test::kill_when(nw::test::spawn({"sweep", "run", cfg, "--out", run.string(), "--threads", "1"}, log),
                                   [&](double el) { return at == 0 ? el > 0.05 : checkpoints(run) >= at; });
     const bool started = fs::exists(run / "sweep.json");
