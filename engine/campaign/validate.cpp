@@ -50,7 +50,14 @@ std::vector<JobValidation> validate_campaign(const std::string& dir, const Valid
   if (jobs.empty())
     for (std::size_t j = 0; j < cfg.jobs.size(); ++j) jobs.push_back(j);
 
-  Farm farm(o.threads);
+  std::unique_ptr<Farm> farm;
+  std::unique_ptr<TrialExecutor> exec;
+  if (o.executor) {
+    exec = o.executor(cfg);
+  } else {
+    farm = std::make_unique<Farm>(o.threads);
+    exec = std::make_unique<FarmExecutor>(*farm);
+  }
   const auto free_names = cfg.space.free_names();
   std::vector<JobValidation> result;
   std::vector<std::unique_ptr<const JobEvaluator>> evaluators;  // evaluators[k] belongs to result[k]
@@ -74,7 +81,7 @@ std::vector<JobValidation> validate_campaign(const std::string& dir, const Valid
     for (std::size_t k0 = 0; k0 < cands.size(); k0 += batch) {
       std::vector<optim::Point> xs;
       for (std::size_t k = k0; k < std::min(cands.size(), k0 + batch); ++k) xs.push_back(cands[k].x);
-      const auto outs = evaluators.back()->validate(farm, xs, o.first_trial, o.trials);
+      const auto outs = evaluators.back()->validate(*exec, xs, o.first_trial, o.trials);
       for (std::size_t k = 0; k < outs.size(); ++k) jv.candidates.push_back({cands[k0 + k], k0 + k, outs[k]});
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       msg << fmt::format("validate: job {}: {}/{} candidates x {} trials ({:.0f} s)\n", id, jv.candidates.size(),

@@ -18,7 +18,9 @@
 
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,9 @@ struct ValidateOptions {
   bool overwrite = false;        // replace an earlier validation in OUT
   ResumeOptions resume;          // --force / --config, as for export
   std::ostream* messages = nullptr;  // progress lines (nullptr = std::cerr)
+  // Where the episodes run (as RunOptions::executor): unset = a thread farm of `threads` threads;
+  // the MPI farm's executor spreads them over the ranks. The tables are the same bytes on either.
+  std::function<std::unique_ptr<TrialExecutor>(const CampaignConfig&)> executor;
 };
 
 struct ValidatedCandidate {

@@ -311,10 +311,30 @@ void add_campaign_command(CLI::App& app) {
   val->add_flag("--force", f->force, "validate even if the config changed since the campaign started");
   val->add_option("--config", f->config_override, "the campaign's config, if it moved");
   val->add_flag("--json", f->json, "print the result as JSON on stdout");
+  val->add_flag("--mpi", f->mpi,
+                "spread the validation episodes over the ranks of an MPI job (`mpirun -np N neurowalk campaign validate "
+                "DIR --mpi`): rank 0 reads the folder and writes the tables; the same bytes as without MPI");
   val->callback([f] {
     camp::ValidateOptions o = f->validate;
     o.threads = f->threads;
     o.resume = {f->force, f->config_override};
+    std::unique_ptr<engine::MpiFarm> farm;
+    if (f->mpi) {
+      try {
+        farm = std::make_unique<engine::MpiFarm>(f->threads, camp::campaign_trial_handler);
+      } catch (const engine::MpiError& e) {
+        fail(std::string("--mpi: ") + e.what(), 2);
+      }
+      if (farm->rank() != 0) {
+        const StopSignals ignored(StopSignals::mpi_worker);
+        farm->serve();
+        return;
+      }
+      o.executor = [&farm](const camp::CampaignConfig& cfg) -> std::unique_ptr<camp::TrialExecutor> {
+        farm->start_session(camp::config_bundle(cfg));
+        return std::make_unique<camp::MpiTrialExecutor>(*farm);
+      };
+    }
     std::vector<camp::JobValidation> res;
     try {
       res = camp::validate_campaign(f->dir, o);

@@ -174,6 +174,31 @@ TEST_F(CampaignMpiCli, ThreeRanksGiveTheThreadFarmsBytes) {
   EXPECT_EQ(read_file(dir / "best" / "job_1.toml"), read_file(d_ / "ref" / "best" / "job_1.toml"));
 }
 
+// `campaign validate --mpi` under 3 ranks writes the validation tables and controllers the thread
+// farm writes.
+TEST_F(CampaignMpiCli, ValidateUnderThreeRanksGivesTheThreadFarmsTables) {
+  ASSERT_NO_FATAL_FAILURE(reference());
+  const fs::path ref = d_ / "ref", log = d_ / "val.log";
+  ASSERT_EQ(wait_exit(spawn(NW_BINARY, {"campaign", "validate", ref.string(), "--top", "3", "--trials", "4", "--threads",
+                                        "2", "--out", (d_ / "val_threads").string(), "--controllers", "2"},
+                            log)),
+            0)
+      << read_file(log);
+  ASSERT_EQ(mpirun(3, {"campaign", "validate", ref.string(), "--top", "3", "--trials", "4", "--threads", "1", "--out",
+                       (d_ / "val_mpi").string(), "--controllers", "2", "--mpi"},
+                   log),
+            0)
+      << read_file(log);
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(d_ / "val_threads")) {
+    const fs::path name = e.path().filename();
+    if (name == "validation.json") continue;  // holds the output folder's own path
+    ++files;
+    EXPECT_EQ(read_file(d_ / "val_mpi" / name), read_file(e.path())) << name;
+  }
+  EXPECT_GE(files, 3u);  // the tables and at least the best controllers
+}
+
 // Stopped under 3 ranks (SIGUSR1 to mpirun, which passes it to every rank: rank 0 checkpoints the
 // iterations in flight and exits 128 + 10, the workers wait for its end), resumed under 2.
 TEST_F(CampaignMpiCli, StoppedUnderThreeRanksResumedUnderTwoEndsIdentically) {
