@@ -189,6 +189,29 @@ void print_status(const nlohmann::json& s, const std::string& dir) {
   }
 }
 
+// --mpi: joins the MPI job. Rank 0 gets the farm back; a worker rank serves episodes until rank 0
+// ends the session, then gets nullptr (its command is done).
+std::unique_ptr<engine::MpiFarm> join_mpi_job(std::size_t threads) {
+  std::unique_ptr<engine::MpiFarm> farm;
+  try {
+    farm = std::make_unique<engine::MpiFarm>(threads, camp::campaign_trial_handler);
+  } catch (const engine::MpiError& e) {
+    fail(std::string("--mpi: ") + e.what(), 2);
+  }
+  if (farm->rank() == 0) return farm;
+  const StopSignals ignored(StopSignals::mpi_worker);
+  farm->serve();
+  return nullptr;
+}
+
+// The executor that sends a campaign's trials over the MPI farm (one session per config).
+std::function<std::unique_ptr<camp::TrialExecutor>(const camp::CampaignConfig&)> mpi_executor(engine::MpiFarm& farm) {
+  return [&farm](const camp::CampaignConfig& cfg) -> std::unique_ptr<camp::TrialExecutor> {
+    farm.start_session(camp::config_bundle(cfg));
+    return std::make_unique<camp::MpiTrialExecutor>(farm);
+  };
+}
+
 // `campaign run` (resume = false) or `campaign resume`, on the thread farm or, with --mpi, on the
 // MPI farm: rank 0 runs the campaign (optimizers, checkpoints, lock), the other ranks serve episodes.
 void run_command(const CampaignFlags& f, bool resume) {
@@ -197,27 +220,12 @@ void run_command(const CampaignFlags& f, bool resume) {
                   : camp::run_campaign(f.config, f.dir, o);
   };
   std::unique_ptr<engine::MpiFarm> farm;
-  if (f.mpi) {
-    try {
-      farm = std::make_unique<engine::MpiFarm>(f.threads, camp::campaign_trial_handler);
-    } catch (const engine::MpiError& e) {
-      fail(std::string("--mpi: ") + e.what(), 2);
-    }
-    if (farm->rank() != 0) {
-      const StopSignals ignored(StopSignals::mpi_worker);
-      farm->serve();
-      return;
-    }
-  }
+  if (f.mpi && !(farm = join_mpi_job(f.threads))) return;  // a worker rank: it served episodes
   camp::RunSummary s;
   {
     const StopSignals signals(f.mpi ? StopSignals::mpi_rank0 : StopSignals::plain);
     camp::RunOptions o = run_options(f);
-    if (farm)
-      o.executor = [&farm](const camp::CampaignConfig& cfg) -> std::unique_ptr<camp::TrialExecutor> {
-        farm->start_session(camp::config_bundle(cfg));
-        return std::make_unique<camp::MpiTrialExecutor>(*farm);
-      };
+    if (farm) o.executor = mpi_executor(*farm);
     try {
       s = go(o);
     } catch (const camp::CampaignError& e) {
@@ -320,20 +328,8 @@ void add_campaign_command(CLI::App& app) {
     o.resume = {f->force, f->config_override};
     std::unique_ptr<engine::MpiFarm> farm;
     if (f->mpi) {
-      try {
-        farm = std::make_unique<engine::MpiFarm>(f->threads, camp::campaign_trial_handler);
-      } catch (const engine::MpiError& e) {
-        fail(std::string("--mpi: ") + e.what(), 2);
-      }
-      if (farm->rank() != 0) {
-        const StopSignals ignored(StopSignals::mpi_worker);
-        farm->serve();
-        return;
-      }
-      o.executor = [&farm](const camp::CampaignConfig& cfg) -> std::unique_ptr<camp::TrialExecutor> {
-        farm->start_session(camp::config_bundle(cfg));
-        return std::make_unique<camp::MpiTrialExecutor>(*farm);
-      };
+      if (!(farm = join_mpi_job(f->threads))) return;  // a worker rank: it served episodes
+      o.executor = mpi_executor(*farm);
     }
     std::vector<camp::JobValidation> res;
     try {
