@@ -335,8 +335,10 @@ void read_objective(const Reader& r, const toml::table& root, CampaignConfig& c)
     r.allow(*t, "objective.", {"type", "trials", "training_seeds"});
   }
   if (auto v = r.integer(*t, "objective.", "trials", 1, 1000)) o.trials = static_cast<std::size_t>(*v);
-  if (t->contains("training_seeds"))
-    o.fixed_seeds = r.choice(*t, "objective.", "training_seeds", {"fresh", "fixed"}, "") == "fixed";
+  if (t->contains("training_seeds")) {
+    const std::string s = r.choice(*t, "objective.", "training_seeds", {"fresh", "fixed", "common"}, "");
+    o.training_seeds = s == "fixed" ? TrainingSeeds::fixed : s == "common" ? TrainingSeeds::common : TrainingSeeds::fresh;
+  }
   if (!o.v_refs.empty() && o.start_speeds.empty() && o.trials % o.v_refs.size() != 0)
     r.fail("objective.trials", fmt::format("{} is not a multiple of the {} speeds in objective.v_refs (every speed "
                                            "gets the same number of trials)",
@@ -458,7 +460,7 @@ void read_optimizer(const Reader& r, const toml::table& root, CampaignConfig& c)
       o.pso.reevaluate = static_cast<std::size_t>(*v);
     if (o.pso.init_radius > 0 && !o.start_from_base)
       r.fail("optimizer.init_radius", "needs start_from_base = true (the swarm is drawn around the base)");
-    if (o.pso.reevaluate > 0 && c.objective.fixed_seeds)
+    if (o.pso.reevaluate > 0 && c.objective.training_seeds == TrainingSeeds::fixed)
       r.fail("optimizer.reevaluate", "re-draws the personal bests on fresh seeds; with objective.training_seeds = "
                                      "\"fixed\" every draw of a point is the same (use one or the other)");
     std::string err;

@@ -80,14 +80,20 @@ struct OptimizerConfig {
 
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
+enum class TrainingSeeds { fresh, fixed, common };
+
 struct ObjectiveConfig {
   ObjectiveType type = ObjectiveType::walk;
   std::size_t trials = 1;  // episodes per candidate, costs averaged
-  // Training seeds: fresh (false, the default) = every evaluation draws new episode seeds
-  // (episode_seed); fixed (true) = every candidate of every iteration runs the same `trials`
-  // episodes (fixed_training_seed), a sample-average objective that is deterministic in the
-  // candidate, to be checked on held-out episodes with `campaign validate`.
-  bool fixed_seeds = false;
+  // Training seeds (objective.training_seeds):
+  //  fresh (the default): every evaluation draws new episode seeds (episode_seed);
+  //  fixed: every candidate of every iteration runs the same `trials` episodes (fixed_training_seed),
+  //    a sample-average objective that is deterministic in the candidate, to be checked on held-out
+  //    episodes with `campaign validate`;
+  //  common: the candidates of one iteration share their `trials` episodes, new ones every iteration
+  //    (common_training_seed): common random numbers within a generation, so that a rank-based
+  //    optimizer compares candidates on the same draws rather than on their luck.
+  TrainingSeeds training_seeds = TrainingSeeds::fresh;
   // walk only: penalties added to the walk cost (docs/campaigns.md), all 0 by default
   double assist_weight = 0;     // x EpisodeResult::assist_effort (mean assist wrench, normalised)
   // x EpisodeResult::mean_assist_roll_Nm alone [1/(N m)]: charges the roll spring's help, so that a

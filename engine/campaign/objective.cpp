@@ -132,6 +132,10 @@ std::uint64_t fixed_training_seed(std::uint64_t js, std::size_t trial) {
   return mix_seed(mix_seed(js, kFixedTrainingStream), trial);
 }
 
+std::uint64_t common_training_seed(std::uint64_t js, std::size_t iteration, std::size_t trial) {
+  return mix_seed(mix_seed(mix_seed(js, kCommonTrainingStream), iteration), trial);
+}
+
 JobEvaluator::JobEvaluator(const CampaignConfig& cfg, const JobSpec& job)
     : cfg_(cfg), job_(job), job_seed_(job_seed(cfg.seed, job.id)), controller_(cfg.job_controller(job)) {
   Scenario sc = cfg.job_scenario(job);
@@ -168,8 +172,12 @@ ControllerConfig JobEvaluator::controller_for(const optim::Point& x01) const {
 std::vector<CandidateOutcome> JobEvaluator::evaluate(TrialExecutor& exec, const std::vector<optim::Point>& xs,
                                                       std::size_t iteration, std::size_t first_particle) const {
   return run_trials(exec, xs, cfg_.objective.trials, 0, [&](std::size_t k, std::size_t t) {
-    return cfg_.objective.fixed_seeds ? fixed_training_seed(job_seed_, t)
-                                      : episode_seed(job_seed_, iteration, first_particle + k, t);
+    switch (cfg_.objective.training_seeds) {
+      case TrainingSeeds::fixed: return fixed_training_seed(job_seed_, t);
+      case TrainingSeeds::common: return common_training_seed(job_seed_, iteration, t);
+      case TrainingSeeds::fresh: break;
+    }
+    return episode_seed(job_seed_, iteration, first_particle + k, t);
   });
 }
 

@@ -73,6 +73,11 @@ std::uint64_t validation_seed(std::uint64_t job_seed, std::size_t trial);
 // iteration, from a third stream: mix(mix(job, kFixedTrainingStream), t).
 inline constexpr std::uint64_t kFixedTrainingStream = 0x6669786564747261ull;  // "fixedtra"
 std::uint64_t fixed_training_seed(std::uint64_t job_seed, std::size_t trial);
+// Training trial t of iteration i with objective.training_seeds = "common": the same for every
+// candidate of that iteration (common random numbers), new every iteration, from a fourth stream:
+// mix(mix(mix(job, kCommonTrainingStream), i), t).
+inline constexpr std::uint64_t kCommonTrainingStream = 0x636f6d6d6f6e7472ull;  // "commontr"
+std::uint64_t common_training_seed(std::uint64_t job_seed, std::size_t iteration, std::size_t trial);
 
 // One trial's drawn conditions: its physics and each link's mass factor (empty: the model's masses).
 struct TrialPhysics {

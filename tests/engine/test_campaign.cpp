@@ -286,6 +286,30 @@ TEST(CampaignObjective, FixedTrainingSeedsAreTheSameForEveryCandidateAndIteratio
   EXPECT_EQ(costs(replace(kAnalytic, "trials = 2", "trials = 2\ntraining_seeds = \"fresh\""))[1], fresh[1]);
 }
 
+// objective.training_seeds = "common": the candidates of one iteration share their trials (common
+// random numbers), and the next iteration draws new ones; a stream apart from the others.
+TEST(CampaignObjective, CommonTrainingSeedsAreSharedWithinAnIterationOnly) {
+  const std::uint64_t js = job_seed(5, 0);
+  EXPECT_EQ(common_training_seed(js, 3, 1), mix_seed(mix_seed(mix_seed(js, kCommonTrainingStream), 3), 1));
+  EXPECT_NE(common_training_seed(js, 3, 0), common_training_seed(js, 3, 1));
+  EXPECT_NE(common_training_seed(js, 3, 0), common_training_seed(js, 4, 0));
+  EXPECT_NE(common_training_seed(js, 0, 0), fixed_training_seed(js, 0));
+  EXPECT_NE(common_training_seed(js, 0, 0), validation_seed(js, 0));
+  EXPECT_NE(common_training_seed(js, 0, 0), episode_seed(js, 0, 0, 0));
+  const CampaignConfig c = parse_campaign_config(replace(kAnalytic, "trials = 2", "trials = 2\ntraining_seeds = \"common\""),
+                                                 "c.toml", root_dir().string());
+  const JobEvaluator ev(c, c.jobs[0]);
+  Farm farm(2);
+  const optim::Point x{0.5, 0.5}, y{0.4, 0.6};
+  const auto a = ev.evaluate(farm, {x, y, x}, 3, 0);
+  EXPECT_EQ(a[0].cost, a[2].cost);  // the same point, the same draws within the iteration
+  EXPECT_NE(ev.evaluate(farm, {x}, 4, 0)[0].cost, a[0].cost);  // and new draws in the next one
+  EXPECT_EQ(ev.evaluate(farm, {x}, 3, 7)[0].cost, a[0].cost);  // whatever its index in the batch
+  // The difference of two points within an iteration is the noiseless one, whatever the sphere's
+  // centre c: (0.4 - c)^2 + (0.6 - c)^2 - 2 (0.5 - c)^2 = 0.02 (the noise term is common to both).
+  EXPECT_NEAR(a[1].cost - a[0].cost, 0.02, 1e-12);
+}
+
 TEST(CampaignObjective, WalkAndStandFormulas) {
   EpisodeResult r;
   r.time_s = 10.0;
