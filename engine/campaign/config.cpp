@@ -272,16 +272,16 @@ void read_walk_objective(const Reader& r, const toml::table& objective, Objectiv
   const toml::table* t = &objective;
   std::vector<std::string> allowed{"type", "trials", "training_seeds", "torso_pitch_ref", "step_time_max", "v_refs",
                                 "start_speeds", "cost", "min_steps", "torso_pitch_band", "max_stride_time_jitter_s",
-                                "max_leg_collisions", "max_hip_extensor_saturation"};
+                                "max_leg_collisions", "max_hip_extensor_saturation", "max_swing_drag"};
   for (const WalkTerm& term : walk_terms()) allowed.emplace_back(term.key);
   r.allow(*t, "objective.", allowed);
   if (t->contains("cost")) o.tiered = r.choice(*t, "objective.", "cost", {"sum", "tiered"}, "") == "tiered";
   const bool tier_keys = t->contains("min_steps") || t->contains("torso_pitch_band") ||
                          t->contains("max_stride_time_jitter_s") || t->contains("max_leg_collisions") ||
-                         t->contains("max_hip_extensor_saturation");
+                         t->contains("max_hip_extensor_saturation") || t->contains("max_swing_drag");
   if (tier_keys && !o.tiered)
     r.fail("objective.cost", "the gait constraints (min_steps, torso_pitch_band, max_stride_time_jitter_s, "
-                             "max_leg_collisions, max_hip_extensor_saturation) need cost = \"tiered\"");
+                             "max_leg_collisions, max_hip_extensor_saturation, max_swing_drag) need cost = \"tiered\"");
   if (auto v = r.integer(*t, "objective.", "min_steps", 0, 100000)) o.min_steps = static_cast<std::size_t>(*v);
   if (const toml::node* n = t->get("torso_pitch_band")) {
     const auto band = range_pair(r, *n, "objective.torso_pitch_band", -1.0, 1.0);
@@ -290,6 +290,7 @@ void read_walk_objective(const Reader& r, const toml::table& objective, Objectiv
   if (auto v = r.number(*t, "objective.", "max_stride_time_jitter_s", 0, 10)) o.max_stride_time_jitter_s = *v;
   if (auto v = r.number(*t, "objective.", "max_leg_collisions", 0, 1e6)) o.max_leg_collisions = *v;
   if (auto v = r.number(*t, "objective.", "max_hip_extensor_saturation", 0, 1)) o.max_hip_extensor_saturation = *v;
+  if (auto v = r.number(*t, "objective.", "max_swing_drag", 0, 1)) o.max_swing_drag = *v;
   for (const WalkTerm& term : walk_terms())
     if (auto v = r.number(*t, "objective.", std::string(term.key), 0, term.max_weight)) o.*term.weight = *v;
   if (auto v = r.number(*t, "objective.", "torso_pitch_ref", -0.5, 0.5)) o.torso_pitch_ref = *v;

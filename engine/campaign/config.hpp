@@ -152,6 +152,9 @@ struct ObjectiveConfig {
   // the controller's "stance_glu_saturation" (EpisodeResult::controller_summary) at most: the stance
   // hip extensor not pinned at its ceiling (1 when the controller reports none)
   double max_hip_extensor_saturation = kInfinity;
+  // the controller's "swing_drag" at most: the share of the swing in which the swing foot is loaded
+  // (a toe dragged after push-off, a mid-swing scuff); charged per 0.1 above it (1 when not reported)
+  double max_swing_drag = kInfinity;
   // analytic_sphere only (a test objective, no robot)
   double centre = 0.3;  // optimum of every normalised coordinate
   double noise = 0.0;   // amplitude of a deterministic per-trial perturbation drawn from the seed

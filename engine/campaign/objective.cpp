@@ -65,6 +65,12 @@ double tiered_walk_cost(const EpisodeResult& r, double v_ref, double duration_s,
       if (name == "stance_glu_saturation" && std::isfinite(value)) s = value;
     if (s > o.max_hip_extensor_saturation) v += (s - o.max_hip_extensor_saturation) / std::max(o.max_hip_extensor_saturation, 0.05);
   }
+  if (std::isfinite(o.max_swing_drag)) {
+    double d = 1.0;
+    for (const auto& [name, value] : r.controller_summary)
+      if (name == "swing_drag" && std::isfinite(value)) d = value;
+    if (d > o.max_swing_drag) v += (d - o.max_swing_drag) / 0.1;  // per 0.1 of the swing above it
+  }
   if (r.leg_collisions > o.max_leg_collisions) v += (r.leg_collisions - o.max_leg_collisions) / std::max(1.0, o.max_leg_collisions);
   if (v > 0) return 1000.0 + std::min(8999.0, 1000.0 * v);
   const double terms = walk_cost(r, v_ref, duration_s, o) - walk_cost(r, v_ref, duration_s);

@@ -71,7 +71,7 @@ NmsController::NmsController(const RobotModel& model, const NmsParams& p)
 
 void NmsController::reset(const SensorData& s) {
   initialized_ = true;
-  stance_ticks_ = glu_ceiling_ticks_ = 0;
+  stance_ticks_ = glu_ceiling_ticks_ = swing_ticks_ = drag_ticks_ = 0;
   t0_ = t_prev_ = s.t;
   q0_ = s.q;
   gait_ = initial_gait_state(p_.start.first_swing);
@@ -240,12 +240,17 @@ std::array<LegStim, 2> NmsController::leg_stimulations(const SensoryInputs& d, c
   const SagittalSpeedValues sv{tel_.speed[kSpThetaRef], tel_.speed[kSpGSOL], tel_.speed[kSpGVAS]};
   sagittal_stimulations(p_.sagittal, sv, d, ph, y, hip, leg);
   hooks::leg_stimulations(p_.var, d, ph, gait_.supporting, v_ref, leg);  // hook "leg stimulations"
-  if (tel_.walking)
-    for (std::size_t i = 0; i < 2; ++i)
+  if (tel_.walking) {
+    for (std::size_t i = 0; i < 2; ++i) {
       if (ph.stance[i]) {
         ++stance_ticks_;
         if (leg[i][kGLU] >= 1.0) ++glu_ceiling_ticks_;
+      } else {
+        ++swing_ticks_;
+        if (tel_.load[i] > kSwingDragLoad * weight_) ++drag_ticks_;
       }
+    }
+  }
   return leg;
 }
 

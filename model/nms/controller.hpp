@@ -133,7 +133,11 @@ class NmsController final : public Controller {
   // "stance_glu_saturation": the fraction of the walking stance ticks (both legs) in which the
   // stance leg's GLU stimulation, before the muscle clamps it to 1, was at or above 1 (the hip
   // extensor at its ceiling; absent before any stance).
+  // "swing_drag": the fraction of the walking swing ticks (both legs) in which the swing foot's
+  // sensed ground force exceeded kSwingDragLoad of the body weight: a toe dragged along the floor
+  // after push-off or a foot scuffing in mid-swing (absent before any swing).
   void summary(std::vector<std::pair<std::string, double>>& out) const override;
+  static constexpr double kSwingDragLoad = 0.03;
   const NmsParams& params() const { return p_; }
 
  private:
@@ -198,6 +202,7 @@ class NmsController final : public Controller {
   double noise_t0_ = 0;
   NmsTelemetry tel_;
   long stance_ticks_ = 0, glu_ceiling_ticks_ = 0;  // summary(): walking stance ticks, GLU drive >= 1
+  long swing_ticks_ = 0, drag_ticks_ = 0;          // summary(): walking swing ticks, swing foot loaded
 };
 
 class NmsSpec final : public ControllerSpec {

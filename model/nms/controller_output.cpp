@@ -153,6 +153,8 @@ void NmsController::summary(std::vector<std::pair<std::string, double>>& out) co
   out.clear();
   if (stance_ticks_ > 0)
     out.emplace_back("stance_glu_saturation", static_cast<double>(glu_ceiling_ticks_) / static_cast<double>(stance_ticks_));
+  if (swing_ticks_ > 0)
+    out.emplace_back("swing_drag", static_cast<double>(drag_ticks_) / static_cast<double>(swing_ticks_));
 }
 
 void NmsController::probe(std::vector<double>& v) const {

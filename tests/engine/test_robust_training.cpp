@@ -21,6 +21,7 @@
 #include "engine/controller_file.hpp"
 #include "engine/scenario_setup.hpp"
 #include "engine/physics_table.hpp"
+#include "engine/recorder.hpp"
 #include "model/ode_world.hpp"
 
 using namespace nw;
@@ -277,6 +278,15 @@ TEST(RobustTraining, TieredWalkCostKeepsItsTiersApart) {
   EXPECT_NEAR(tiered_walk_cost(good, 0.65, 30, o), 2000, 1e-6);  // not reported: charged as pinned
   o.max_hip_extensor_saturation = kInfinity;
 
+  o.max_swing_drag = 0.05;
+  EpisodeResult dragging = good;
+  dragging.controller_summary = {{"swing_drag", 0.25}};
+  EXPECT_NEAR(tiered_walk_cost(dragging, 0.65, 30, o), 3000, 1e-6);  // 0.2 above the limit: V = 2
+  dragging.controller_summary = {{"swing_drag", 0.04}};
+  EXPECT_NEAR(tiered_walk_cost(dragging, 0.65, 30, o), c_good, 1e-9);
+  EXPECT_NEAR(tiered_walk_cost(good, 0.65, 30, o), 9999, 1e-6);  // not reported: charged as 1 (V = 9.5, capped)
+  o.max_swing_drag = kInfinity;
+
   EpisodeResult fell = good;
   fell.fell = true, fell.status = EpisodeStatus::Fell, fell.time_s = 29.9;
   EpisodeResult early = fell;
@@ -365,3 +375,65 @@ TEST(RobustTraining, NmsSummaryReportsTheStanceHipExtensorsCeiling) {
   EXPECT_GT(high, 0.5);
   EXPECT_LE(high, 1.0);
 }
+
+// The nms controller's "swing_drag": the share of the walking swing ticks in which the swing foot's
+// sensed ground force exceeds 3 % of the body weight. Recomputed from a 1 kHz recording of the same
+// episode (the controller's swing flags and the feet's ground forces): the same share within the
+// recorder's one-tick offset. Session 1's assisted reference under the physics it was trained in
+// (QuickStep-10) drags its swing toe in a quarter of the swing; under the exact solver much less.
+TEST(RobustTraining, NmsSummaryReportsTheSwingFootsDrag) {
+  const fs::path d = nw::test::fresh_test_dir(fs::temp_directory_path());
+  auto run = [&](model::Solver solver, const std::string& csv) {
+    ControllerConfig c = load_controller_config(std::string(NW_SOURCE_DIR) + "/results/reference/straight_assisted.toml");
+    Scenario sc = default_scenario(0.65, 0.0, 2.0);
+    sc.options.start_state = "walking";
+    sc.options.lateral_assist = true;
+    EpisodeSetup s = episode_setup(sc);
+    s.robot.world.solver = solver;
+    EpisodeResult r;
+    {
+      Recorder rec(csv, 1.0 / s.robot.world.dt);
+      r = run_episode(model::coman(), *make_controller(c), s, 7, &rec);
+    }
+    double drag = -1;
+    for (const auto& [name, value] : r.controller_summary)
+      if (name == "swing_drag") drag = value;
+    return std::pair{r, drag};
+  };
+  const auto [quick, quick_drag] = run(model::Solver::QuickStep, (d / "quick.csv").string());
+  ASSERT_FALSE(quick.fell);
+  // the recording: columns by name, rows after the initial state
+  std::ifstream in(d / "quick.csv");
+  std::string line;
+  std::getline(in, line);
+  std::map<std::string, std::size_t> col;
+  {
+    std::stringstream ss(line);
+    std::string name;
+    for (std::size_t i = 0; std::getline(ss, name, ','); ++i) col[name] = i;
+  }
+  for (const char* n : {"c_walking", "c_swing_R", "c_swing_L", "fr_z_N", "fl_z_N"}) ASSERT_TRUE(col.count(n)) << n;
+  const double weight = model::coman().total_mass() * 9.81;
+  long swing = 0, dragged = 0;
+  std::getline(in, line);  // the initial state
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
+    if (v[col["c_walking"]] < 0.5) continue;
+    for (const auto& [sw, fz] : {std::pair{"c_swing_R", "fr_z_N"}, std::pair{"c_swing_L", "fl_z_N"}})
+      if (v[col[sw]] > 0.5) {
+        ++swing;
+        dragged += std::abs(v[col[fz]]) > 0.03 * weight;
+      }
+  }
+  ASSERT_GT(swing, 500);
+  EXPECT_NEAR(quick_drag, static_cast<double>(dragged) / static_cast<double>(swing), 0.01);
+  EXPECT_GT(quick_drag, 0.15);
+  const auto [exact, exact_drag] = run(model::Solver::Exact, (d / "exact.csv").string());
+  EXPECT_GE(exact_drag, 0.0);
+  EXPECT_LT(exact_drag, quick_drag / 2);
+  fs::remove_all(d);
+}
+
