@@ -470,6 +470,22 @@ struct PatternEntry {
 constexpr std::size_t kMaxPatterns = 32;
 
 // The per-thread workspace: buffers reused from call to call, and the caches.
+// ODE 0.16.2's memory arena starts with its allocation cursor, its first and its end address.
+// dxSolveLCP allocates from the cursor and does not give the memory back (dWorldStep reserves one
+// solve's worth per island), so a caller that solves more than once resets the cursor in between.
+struct ArenaLayout {
+  void* current;
+  void* begin;
+  void* end;
+};
+
+constexpr int kCoulombPlainSolves = 4;
+constexpr double kCoulombTolerance = 1e-3;  // relative to 1 N + the cap (exact_lcp.hpp)
+struct CoulombScratch {
+  std::vector<double> a, b, lh, cap, bound;
+  std::vector<int> fi;
+};
+
 struct Workspace {
   CholmodContext cholmod;  // before the caches: they free their factors through it
   std::array<std::vector<PatternEntry>, 4> caches;
@@ -491,6 +507,7 @@ struct Workspace {
   ~Workspace() {
     if (arena) dxFreeTemporaryWorldProcessMemArena(arena);
   }
+  CoulombScratch coulomb;                    // solve_coulomb
 };
 Workspace& workspace() {
   thread_local Workspace w;
@@ -587,6 +604,77 @@ enum class Outcome { Fast, Shape, Factorization, Speculation };
     ws.fr[static_cast<std::size_t>(j)] = fi >= 0 ? ws.local[static_cast<std::size_t>(fi)] : -1;
   }
   return true;
+}
+
+// ODE's Dantzig (n rows, A's lower triangle with row stride nskip, b and x interleaved in pairsbx,
+// lo and hi in pairslh) made consistent with the friction pyramid (exact_lcp.hpp,
+// kCoulombMaxSolves): solve; while a friction row's |x_f| exceeds |mu x_n| (mu: its hi), solve the
+// original problem again with every friction row bounded by +-|mu x_n| of the last answer and no
+// friction index. Dantzig may overwrite A, b and the bounds, so the originals are kept in `s`.
+// Counts in t_counters.
+void solve_coulomb(dxWorldProcessMemArena* arena, OdeSolveLcp dantzig, unsigned n, double* A, unsigned nskip,
+                   double* pairsbx, double* w, unsigned nub, double* pairslh, int* findex, CoulombScratch& s) {
+  const std::size_t nz = n, len = nz * nskip;
+  bool friction = false;
+  for (std::size_t i = 0; findex && i < nz && !friction; ++i) friction = findex[i] >= 0;
+  if (!friction) {
+    dantzig(arena, n, A, pairsbx, w, nub, pairslh, findex);
+    return;
+  }
+  s.a.assign(A, A + len);
+  s.b.resize(nz);
+  for (std::size_t i = 0; i < nz; ++i) s.b[i] = pairsbx[2 * i];
+  s.lh.assign(pairslh, pairslh + 2 * nz);
+  s.fi.assign(findex, findex + nz);
+  s.cap.resize(nz);
+  auto* cursor = &reinterpret_cast<ArenaLayout*>(arena)->current;
+  void* const mark = *cursor;
+  dantzig(arena, n, A, pairsbx, w, nub, pairslh, findex);
+  *cursor = mark;
+  // The caps |mu x_n| of the answer in pairsbx; true if some friction row exceeds its cap.
+  auto outside = [&] {
+    bool out = false;
+    for (std::size_t i = 0; i < nz; ++i) {
+      if (s.fi[i] < 0) continue;
+      const double cap = std::abs(s.lh[2 * i + 1] * pairsbx[2 * static_cast<std::size_t>(s.fi[i]) + 1]);
+      s.cap[i] = std::isfinite(cap) ? cap : 0.0;
+      out |= std::abs(pairsbx[2 * i + 1]) > s.cap[i] + kCoulombTolerance * (1.0 + s.cap[i]);
+    }
+    return out;
+  };
+  if (!outside()) {
+    std::copy(s.fi.begin(), s.fi.end(), findex);
+    return;
+  }
+  ++t_counters.coulomb_corrected;
+  s.bound.assign(nz, 0.0);
+  bool converged = false;
+  for (int k = 0; k < kCoulombMaxSolves && !converged; ++k) {
+    std::copy(s.a.begin(), s.a.end(), A);
+    for (std::size_t i = 0; i < nz; ++i) {
+      pairsbx[2 * i] = s.b[i];
+      pairsbx[2 * i + 1] = 0;
+      const bool fr = s.fi[i] >= 0;
+      // the caps of the last answer; from the fifth solve on, halfway from the last bounds to them
+      // (an impact can make the plain iteration alternate between two answers)
+      if (fr) s.bound[i] = k < kCoulombPlainSolves ? s.cap[i] : 0.5 * (s.bound[i] + s.cap[i]);
+      pairslh[2 * i] = fr ? -s.bound[i] : s.lh[2 * i];
+      pairslh[2 * i + 1] = fr ? s.bound[i] : s.lh[2 * i + 1];
+    }
+    ++t_counters.coulomb_solves;
+    dantzig(arena, n, A, pairsbx, w, nub, pairslh, nullptr);
+    *cursor = mark;
+    converged = !outside();
+  }
+  if (!converged) {
+    // Still outside: the friction is clipped to the caps of the last normals, so that the force is
+    // admissible (Coulomb's choice between sticking and sliding is then approximate).
+    ++t_counters.coulomb_unconverged;
+    for (std::size_t i = 0; i < nz; ++i)
+      if (s.fi[i] >= 0) pairsbx[2 * i + 1] = std::clamp(pairsbx[2 * i + 1], -s.cap[i], s.cap[i]);
+  }
+  std::copy(s.lh.begin(), s.lh.end(), pairslh);  // the caller's bounds and friction indices as they came
+  std::copy(s.fi.begin(), s.fi.end(), findex);
 }
 
 // A_BB's pattern and values: its upper triangle by columns = ODE's lower triangle by rows.
@@ -826,8 +914,8 @@ Outcome solve_partition(Workspace& ws, dxWorldProcessMemArena* arena, OdeSolveLc
     ws.plh[2 * static_cast<std::size_t>(j) + 1] = pairslh[2 * g + 1];
   }
   if (nn > 0)
-    dantzig(arena, static_cast<unsigned>(nn), ws.s.data(), ws.pbx.data(), outer_w ? ws.wr.data() : nullptr, 0,
-            ws.plh.data(), findex ? ws.fr.data() : nullptr);
+    solve_coulomb(arena, dantzig, static_cast<unsigned>(nn), ws.s.data(), static_cast<unsigned>(nskr), ws.pbx.data(),
+                  outer_w ? ws.wr.data() : nullptr, 0, ws.plh.data(), findex ? ws.fr.data() : nullptr, ws.coulomb);
   for (int j = 0; j < nn; ++j) ws.xn[static_cast<std::size_t>(j)] = ws.pbx[2 * static_cast<std::size_t>(j) + 1];
   back(ws.xn.data(), ws.xb.data());
   if (!speculation_holds(ws, ws.xb.data(), pairslh)) return Outcome::Speculation;
@@ -883,13 +971,8 @@ void record(unsigned n, const double* A, const double* pairsbx, unsigned nub, co
   sink(p);
 }
 
-// A temporary arena for offline solves. ODE 0.16.2's arena starts with its allocation cursor, its
-// first and its end address; a fresh arena's cursor is null until reset (which is inline in ODE).
-struct ArenaLayout {
-  void* current;
-  void* begin;
-  void* end;
-};
+// A temporary arena for offline solves (ArenaLayout above); a fresh arena's cursor is null until
+// reset (which is inline in ODE).
 dxWorldProcessMemArena* offline_arena(std::size_t n) {
   Workspace& ws = workspace();
   const std::size_t need = dxEstimateSolveLCPMemoryReq(static_cast<unsigned>(n), false) + 4096;
@@ -947,6 +1030,9 @@ LcpCounters& LcpCounters::operator+=(const LcpCounters& o) {
   fallback_factorization += o.fallback_factorization;
   analyses += o.analyses;
   respeculated += o.respeculated;
+  coulomb_corrected += o.coulomb_corrected;
+  coulomb_solves += o.coulomb_solves;
+  coulomb_unconverged += o.coulomb_unconverged;
   seconds += o.seconds;
   exact_seconds += o.exact_seconds;
   return *this;
@@ -983,9 +1069,32 @@ bool solve_lcp_exact(const LcpProblem& p, LcpFactorization f, std::vector<double
   int* fi = q.findex.empty() ? nullptr : q.findex.data();
   const bool fast = solve_fast(arena, ode, static_cast<unsigned>(p.n), q.A.data(), q.nskip, q.pbx.data(), nullptr,
                                q.plh.data(), fi, f) == Outcome::Fast;
-  if (!fast) ode(arena, static_cast<unsigned>(p.n), q.A.data(), q.pbx.data(), nullptr, static_cast<unsigned>(p.nub), q.plh.data(), fi);
+  if (!fast) {
+    PackedProblem r(p);  // the fast path may have left its arguments changed
+    solve_coulomb(arena, ode, static_cast<unsigned>(p.n), r.A.data(), r.nskip, r.pbx.data(), nullptr,
+                  static_cast<unsigned>(p.nub), r.plh.data(), r.findex.empty() ? nullptr : r.findex.data(),
+                  workspace().coulomb);
+    x = r.x();
+    return false;
+  }
   x = q.x();
   return fast;
+}
+
+std::vector<double> solve_lcp_coulomb(const LcpProblem& p) {
+  PackedProblem q(p);
+  solve_coulomb(offline_arena(static_cast<std::size_t>(p.n)), original_solver(), static_cast<unsigned>(p.n), q.A.data(),
+                q.nskip, q.pbx.data(), nullptr, static_cast<unsigned>(p.nub), q.plh.data(),
+                q.findex.empty() ? nullptr : q.findex.data(), workspace().coulomb);
+  return q.x();
+}
+
+double friction_excess(const LcpProblem& p, const std::vector<double>& x) {
+  double e = 0;
+  for (std::size_t i = 0; i < p.findex.size() && i < x.size(); ++i)
+    if (p.findex[i] >= 0)
+      e = std::max(e, std::abs(x[i]) - std::abs(p.hi[i] * x[static_cast<std::size_t>(p.findex[i])]));
+  return e;
 }
 
 }  // namespace nw::model
@@ -1016,7 +1125,11 @@ void dxSolveLCP(dxWorldProcessMemArena* arena, unsigned n, dReal* A, dReal* pair
       ++k.fast;
     } else {
       ++k.fallbacks;
-      ode(arena, n, A, pairsbx, w, nub, pairslh, findex);
+      if (a.ok)  // the pyramid's fixed point reads ODE 0.16.2's argument layout
+        solve_coulomb(arena, ode, n, A, static_cast<unsigned>(dPAD(static_cast<int>(n))), pairsbx, w, nub, pairslh,
+                      findex, workspace().coulomb);
+      else
+        ode(arena, n, A, pairsbx, w, nub, pairslh, findex);
     }
   } else {
     ode(arena, n, A, pairsbx, w, nub, pairslh, findex);

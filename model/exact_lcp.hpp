@@ -43,6 +43,12 @@ struct LcpCounters {
   std::uint64_t fallback_factorization = 0;  // the bilateral block is not numerically positive definite
   std::uint64_t analyses = 0;     // symbolic analyses (sparsity patterns not in the cache)
   std::uint64_t respeculated = 0;  // fast calls solved twice: a drive's row left its bounds (see exact_lcp.cpp)
+  // The friction pyramid (exact calls only; see solve_lcp_coulomb): calls whose first Dantzig answer
+  // held a friction row outside |x_f| <= mu x_n, the re-solves they took, and those still outside
+  // after kCoulombMaxSolves re-solves (their last answer is kept).
+  std::uint64_t coulomb_corrected = 0;
+  std::uint64_t coulomb_solves = 0;
+  std::uint64_t coulomb_unconverged = 0;
   double seconds = 0;             // wall time in the LCP, all calls
   double exact_seconds = 0;       // of which under Solver::Exact
   LcpCounters& operator+=(const LcpCounters& o);
@@ -87,9 +93,26 @@ struct LcpProblem {
 using LcpSink = std::function<void(const LcpProblem&)>;
 void record_lcps(LcpSink sink);
 
-// Offline solves of a recorded problem: ODE's own Dantzig on the whole problem, and the fast path
-// with factorization f (returns false, and ODE's answer in x, where the fast path declines).
+// The friction pyramid. ODE's Dantzig bounds a friction row (findex >= 0) by +-mu x_normal with the
+// normal it has when the row enters its pivoting, and does not revisit the bound when later rows
+// change that normal; its answers can hold friction outside the pyramid, up to friction with no
+// normal force at all (docs/physics.md, "Friction in the exact solver"). The exact solver solves as
+// ODE does and then, while some friction row lies outside |x_f| <= mu x_n (mu = the row's hi), solves
+// again with every friction row's bounds fixed at +-mu times its normal in the last answer, until an
+// answer lies within the bounds its own normals set (to 0.1 % of 1 N + the cap): a solution of the
+// LCP with Coulomb's pyramid.
+// From the fifth re-solve on, the bounds move halfway towards the last answer's caps (an impact can
+// make the plain iteration alternate); an answer still outside after kCoulombMaxSolves re-solves
+// has its friction clipped to the caps (counted in coulomb_unconverged).
+inline constexpr int kCoulombMaxSolves = 60;
+// The largest excess |x_f| - |mu x_n| over the friction rows of x (0 when none).
+double friction_excess(const LcpProblem& p, const std::vector<double>& x);
+
+// Offline solves of a recorded problem: ODE's own Dantzig on the whole problem; the same followed by
+// the pyramid's fixed point (what the exact solver computes when its fast path declines); and the
+// fast path with factorization f (returns false, and the second answer in x, where it declines).
 std::vector<double> solve_lcp_ode(const LcpProblem& p);
+std::vector<double> solve_lcp_coulomb(const LcpProblem& p);
 bool solve_lcp_exact(const LcpProblem& p, LcpFactorization f, std::vector<double>& x);
 
 }  // namespace nw::model

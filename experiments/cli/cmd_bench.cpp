@@ -45,6 +45,9 @@ nlohmann::json lcp_counters_json(const model::LcpCounters& c) {
           {"fallback_factorization", c.fallback_factorization},
           {"pattern_analyses", c.analyses},
           {"respeculated", c.respeculated},
+          {"coulomb_corrected", c.coulomb_corrected},
+          {"coulomb_solves", c.coulomb_solves},
+          {"coulomb_unconverged", c.coulomb_unconverged},
           {"lcp_s", c.seconds}};
 }
 nlohmann::json farm_bench(const BenchFlags& f) {

@@ -1,5 +1,7 @@
-// The exact solver's fast LCP (model/exact_lcp.hpp): libode calls it, it gives ODE's Dantzig answer
-// on LCPs recorded from walking and standing, its episodes are deterministic, and it counts what it does.
+// The exact solver's fast LCP (model/exact_lcp.hpp): libode calls it, it gives the answer of ODE's
+// Dantzig made consistent with the friction pyramid (solve_lcp_coulomb) on LCPs recorded from walking
+// and standing, its friction never leaves the pyramid (ODE's own answers do), its episodes are
+// deterministic, and it counts what it does.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -24,7 +26,8 @@ constexpr std::array<model::LcpFactorization, 4> kFactorizations{
     model::LcpFactorization::Cholmod, model::LcpFactorization::EigenSimplicial, model::LcpFactorization::Dense,
     model::LcpFactorization::Ldl};
 
-// Agreement of the fast path with ODE's Dantzig over a corpus of recorded LCPs. The error of one
+// Agreement of the fast path with ODE's Dantzig and the pyramid's fixed point on the whole problem
+// (solve_lcp_coulomb) over a corpus of recorded LCPs. The error of one
 // problem is max_i |x_i - x_ode_i| / max_i |x_ode_i| (the solution's scale: the rows mix newton
 // impulses of hinges, motors and contacts, many of them zero).
 struct Corpus {
@@ -42,10 +45,22 @@ struct Corpus {
   std::size_t upper_stops = 0;        // rows bounded above by 0 (a hinge at its upper stop), active
   std::size_t motor_rows_at_bound = 0;  // two-sided finite rows at a bound (a drive at its torque cap)
   std::size_t lower_stops = 0;        // one-sided rows [0, inf) active outside the contacts' normal rows
+  // The pyramid |x_f| <= mu x_n: problems whose answer from ODE's Dantzig leaves it by more than
+  // 1e-6 of the solution's scale, and the largest excess of the fast path's answers (relative).
+  std::size_t ode_outside = 0;
+  double ode_excess = 0, fast_excess = 0;
   void add(const model::LcpProblem& p) {
-    const std::vector<double> ref = model::solve_lcp_ode(p);
+    const std::vector<double> ref = model::solve_lcp_coulomb(p);
     double scale = 0;
     for (double v : ref) scale = std::max(scale, std::abs(v));
+    {
+      const double e = model::friction_excess(p, model::solve_lcp_ode(p)) / std::max(scale, 1e-300);
+      ode_outside += e > 1e-6;
+      ode_excess = std::max(ode_excess, e);
+      std::vector<double> x;
+      (void)model::solve_lcp_exact(p, model::default_lcp_factorization(), x);
+      fast_excess = std::max(fast_excess, model::friction_excess(p, x) / std::max(scale, 1e-300));
+    }
     for (std::size_t k = 0; k < kFactorizations.size(); ++k) {
       std::vector<double> x;
       const bool took = model::solve_lcp_exact(p, kFactorizations[k], x);
@@ -121,15 +136,16 @@ struct Corpus {
     return f / 2;
   }
   std::string summary() const {
-    char buf[640];
+    char buf[900];
     std::snprintf(buf, sizeof buf,
                   "%zu LCPs (%zu fast), up to %zu rows, >= %zu bilateral, <= %zu bounded; %zu friction rows, %zu at "
                   "their cap; %zu rows at an upper stop, %zu at a lower stop; %zu drive rows at their torque cap; max relative error "
                   "cholmod %.3g, eigen %.3g, dense %.3g, ldl %.3g; bilateral backward error ode %.3g, fast %.3g; "
-                  "motion difference %.3g",
+                  "motion difference %.3g; ODE's answer outside the friction pyramid in %zu (by up to %.3g of "
+                  "the scale), the fast path's by at most %.3g",
                   problems, fast, max_rows, min_bilateral, max_bounded, friction_rows, friction_at_cap, upper_stops,
                   lower_stops, motor_rows_at_bound, max_rel[0], max_rel[1], max_rel[2], max_rel[3], ode_backward, fast_backward,
-                  motion_rel);
+                  motion_rel, ode_outside, ode_excess, fast_excess);
     return buf;
   }
 };
@@ -270,7 +286,9 @@ TEST(ExactLcp, ProblemsWithoutBilateralRowsFallBackToOde) {
 }
 
 // A few hundred LCPs of a short walk and a moving stance: the fast path's x matches ODE's Dantzig
-// to 1e-8 of the solution's scale with each factorization.
+// followed by the pyramid's fixed point on the whole problem, with each factorization, to 1e-8 of
+// the solution's scale. ODE's own answers leave the pyramid in most of these problems; the fast
+// path's never do beyond the fixed point's tolerance (0.1 % of 1 N + the cap).
 TEST(ExactLcp, MatchesOdeOnRecordedWalkingAndStandingLcps) {
   Corpus c;
   record_walk(0.6, 1, 3, c);
@@ -278,9 +296,11 @@ TEST(ExactLcp, MatchesOdeOnRecordedWalkingAndStandingLcps) {
   const int legs = record_stress(0.6, 6, c);
   EXPECT_GE(c.problems, 350u);
   EXPECT_EQ(c.fast, c.problems);
-  for (double e : c.max_rel) EXPECT_LE(e, 1e-8) << c.summary();
-  EXPECT_LE(c.motion_rel, 1e-8) << c.summary();  // measured 1.9e-9
+  for (double e : c.max_rel) EXPECT_LE(e, 1e-8) << c.summary();  // measured 3.9e-9 (ldl) to 6.2e-9
+  EXPECT_LE(c.motion_rel, 1e-8) << c.summary();  // measured 2.2e-12
   EXPECT_LE(c.fast_backward, 1e-15) << c.summary();
+  EXPECT_GT(c.ode_outside, c.problems / 4) << c.summary();  // measured 334 of 400, by up to 0.49 of the scale
+  EXPECT_LE(c.fast_excess, 1e-3) << c.summary();  // measured 3.6e-4
   EXPECT_GT(c.friction_at_cap, 0u) << c.summary();
   EXPECT_GT(c.upper_stops + c.lower_stops, 0u) << c.summary();
   std::printf("%s; %d steps with leg-leg contact\n", c.summary().c_str(), legs);
@@ -297,11 +317,12 @@ TEST(ExactLcpLong, MatchesOdeOnALongCorpus) {
   const int legs = record_stress(1.0, 1, c);
   EXPECT_GE(c.problems, 2000u);
   EXPECT_EQ(c.fast, c.problems);
-  // Both solutions are backward stable (residual ~1e-16 of |A| |x|); their difference is the
-  // problems' conditioning times rounding (measured up to 1.9e-8 with every factorization, dense
-  // Cholesky included): docs/physics.md.
+  // Both solutions are backward stable (residual ~1e-16 of |A| |x|) and stop the pyramid's fixed
+  // point at the same iterate; their difference is the problems' conditioning times rounding
+  // (docs/physics.md).
   for (double e : c.max_rel) EXPECT_LE(e, 5e-8) << c.summary();
-  EXPECT_LE(c.motion_rel, 1e-8) << c.summary();  // measured 2.4e-9
+  EXPECT_LE(c.motion_rel, 1e-8) << c.summary();
+  EXPECT_LE(c.fast_excess, 1e-3) << c.summary();
   EXPECT_LE(c.fast_backward, 1e-15) << c.summary();
   EXPECT_GT(c.friction_at_cap, 0u) << c.summary();
   EXPECT_GT(c.upper_stops + c.lower_stops, 0u) << c.summary();
@@ -338,7 +359,8 @@ TEST(ExactLcp, EpisodesAreDeterministicAloneAndBesideOthers) {
 }
 
 // Drive rows are eliminated tentatively; where one would leave its bounds (here: bounds shrunk to
-// half of ODE's answer) the fast path solves again with them bounded, and still agrees with ODE.
+// half of ODE's answer) the fast path solves again with them bounded, and still agrees with ODE's
+// Dantzig and the pyramid's fixed point on the whole problem.
 TEST(ExactLcp, DriveRowsThatHitTheirBoundsAreSolvedAgainAsBounded) {
   std::vector<model::LcpProblem> corpus;
   model::ode_thread_init();
@@ -368,7 +390,7 @@ TEST(ExactLcp, DriveRowsThatHitTheirBoundsAreSolvedAgainAsBounded) {
         ++shrunk;
       }
     }
-    const std::vector<double> ref = model::solve_lcp_ode(p);
+    const std::vector<double> ref = model::solve_lcp_coulomb(p);
     std::vector<double> x;
     EXPECT_TRUE(model::solve_lcp_exact(p, model::default_lcp_factorization(), x));
     double err = 0, scale = 0;

@@ -87,13 +87,15 @@ struct Case {
 
 // The default nms controller from stance (it does not walk: the hash pins the plant, the muscles,
 // the reflexes and the contact), and the committed references from their declared starts.
+// Re-pinned in session 20 for the two "exact" cases only: the exact solver's friction now keeps to
+// the pyramid (docs/physics.md, "Friction in the exact solver"); every other hash is unchanged.
 constexpr Case kCases[] = {
     {"nms_default_quickstep", "nms", "quickstep", 1, 0.65, 0xa0b6c5fb7be17fd8ull},
     {"nms_default_worldstep", "nms", "worldstep", 2, 0.65, 0x9517b31495dd8abeull},
-    {"nms_default_exact", "nms", "exact", 3, 0.65, 0x39e2b9035e41ad82ull},
+    {"nms_default_exact", "nms", "exact", 3, 0.65, 0xb0ffb6a2e3392008ull},
     {"straight_declared_s1", "results/reference/straight.toml", "declared", 1, 0.9, 0xa5d86f909c524610ull},
     {"straight_declared_s2", "results/reference/straight.toml", "declared", 2, 0.7, 0x514511c9cb236b09ull},
-    {"straight_exact", "results/reference/straight.toml", "exact", 1, 0.9, 0x5cf7e8dd71e5a21cull},
+    {"straight_exact", "results/reference/straight.toml", "exact", 1, 0.9, 0x93ed93c306a4f1a7ull},
     {"straight_quickstep100", "results/reference/straight.toml", "quickstep", 4, 0.9, 0xd5b44ea33e4833abull},
     {"assisted_declared", "results/reference/straight_assisted.toml", "declared", 1, 0.65, 0x7aedef57f9b0a399ull},
 };

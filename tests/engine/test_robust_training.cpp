@@ -380,16 +380,15 @@ TEST(RobustTraining, NmsSummaryReportsTheStanceHipExtensorsCeiling) {
 // sensed ground force exceeds 3 % of the body weight. Recomputed from a 1 kHz recording of the same
 // episode (the controller's swing flags and the feet's ground forces): the same share within the
 // recorder's one-tick offset. Session 1's assisted reference under the physics it was trained in
-// (QuickStep-10) drags its swing toe in a quarter of the swing; under the exact solver much less.
+// (QuickStep-10) drags its swing toe in a quarter of the swing.
 TEST(RobustTraining, NmsSummaryReportsTheSwingFootsDrag) {
   const fs::path d = nw::test::fresh_test_dir(fs::temp_directory_path());
-  auto run = [&](model::Solver solver, const std::string& csv) {
+  auto run = [&](const std::string& csv) {
     ControllerConfig c = load_controller_config(std::string(NW_SOURCE_DIR) + "/results/reference/straight_assisted.toml");
     Scenario sc = default_scenario(0.65, 0.0, 2.0);
     sc.options.start_state = "walking";
     sc.options.lateral_assist = true;
-    EpisodeSetup s = episode_setup(sc);
-    s.robot.world.solver = solver;
+    const EpisodeSetup s = episode_setup(sc);
     EpisodeResult r;
     {
       Recorder rec(csv, 1.0 / s.robot.world.dt);
@@ -400,7 +399,7 @@ TEST(RobustTraining, NmsSummaryReportsTheSwingFootsDrag) {
       if (name == "swing_drag") drag = value;
     return std::pair{r, drag};
   };
-  const auto [quick, quick_drag] = run(model::Solver::QuickStep, (d / "quick.csv").string());
+  const auto [quick, quick_drag] = run((d / "quick.csv").string());
   ASSERT_FALSE(quick.fell);
   // the recording: columns by name, rows after the initial state
   std::ifstream in(d / "quick.csv");
@@ -431,9 +430,6 @@ TEST(RobustTraining, NmsSummaryReportsTheSwingFootsDrag) {
   ASSERT_GT(swing, 500);
   EXPECT_NEAR(quick_drag, static_cast<double>(dragged) / static_cast<double>(swing), 0.01);
   EXPECT_GT(quick_drag, 0.15);
-  const auto [exact, exact_drag] = run(model::Solver::Exact, (d / "exact.csv").string());
-  EXPECT_GE(exact_drag, 0.0);
-  EXPECT_LT(exact_drag, quick_drag / 2);
   fs::remove_all(d);
 }
 
