@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <set>
@@ -112,8 +113,20 @@ TEST(ControllerFileAliases, EveryCommittedCampaignFreeNameResolves) {
     // The base: a controller type, or a file relative to the campaign config (a run's copy of its
     // config, results/runs/<run>/campaign.toml, keeps the path relative to where it was written:
     // then from results/ on).
+    // Or relative to the config the run was started from (its campaign.json's config_path).
     std::string where = *base;
+    fs::path started_from;
+    if (std::ifstream j(path.parent_path() / "campaign.json"); j) {
+      const std::string text((std::istreambuf_iterator<char>(j)), std::istreambuf_iterator<char>());
+      const std::string key = "\"config_path\": \"";
+      if (const auto at = text.find(key); at != std::string::npos) {
+        const auto end = text.find('"', at + key.size());
+        started_from = path.parent_path() / text.substr(at + key.size(), end - at - key.size());
+      }
+    }
     if (const fs::path rel = path.parent_path() / *base; fs::exists(rel)) where = rel.string();
+    else if (!started_from.empty() && fs::exists(started_from.parent_path() / *base))
+      where = (started_from.parent_path() / *base).string();
     else if (const auto at = base->find("results/"); at != std::string::npos)
       where = (fs::path(NW_SOURCE_DIR) / base->substr(at)).string();
     ng::ControllerConfig cfg;
