@@ -481,6 +481,7 @@ struct ArenaLayout {
 
 constexpr int kCoulombPlainSolves = 4;
 constexpr double kCoulombTolerance = 1e-3;  // relative to 1 N + the cap (exact_lcp.hpp)
+constexpr double kCoulombSlipTolerance = 1e-9;  // |w| of a sticking friction row, relative to 1 + |b|
 struct CoulombScratch {
   std::vector<double> a, b, lh, cap, bound;
   std::vector<int> fi;
@@ -631,15 +632,31 @@ void solve_coulomb(dxWorldProcessMemArena* arena, OdeSolveLcp dantzig, unsigned 
   void* const mark = *cursor;
   dantzig(arena, n, A, pairsbx, w, nub, pairslh, findex);
   *cursor = mark;
-  // The caps |mu x_n| of the answer in pairsbx; true if some friction row exceeds its cap.
+  // The caps |mu x_n| of the answer in pairsbx; true unless it is a solution of the LCP with the
+  // pyramid (within the tolerance): no friction row above its cap, and every friction row that
+  // slides (w = (A x - b) != 0 on it) at its cap, not below it (the caps it was solved with may be
+  // stale in either direction).
   auto outside = [&] {
     bool out = false;
-    for (std::size_t i = 0; i < nz; ++i) {
+    for (std::size_t i = 0; i < nz && !out; ++i) {
       if (s.fi[i] < 0) continue;
       const double cap = std::abs(s.lh[2 * i + 1] * pairsbx[2 * static_cast<std::size_t>(s.fi[i]) + 1]);
       s.cap[i] = std::isfinite(cap) ? cap : 0.0;
-      out |= std::abs(pairsbx[2 * i + 1]) > s.cap[i] + kCoulombTolerance * (1.0 + s.cap[i]);
+      const double xf = std::abs(pairsbx[2 * i + 1]), tol = kCoulombTolerance * (1.0 + s.cap[i]);
+      if (xf > s.cap[i] + tol) out = true;
+      else if (xf < s.cap[i] - tol) {
+        // below its cap: it must stick (w = 0); A's row i from its lower triangle and column i
+        double wi = -s.b[i];
+        for (std::size_t j = 0; j <= i; ++j) wi += s.a[i * nskip + j] * pairsbx[2 * j + 1];
+        for (std::size_t j = i + 1; j < nz; ++j) wi += s.a[j * nskip + i] * pairsbx[2 * j + 1];
+        out = std::abs(wi) > kCoulombSlipTolerance * (1.0 + std::abs(s.b[i]));
+      }
     }
+    for (std::size_t i = 0; i < nz; ++i)  // every cap, for the next bounds
+      if (s.fi[i] >= 0) {
+        const double cap = std::abs(s.lh[2 * i + 1] * pairsbx[2 * static_cast<std::size_t>(s.fi[i]) + 1]);
+        s.cap[i] = std::isfinite(cap) ? cap : 0.0;
+      }
     return out;
   };
   if (!outside()) {
@@ -667,8 +684,8 @@ void solve_coulomb(dxWorldProcessMemArena* arena, OdeSolveLcp dantzig, unsigned 
     converged = !outside();
   }
   if (!converged) {
-    // Still outside: the friction is clipped to the caps of the last normals, so that the force is
-    // admissible (Coulomb's choice between sticking and sliding is then approximate).
+    // Still no Coulomb solution: the friction is clipped to the caps of the last normals, so that
+    // the force is admissible (Coulomb's choice between sticking and sliding is then approximate).
     ++t_counters.coulomb_unconverged;
     for (std::size_t i = 0; i < nz; ++i)
       if (s.fi[i] >= 0) pairsbx[2 * i + 1] = std::clamp(pairsbx[2 * i + 1], -s.cap[i], s.cap[i]);

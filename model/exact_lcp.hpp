@@ -96,16 +96,17 @@ void record_lcps(LcpSink sink);
 // The friction pyramid. ODE's Dantzig bounds a friction row (findex >= 0) by +-mu x_normal with the
 // normal it has when the row enters its pivoting, and does not revisit the bound when later rows
 // change that normal; its answers can hold friction outside the pyramid, up to friction with no
-// normal force at all (docs/physics.md, "Friction in the exact solver"). The exact solver solves as
-// ODE does and then, while some friction row lies outside |x_f| <= mu x_n (mu = the row's hi), solves
-// again with every friction row's bounds fixed at +-mu times its normal in the last answer, until an
-// answer lies within the bounds its own normals set (to 0.1 % of 1 N + the cap): a solution of the
-// LCP with Coulomb's pyramid.
+// normal force at all, or a sliding contact with less friction than mu x_n (docs/physics.md,
+// "Friction in the exact solver"). The exact solver solves as ODE does and then, while the answer
+// is not a solution with Coulomb's pyramid (a friction row above |mu x_n|, mu = the row's hi, or one
+// below it that slides), solves again with every friction row's bounds fixed at +-mu times its
+// normal in the last answer, until an answer is one (to 0.1 % of 1 N + the cap).
 // From the fifth re-solve on, the bounds move halfway towards the last answer's caps (an impact can
 // make the plain iteration alternate); an answer still outside after kCoulombMaxSolves re-solves
 // has its friction clipped to the caps (counted in coulomb_unconverged).
 inline constexpr int kCoulombMaxSolves = 60;
-// The largest excess |x_f| - |mu x_n| over the friction rows of x (0 when none).
+// The largest excess |x_f| - |mu x_n| over the friction rows of x (0 when none; negative when all
+// are inside).
 double friction_excess(const LcpProblem& p, const std::vector<double>& x);
 
 // Offline solves of a recorded problem: ODE's own Dantzig on the whole problem; the same followed by

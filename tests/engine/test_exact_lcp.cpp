@@ -285,6 +285,38 @@ TEST(ExactLcp, ProblemsWithoutBilateralRowsFallBackToOde) {
   }
 }
 
+// The known answer. One contact on a lever (its friction impulse lowers its own normal velocity:
+// A's coupling a), pushed hard sideways, plus one bilateral row: A = [2 0 0; 0 1 a; 0 a 1],
+// b = (1, 1, 10), row 1 a normal [0, inf), row 2 its friction (findex 1, mu = hi = 0.5), a = 0.8.
+// ODE's Dantzig fixes the friction's bound from the normal without friction (x_n = 1, so 0.5) and
+// then lets the normal drop to 1 - a 0.5 = 0.6: friction 0.5 on a cap of 0.3. Coulomb's pyramid
+// with the contact sliding: x_f = mu x_n and x_n = 1 - a x_f, so x_n = 1 / (1 + a mu) = 1 / 1.4.
+TEST(ExactLcp, FrictionStaysInsideThePyramidOnALever) {
+  model::LcpProblem p;
+  p.n = 3;
+  const double a = 0.8, mu = 0.5;
+  p.A = {2, 0, 0, 0, 1, a, 0, a, 1};
+  p.b = {1, 1, 10};
+  p.lo = {-INFINITY, 0, -mu};
+  p.hi = {INFINITY, INFINITY, mu};
+  p.findex = {-1, -1, 1};
+  const std::vector<double> ode = model::solve_lcp_ode(p);
+  EXPECT_NEAR(ode[1], 0.6, 1e-12);
+  EXPECT_NEAR(ode[2], 0.5, 1e-12);
+  EXPECT_NEAR(model::friction_excess(p, ode), 0.5 - 0.3, 1e-12);
+  const double xn = 1 / (1 + a * mu);
+  for (const std::vector<double>& x : {model::solve_lcp_coulomb(p), [&] {
+         std::vector<double> v;
+         EXPECT_TRUE(model::solve_lcp_exact(p, model::default_lcp_factorization(), v));  // the fast path
+         return v;
+       }()}) {
+    EXPECT_NEAR(x[0], 0.5, 1e-12);
+    EXPECT_NEAR(x[1], xn, 1e-3 * (1 + mu * xn));  // within the fixed point's tolerance
+    EXPECT_NEAR(x[2], mu * xn, 1e-3 * (1 + mu * xn));
+    EXPECT_LE(model::friction_excess(p, x), 1e-3 * (1 + mu * xn));
+  }
+}
+
 // A few hundred LCPs of a short walk and a moving stance: the fast path's x matches ODE's Dantzig
 // followed by the pyramid's fixed point on the whole problem, with each factorization, to 1e-8 of
 // the solution's scale. ODE's own answers leave the pyramid in most of these problems; the fast

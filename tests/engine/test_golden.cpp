@@ -92,10 +92,10 @@ struct Case {
 constexpr Case kCases[] = {
     {"nms_default_quickstep", "nms", "quickstep", 1, 0.65, 0xa0b6c5fb7be17fd8ull},
     {"nms_default_worldstep", "nms", "worldstep", 2, 0.65, 0x9517b31495dd8abeull},
-    {"nms_default_exact", "nms", "exact", 3, 0.65, 0xb0ffb6a2e3392008ull},
+    {"nms_default_exact", "nms", "exact", 3, 0.65, 0x6bd7849acce7a305ull},
     {"straight_declared_s1", "results/reference/straight.toml", "declared", 1, 0.9, 0xa5d86f909c524610ull},
     {"straight_declared_s2", "results/reference/straight.toml", "declared", 2, 0.7, 0x514511c9cb236b09ull},
-    {"straight_exact", "results/reference/straight.toml", "exact", 1, 0.9, 0x93ed93c306a4f1a7ull},
+    {"straight_exact", "results/reference/straight.toml", "exact", 1, 0.9, 0x6441fe302a4f1da6ull},
     {"straight_quickstep100", "results/reference/straight.toml", "quickstep", 4, 0.9, 0xd5b44ea33e4833abull},
     {"assisted_declared", "results/reference/straight_assisted.toml", "declared", 1, 0.65, 0x7aedef57f9b0a399ull},
 };
