@@ -186,6 +186,16 @@ void run_probe(ProbeFlags& f) {
     for (const char* key : {"mean_speed_mps", "mean_speed_error_mps", "mean_step_time_s", "mean_torso_pitch_rad",
                             "mean_stride_time_jitter_s", "mean_stride_speed_jitter_mps"})
       s[key] = num_or_null(field_mean(walks, key));
+    // the controller's episode summary (nms: the swing foot's drag, the stance GLU at its ceiling),
+    // averaged over the walks that report it
+    for (const char* key : {"swing_drag", "stance_glu_saturation"}) {
+      std::vector<double> v;
+      for (const auto& w : walks)
+        if (w.contains("controller_summary") && w["controller_summary"].contains(key) &&
+            w["controller_summary"][key].is_number())
+          v.push_back(w["controller_summary"][key].get<double>());
+      s[std::string("mean_") + key] = v.empty() ? nlohmann::json(nullptr) : num_or_null(mean_of(v));
+    }
     s["late_stride_time_change_max"] = num_or_null(field_max(walks, "late_stride_time_change_max"));
     s["late_stride_length_change_max"] = num_or_null(field_max(walks, "late_stride_length_change_max"));
     double roll = std::numeric_limits<double>::quiet_NaN(), yaw = roll;
@@ -219,6 +229,9 @@ void run_probe(ProbeFlags& f) {
                           fixed(s["late_stride_time_change_max"].is_null() ? NAN : 100 * s["late_stride_time_change_max"].get<double>(), 2),
                           fixed(s["late_stride_length_change_max"].is_null() ? NAN : 100 * s["late_stride_length_change_max"].get<double>(), 2),
                           contacts, scuffs);
+      if (!s["mean_swing_drag"].is_null())
+        line += fmt::format("  drag {:.2f}  GLU ceiling {:.2f}", s["mean_swing_drag"].get<double>(),
+                            s["mean_stance_glu_saturation"].is_null() ? NAN : s["mean_stance_glu_saturation"].get<double>());
       if (ep.setup.lateral_assist.enabled) line += fmt::format("  assist roll {:.2f} N m yaw {:.2f} N m", roll, yaw);
       std::cout << line << "\n";
     }

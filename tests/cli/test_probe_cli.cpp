@@ -84,6 +84,10 @@ TEST(ProbeCli, EachWalkIsTheWalkCommandsWalkAndThreadsChangeNothing) {
     double mean = 0;
     for (const auto& w : c["walks"]) mean += w["time_s"].get<double>() / 3.0;
     EXPECT_NEAR(c["summary"]["mean_time_s"].get<double>(), mean, 1e-12);
+    // and so is the controller's summary (the nms controller reports the swing foot's drag)
+    double drag = 0;
+    for (const auto& w : c["walks"]) drag += w["controller_summary"]["swing_drag"].get<double>() / 3.0;
+    EXPECT_NEAR(c["summary"]["mean_swing_drag"].get<double>(), drag, 1e-12);
   }
   // another seed list gives other walks
   auto other = one;
