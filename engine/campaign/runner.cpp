@@ -679,7 +679,8 @@ void check_new_campaign_dir(const std::string& dir) {
     throw CampaignError(dir + ": exists and is not an empty directory; refusing to write a campaign into it");
 }
 
-void export_locked(const std::string& dir, const ResumeOptions& ro, std::ostream& msg, const ExportOptions& eo);
+void export_locked(const std::string& dir, const ResumeOptions& ro, std::ostream& msg, const ExportOptions& eo,
+                   const std::string& out);
 
 }  // namespace
 
@@ -705,7 +706,7 @@ RunSummary run_campaign(const std::string& config_path, const std::string& dir, 
   for (std::size_t i = 0; i < jobs.size(); ++i) jobs[i].state.job = i;
   Run run(cfg, dir, meta, options, msg);
   RunSummary s = run.go(std::move(jobs));
-  if (!s.stopped) export_locked(dir, {}, msg, {});
+  if (!s.stopped) export_locked(dir, {}, msg, {}, dir);
   return s;
 }
 
@@ -721,7 +722,7 @@ RunSummary resume_campaign(const std::string& dir, const RunOptions& options, co
   lock.set_iterations_at_start(iterations_of(jobs));
   Run run(cfg, dir, meta, options, msg);
   RunSummary s = run.go(std::move(jobs));
-  if (!s.stopped) export_locked(dir, ro, msg, {});
+  if (!s.stopped) export_locked(dir, ro, msg, {}, dir);
   return s;
 }
 
@@ -816,7 +817,8 @@ void replace_table(const fs::path& path, const std::string& text) {
   write_text_atomic(path.string(), text);
 }
 
-void export_locked(const std::string& dir, const ResumeOptions& ro, std::ostream& msg, const ExportOptions& eo) {
+void export_locked(const std::string& dir, const ResumeOptions& ro, std::ostream& msg, const ExportOptions& eo,
+                   const std::string& out) {
   const CampaignSnapshot snap = load_campaign(dir, ro, &msg);
   const CampaignConfig& cfg = snap.cfg;
   const std::vector<JobState>& states = snap.states;
@@ -860,12 +862,12 @@ void export_locked(const std::string& dir, const ResumeOptions& ro, std::ostream
       ControllerConfig c = ev.controller_for(st.best_x);
       c.description = fmt::format("campaign {} job {}: best cost {} after {} evaluations", cfg.name, st.job,
                                   num(st.best_cost), st.evaluations);
-      best.emplace_back((fs::path(dir) / "best" / fmt::format("job_{}.toml", st.job)).string(), std::move(c));
+      best.emplace_back((fs::path(out) / "best" / fmt::format("job_{}.toml", st.job)).string(), std::move(c));
     }
   }
   // Never replace a table with an older state without being told to: a job behind the final.csv
   // in place means its checkpoint was lost or damaged (the good table is all that is left of it).
-  const fs::path final_path = fs::path(dir) / "final.csv";
+  const fs::path final_path = fs::path(out) / "final.csv";
   const auto old = table_progress(final_path);
   std::vector<std::string> behind;
   for (const JobState& st : states) {
@@ -893,11 +895,11 @@ void export_locked(const std::string& dir, const ResumeOptions& ro, std::ostream
                        "are kept as final.csv.prev and history.csv.prev\n",
                        final_path.string(), list);
   }
-  fs::create_directories(fs::path(dir) / "best");
+  fs::create_directories(fs::path(out) / "best");
   for (const auto& [path, c] : best) save_controller_config(path, c);
   replace_table(final_path, fin);
-  replace_table(fs::path(dir) / "history.csv", hist);
-  write_text_atomic((fs::path(dir) / "timing.csv").string(), timing);
+  replace_table(fs::path(out) / "history.csv", hist);
+  write_text_atomic((fs::path(out) / "timing.csv").string(), timing);
 }
 
 }  // namespace
@@ -905,8 +907,20 @@ void export_locked(const std::string& dir, const ResumeOptions& ro, std::ostream
 void export_campaign(const std::string& dir, const ResumeOptions& ro, std::ostream* messages, const ExportOptions& eo) {
   std::ostream& msg = messages ? *messages : std::cerr;
   (void)Meta::load(dir);  // a clear error on a folder that is no campaign, before any write
+  std::error_code ec;
+  if (!eo.out.empty() && !fs::equivalent(eo.out, dir, ec)) {
+    // A snapshot elsewhere: the campaign folder is only read (its checkpoints are replaced
+    // atomically, so each one read is whole), and the output is no campaign's folder.
+    if (fs::exists(fs::path(eo.out) / "campaign.json"))
+      throw CampaignError(eo.out + ": is a campaign folder; export --out writes a snapshot of " + dir +
+                          " into a folder of its own (an empty or new one, or an earlier snapshot)");
+    fs::create_directories(eo.out, ec);
+    if (ec) throw CampaignError(eo.out + ": cannot create: " + ec.message());
+    export_locked(dir, ro, msg, eo, eo.out);
+    return;
+  }
   const CampaignLock lock(dir, "export", 0, &msg);
-  export_locked(dir, ro, msg, eo);
+  export_locked(dir, ro, msg, eo, dir);
 }
 
 namespace {

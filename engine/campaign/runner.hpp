@@ -107,10 +107,14 @@ struct ExportOptions {
   // Write tables even where a job is behind the final.csv they replace (fewer iterations or
   // evaluations: a lost or corrupted checkpoint). Refused otherwise (CampaignError naming the job).
   bool replace_older = false;
+  // Where the tables go: "" = the campaign folder. Another folder (created if missing; refused if it
+  // is a campaign folder) gets a snapshot of the checkpoints as they are: the campaign folder is
+  // only read, so this works while a run or resume holds it.
+  std::string out;
 };
 // Writes final.csv, history.csv, timing.csv and best/job_<id>.toml from the checkpoints. A
 // final.csv or history.csv whose content changes is kept first as final.csv.prev / history.csv.prev.
-// Takes the folder's lock (refused while a run or resume holds it).
+// Into the campaign folder it takes the folder's lock (refused while a run or resume holds it).
 void export_campaign(const std::string& dir, const ResumeOptions& resume = {}, std::ostream* messages = nullptr,
                      const ExportOptions& options = {});
 

@@ -39,6 +39,7 @@ struct CampaignFlags {
   bool mpi = false;
   double progress_interval_s = 60;
   std::string config_override;
+  std::string out;  // export --out
   camp::ValidateOptions validate;
 };
 
@@ -378,15 +379,21 @@ void add_campaign_command(CLI::App& app) {
                 "export even if the config changed since the campaign started, or if the checkpoints are behind "
                 "the tables in place (those are then kept as final.csv.prev, history.csv.prev)");
   exp->add_option("--config", f->config_override, "the campaign's config, if it moved");
+  exp->add_option("--out", f->out,
+                  "write the tables into this folder instead (created if missing): a snapshot of the checkpoints "
+                  "as they are, also while a run or resume holds the campaign folder, which is only read");
   exp->callback([f] {
     try {
-      camp::export_campaign(f->dir, {f->force, f->config_override}, nullptr, {f->force});
+      camp::ExportOptions eo;
+      eo.replace_older = f->force;
+      eo.out = f->out;
+      camp::export_campaign(f->dir, {f->force, f->config_override}, nullptr, eo);
     } catch (const camp::CampaignError& e) {
       fail(e.what(), 2);
     } catch (const std::exception& e) {
       fail(e.what(), 1);
     }
-    std::cerr << "campaign: wrote " << f->dir << "/final.csv, history.csv, timing.csv, best/\n";
+    std::cerr << "campaign: wrote " << (f->out.empty() ? f->dir : f->out) << "/final.csv, history.csv, timing.csv, best/\n";
   });
 }
 

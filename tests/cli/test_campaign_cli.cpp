@@ -133,6 +133,11 @@ TEST(CampaignCli, RefusalsExitCodesStatusAndExport) {
   fs::remove(d / "c" / "final.csv");
   ASSERT_EQ(run({"campaign", "export", dir}, out), 0);
   EXPECT_EQ(read_file(d / "c" / "final.csv"), fin);
+  // export --out: the same tables in another folder; never into a campaign folder (exit 2)
+  ASSERT_EQ(run({"campaign", "export", dir, "--out", (d / "snap").string()}, out), 0) << read_file(out);
+  EXPECT_EQ(read_file(d / "snap" / "final.csv"), fin);
+  ASSERT_EQ(run({"campaign", "export", (d / "snap").string()}, out), 2);  // a snapshot is no campaign
+  EXPECT_EQ(run({"campaign", "export", (d / "snap").string(), "--out", dir}, out), 2);
   // a changed config: resume refused without --force
   write_config(d, std::string(kConfig) + "\n# edited\n");
   EXPECT_EQ(run({"campaign", "resume", dir}, out), 2);

@@ -1362,6 +1362,43 @@ TEST(CampaignRun, PlainProgressLinesComeAtTheIntervalWithRateAndEta) {
 }
 
 // Export never silently replaces good tables with an older state.
+// export --out: a snapshot of a campaign that a run or resume holds, into another folder, without
+// touching the campaign's; the same tables as an export in place once the folder is free; never into
+// another campaign's folder.
+TEST(CampaignExport, ASnapshotElsewhereWorksWhileTheFolderIsHeldAndWritesNothingInIt) {
+  const fs::path d = test_dir();
+  const std::string cfg = write_file(d / "c.toml", kAnalytic);
+  std::ostringstream msg;
+  RunOptions o = quiet(msg);
+  o.stop_after_checkpoint = [](std::size_t c) { return c >= 5; };
+  run_campaign(cfg, (d / "x").string(), o);
+  run_campaign(cfg, (d / "other").string(), o);
+  const auto listing = [](const fs::path& dir) {
+    std::string all;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+      if (e.is_regular_file()) all += e.path().string() + "\n" + read_file(e.path()) + "\n";
+    return all;
+  };
+  ExportOptions snapshot;
+  snapshot.out = (d / "snap").string();
+  {
+    const CampaignLock held((d / "x").string(), "resume", 0, nullptr);
+    const std::string before = listing(d / "x");
+    export_campaign((d / "x").string(), {}, &msg, snapshot);
+    EXPECT_EQ(listing(d / "x"), before);  // the campaign folder only read
+    ExportOptions into_campaign;
+    into_campaign.out = (d / "other").string();
+    const std::string other = listing(d / "other");
+    EXPECT_THROW(export_campaign((d / "x").string(), {}, &msg, into_campaign), CampaignError);
+    EXPECT_EQ(listing(d / "other"), other);
+  }
+  export_campaign((d / "x").string(), {}, &msg);  // in place, now that the folder is free
+  for (const char* f : {"final.csv", "history.csv", "best/job_0.toml"})
+    EXPECT_EQ(read_file(d / "snap" / f), read_file(d / "x" / f)) << f;
+  EXPECT_FALSE(fs::exists(d / "snap" / "campaign.json"));
+  fs::remove_all(d);
+}
+
 TEST(CampaignExport, RefusesTablesOlderThanThoseInPlaceUnlessForcedAndKeepsThePrevious) {
   const fs::path d = test_dir();
   const std::string cfg = write_file(d / "c.toml", kAnalytic);
@@ -1384,7 +1421,7 @@ TEST(CampaignExport, RefusesTablesOlderThanThoseInPlaceUnlessForcedAndKeepsThePr
   EXPECT_EQ(read_file(x / "history.csv"), hist);
   EXPECT_FALSE(fs::exists(x / "final.csv.prev"));
   // forced: written, the previous tables kept
-  export_campaign(x.string(), {}, &msg, {true});
+  export_campaign(x.string(), {}, &msg, {true, ""});
   EXPECT_EQ(read_file(x / "final.csv.prev"), fin);
   EXPECT_EQ(read_file(x / "history.csv.prev"), hist);
   EXPECT_NE(read_file(x / "final.csv").find(",pending,inf"), std::string::npos);
