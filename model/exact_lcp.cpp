@@ -469,7 +469,6 @@ struct PatternEntry {
 };
 constexpr std::size_t kMaxPatterns = 32;
 
-// The per-thread workspace: buffers reused from call to call, and the caches.
 // ODE 0.16.2's memory arena starts with its allocation cursor, its first and its end address.
 // dxSolveLCP allocates from the cursor and does not give the memory back (dWorldStep reserves one
 // solve's worth per island), so a caller that solves more than once resets the cursor in between.
@@ -487,6 +486,7 @@ struct CoulombScratch {
   std::vector<int> fi;
 };
 
+// The per-thread workspace: buffers reused from call to call, and the caches.
 struct Workspace {
   CholmodContext cholmod;  // before the caches: they free their factors through it
   std::array<std::vector<PatternEntry>, 4> caches;
@@ -609,10 +609,11 @@ enum class Outcome { Fast, Shape, Factorization, Speculation };
 
 // ODE's Dantzig (n rows, A's lower triangle with row stride nskip, b and x interleaved in pairsbx,
 // lo and hi in pairslh) made consistent with the friction pyramid (exact_lcp.hpp,
-// kCoulombMaxSolves): solve; while a friction row's |x_f| exceeds |mu x_n| (mu: its hi), solve the
-// original problem again with every friction row bounded by +-|mu x_n| of the last answer and no
-// friction index. Dantzig may overwrite A, b and the bounds, so the originals are kept in `s`.
-// Counts in t_counters.
+// kCoulombMaxSolves): solve; while the answer is no solution with the pyramid (a friction row above
+// |mu x_n|, mu its hi, or one below it that slides), solve the original problem again with every
+// friction row bounded by +-|mu x_n| of the last answer and no friction index. Dantzig may
+// overwrite A, b, the bounds and the friction indices, so the originals are kept in `s`. Counts in
+// t_counters.
 void solve_coulomb(dxWorldProcessMemArena* arena, OdeSolveLcp dantzig, unsigned n, double* A, unsigned nskip,
                    double* pairsbx, double* w, unsigned nub, double* pairslh, int* findex, CoulombScratch& s) {
   const std::size_t nz = n, len = nz * nskip;
