@@ -639,13 +639,15 @@ void solve_coulomb(dxWorldProcessMemArena* arena, OdeSolveLcp dantzig, unsigned 
   // stale in either direction).
   auto outside = [&] {
     bool out = false;
-    for (std::size_t i = 0; i < nz && !out; ++i) {
+    for (std::size_t i = 0; i < nz; ++i) {
       if (s.fi[i] < 0) continue;
       const double cap = std::abs(s.lh[2 * i + 1] * pairsbx[2 * static_cast<std::size_t>(s.fi[i]) + 1]);
-      s.cap[i] = std::isfinite(cap) ? cap : 0.0;
+      s.cap[i] = std::isfinite(cap) ? cap : 0.0;  // every cap: the next bounds
+      if (out) continue;
       const double xf = std::abs(pairsbx[2 * i + 1]), tol = kCoulombTolerance * (1.0 + s.cap[i]);
-      if (xf > s.cap[i] + tol) out = true;
-      else if (xf < s.cap[i] - tol) {
+      if (xf > s.cap[i] + tol) {
+        out = true;
+      } else if (xf < s.cap[i] - tol) {
         // below its cap: it must stick (w = 0); A's row i from its lower triangle and column i
         double wi = -s.b[i];
         for (std::size_t j = 0; j <= i; ++j) wi += s.a[i * nskip + j] * pairsbx[2 * j + 1];
@@ -653,11 +655,6 @@ void solve_coulomb(dxWorldProcessMemArena* arena, OdeSolveLcp dantzig, unsigned 
         out = std::abs(wi) > kCoulombSlipTolerance * (1.0 + std::abs(s.b[i]));
       }
     }
-    for (std::size_t i = 0; i < nz; ++i)  // every cap, for the next bounds
-      if (s.fi[i] >= 0) {
-        const double cap = std::abs(s.lh[2 * i + 1] * pairsbx[2 * static_cast<std::size_t>(s.fi[i]) + 1]);
-        s.cap[i] = std::isfinite(cap) ? cap : 0.0;
-      }
     return out;
   };
   if (!outside()) {

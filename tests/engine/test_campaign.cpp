@@ -1361,7 +1361,6 @@ TEST(CampaignRun, PlainProgressLinesComeAtTheIntervalWithRateAndEta) {
   EXPECT_NE(m.find("ETA "), std::string::npos) << m;
 }
 
-// Export never silently replaces good tables with an older state.
 // export --out: a snapshot of a campaign that a run or resume holds, into another folder, without
 // touching the campaign's; the same tables as an export in place once the folder is free; never into
 // another campaign's folder.
@@ -1399,6 +1398,7 @@ TEST(CampaignExport, ASnapshotElsewhereWorksWhileTheFolderIsHeldAndWritesNothing
   fs::remove_all(d);
 }
 
+// Export never silently replaces good tables with an older state.
 TEST(CampaignExport, RefusesTablesOlderThanThoseInPlaceUnlessForcedAndKeepsThePrevious) {
   const fs::path d = test_dir();
   const std::string cfg = write_file(d / "c.toml", kAnalytic);
