@@ -132,6 +132,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     double sum_f = 0, sum_roll = 0, sum_yaw = 0;  // assist wrench magnitudes
     metrics::LateralOrbitMeter::Options orbit_opt;
     orbit_opt.gravity = std::abs(setup.robot.world.gravity);
+    orbit_opt.late_after_strides = setup.late_after_strides;
     metrics::LateralOrbitMeter orbit(orbit_opt);
     metrics::ScuffMeter scuff;
     metrics::SpeedTrackingMeter speed;

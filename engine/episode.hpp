@@ -68,6 +68,8 @@ struct EpisodeSetup {
   model::LateralAssistParams lateral_assist;
   bool stop_at_fall = true;
   PushSettings pushes;  // drawn per episode from the seed (Section 5.3); applied to the torso
+  // EpisodeResult::late_stride_*: each foot's strides after its first this many are the late ones
+  std::size_t late_after_strides = 20;
   double control_period_s = 0.001;  // the controller runs every control period (>= dt)
   // The simulated robot when it differs from the controller's model (robust training: perturbed link
   // masses); null = the model given to run_episode. Must outlive the episode.
@@ -107,8 +109,8 @@ struct EpisodeResult {
   // previous|; 0 on a limit cycle, NaN without a compared stride.
   std::size_t strides_compared = 0;
   double mean_stride_time_jitter_s = 0, mean_stride_speed_jitter_mps = 0;
-  // Convergence to a limit cycle (LateralOrbitMeter): over each foot's strides after its 20th, the
-  // largest relative change of stride time and stride length from the same foot's previous stride
+  // Convergence to a limit cycle (LateralOrbitMeter): over each foot's strides after its first
+  // EpisodeSetup::late_after_strides (20 unless set), the largest relative change of stride time and stride length from the same foot's previous stride
   // (NaN without such a stride). Issue 30's limit-cycle test: both below 1 % without noise.
   std::size_t late_strides = 0;
   double late_stride_time_change_max = 0, late_stride_length_change_max = 0;

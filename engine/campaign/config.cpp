@@ -272,16 +272,19 @@ void read_walk_objective(const Reader& r, const toml::table& objective, Objectiv
   const toml::table* t = &objective;
   std::vector<std::string> allowed{"type", "trials", "training_seeds", "torso_pitch_ref", "step_time_max", "v_refs",
                                 "start_speeds", "cost", "min_steps", "torso_pitch_band", "max_stride_time_jitter_s",
-                                "max_leg_collisions", "max_hip_extensor_saturation", "max_swing_drag"};
+                                "max_leg_collisions", "max_hip_extensor_saturation", "max_swing_drag",
+                                "max_quiet_stride_change", "quiet_after_strides"};
   for (const WalkTerm& term : walk_terms()) allowed.emplace_back(term.key);
   r.allow(*t, "objective.", allowed);
   if (t->contains("cost")) o.tiered = r.choice(*t, "objective.", "cost", {"sum", "tiered"}, "") == "tiered";
   const bool tier_keys = t->contains("min_steps") || t->contains("torso_pitch_band") ||
                          t->contains("max_stride_time_jitter_s") || t->contains("max_leg_collisions") ||
-                         t->contains("max_hip_extensor_saturation") || t->contains("max_swing_drag");
+                         t->contains("max_hip_extensor_saturation") || t->contains("max_swing_drag") ||
+                         t->contains("max_quiet_stride_change") || t->contains("quiet_after_strides");
   if (tier_keys && !o.tiered)
     r.fail("objective.cost", "the gait constraints (min_steps, torso_pitch_band, max_stride_time_jitter_s, "
-                             "max_leg_collisions, max_hip_extensor_saturation, max_swing_drag) need cost = \"tiered\"");
+                             "max_leg_collisions, max_hip_extensor_saturation, max_swing_drag, "
+                             "max_quiet_stride_change, quiet_after_strides) need cost = \"tiered\"");
   if (auto v = r.integer(*t, "objective.", "min_steps", 0, 100000)) o.min_steps = static_cast<std::size_t>(*v);
   if (const toml::node* n = t->get("torso_pitch_band")) {
     const auto band = range_pair(r, *n, "objective.torso_pitch_band", -1.0, 1.0);
@@ -291,6 +294,9 @@ void read_walk_objective(const Reader& r, const toml::table& objective, Objectiv
   if (auto v = r.number(*t, "objective.", "max_leg_collisions", 0, 1e6)) o.max_leg_collisions = *v;
   if (auto v = r.number(*t, "objective.", "max_hip_extensor_saturation", 0, 1)) o.max_hip_extensor_saturation = *v;
   if (auto v = r.number(*t, "objective.", "max_swing_drag", 0, 1)) o.max_swing_drag = *v;
+  if (auto v = r.number(*t, "objective.", "max_quiet_stride_change", 0, 1)) o.max_quiet_stride_change = *v;
+  if (auto v = r.integer(*t, "objective.", "quiet_after_strides", 1, 1000))
+    o.quiet_after_strides = static_cast<std::size_t>(*v);
   for (const WalkTerm& term : walk_terms())
     if (auto v = r.number(*t, "objective.", std::string(term.key), 0, term.max_weight)) o.*term.weight = *v;
   if (auto v = r.number(*t, "objective.", "torso_pitch_ref", -0.5, 0.5)) o.torso_pitch_ref = *v;
@@ -408,7 +414,7 @@ void read_robustness(const Reader& r, const toml::table& root, CampaignConfig& c
     RobustnessConfig& rb = c.robustness;
     rb.enabled = true;
     r.allow(*t, "robustness.", {"foot_friction", "contact_stiffness_scale", "contact_damping_scale", "link_mass_scale",
-                                "alternate_trials", "physics"});
+                                "alternate_trials", "quiet_trials", "physics"});
     if (const toml::node* n = t->get("foot_friction")) {
       std::tie(rb.foot_friction_lo, rb.foot_friction_hi) =
           range_pair(r, *n, "robustness.foot_friction", kMinFootFriction, kMaxFootFriction);
@@ -436,7 +442,14 @@ void read_robustness(const Reader& r, const toml::table& root, CampaignConfig& c
       r.fail("robustness.alternate_trials", "needs a [robustness.physics] table (the alternate physics)");
     if (t->contains("physics") && rb.alternate_trials == 0)
       r.fail("robustness.physics", "no trial runs under it: set robustness.alternate_trials >= 1");
+    if (auto v = r.integer(*t, "robustness.", "quiet_trials", 0, 1000)) rb.quiet_trials = static_cast<std::size_t>(*v);
+    if (rb.alternate_trials + rb.quiet_trials > c.objective.trials)
+      r.fail("robustness.quiet_trials",
+             fmt::format("{} quiet and {} alternate trials are more than the objective's {} trials", rb.quiet_trials,
+                         rb.alternate_trials, c.objective.trials));
   }
+  if (std::isfinite(c.objective.max_quiet_stride_change) && c.robustness.quiet_trials == 0)
+    r.fail("objective.max_quiet_stride_change", "no trial is quiet: set robustness.quiet_trials >= 1");
 }
 
 // [optimizer]: PSO, CMA-ES or NLopt and their options.

@@ -17,7 +17,7 @@
 //                failure_cost)
 //   [objective]  type = "walk" | "stand" | "turning" | "analytic_sphere", trials, and the type's options
 //   [robustness] foot_friction, contact_stiffness_scale, contact_damping_scale ([lo, hi]),
-//                link_mass_scale, alternate_trials, and [robustness.physics] (walk and stand only)
+//                link_mass_scale, alternate_trials, quiet_trials, and [robustness.physics] (walk and stand only)
 #pragma once
 
 #include <cstddef>
@@ -155,6 +155,11 @@ struct ObjectiveConfig {
   // the controller's "swing_drag" at most: the share of the swing in which the swing foot is loaded
   // (a toe dragged after push-off, a mid-swing scuff); charged per 0.1 above it (1 when not reported)
   double max_swing_drag = kInfinity;
+  // the quiet trials' convergence at most (RobustnessConfig::quiet_trials): the larger of
+  // EpisodeResult::late_stride_time_change_max and late_stride_length_change_max over each foot's
+  // strides after its first quiet_after_strides; charged per 0.05 above it (1 without a late stride)
+  double max_quiet_stride_change = kInfinity;
+  std::size_t quiet_after_strides = 8;
   // analytic_sphere only (a test objective, no robot)
   double centre = 0.3;  // optimum of every normalised coordinate
   double noise = 0.0;   // amplitude of a deterministic per-trial perturbation drawn from the seed
@@ -177,6 +182,11 @@ struct RobustnessConfig {
   // which ones is drawn per candidate from its first trial's seed (consecutive, cyclically).
   std::size_t alternate_trials = 0;
   model::WorldOptions alternate;
+  // Trials of each candidate run quiet: without the torque noise and the pushes (a deterministic
+  // walk, whose strides converge if the gait is a limit cycle; ObjectiveConfig::
+  // max_quiet_stride_change). They follow the alternate ones (cyclically), so that the two sets do
+  // not overlap while alternate_trials + quiet_trials <= trials.
+  std::size_t quiet_trials = 0;
 };
 
 struct CampaignConfig {

@@ -46,7 +46,8 @@ double walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const 
   return c;
 }
 
-double tiered_walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const ObjectiveConfig& o) {
+double tiered_walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const ObjectiveConfig& o,
+                        bool quiet) {
   const bool fell = r.fell || r.status != EpisodeStatus::Ok || r.time_s < duration_s - 1e-9;
   if (fell) return 10000.0 + 1000.0 * (1.0 - time_fraction(r, duration_s));
   double v = 0;  // the constraints' relative violations
@@ -71,6 +72,13 @@ double tiered_walk_cost(const EpisodeResult& r, double v_ref, double duration_s,
       if (name == "swing_drag" && std::isfinite(value)) d = value;
     if (d > o.max_swing_drag) v += (d - o.max_swing_drag) / 0.1;  // per 0.1 of the swing above it
   }
+  if (quiet && std::isfinite(o.max_quiet_stride_change)) {
+    const double c = r.late_strides > 0 && std::isfinite(r.late_stride_time_change_max) &&
+                             std::isfinite(r.late_stride_length_change_max)
+                         ? std::max(r.late_stride_time_change_max, r.late_stride_length_change_max)
+                         : 1.0;
+    if (c > o.max_quiet_stride_change) v += (c - o.max_quiet_stride_change) / 0.05;  // per 5 % above it
+  }
   if (r.leg_collisions > o.max_leg_collisions) v += (r.leg_collisions - o.max_leg_collisions) / std::max(1.0, o.max_leg_collisions);
   if (v > 0) return 1000.0 + std::min(8999.0, 1000.0 * v);
   const double terms = walk_cost(r, v_ref, duration_s, o) - walk_cost(r, v_ref, duration_s);
@@ -82,9 +90,12 @@ TrialPhysics draw_trial_physics(const RobustnessConfig& rb, const model::WorldOp
   TrialPhysics tp;
   tp.world = base;
   if (!rb.enabled) return tp;
-  if (rb.alternate_trials > 0 && trials > 0) {
+  if ((rb.alternate_trials > 0 || rb.quiet_trials > 0) && trials > 0) {
+    // one draw per candidate: the alternate trials from `first` on, then the quiet ones
     const std::size_t first = mix_seed(first_seed, kAlternateStream) % trials;
-    tp.alternate = (trial + trials - first) % trials < rb.alternate_trials;
+    const std::size_t k = (trial + trials - first) % trials;
+    tp.alternate = k < rb.alternate_trials;
+    tp.quiet = k >= rb.alternate_trials && k < rb.alternate_trials + rb.quiet_trials;
     if (tp.alternate) tp.world = rb.alternate;
   }
   // One fixed draw order (friction, stiffness, damping, then the links), each from its own index.
@@ -246,6 +257,11 @@ TrialResult JobEvaluator::run_trial(const TrialSpec& spec, const model::Controll
   const TrialPhysics tp =
       draw_trial_physics(cfg_.robustness, s.robot.world, spec.trials, spec.trial, spec.first_seed, spec.seed);
   s.robot.world = tp.world;
+  if (tp.quiet) {
+    s.robot.torque_noise = false;
+    s.pushes.enabled = false;
+    s.late_after_strides = obj.quiet_after_strides;
+  }
   std::optional<model::RobotModel> plant;
   if (!tp.mass_scales.empty()) {
     plant.emplace(model::with_link_mass_scales(model::coman(), tp.mass_scales));
@@ -289,7 +305,7 @@ TrialResult JobEvaluator::run_trial(const TrialSpec& spec, const model::Controll
     res.speed_mps = turning.straight_speed_mps();
     res.cost = turning_cost(turning.fitness().total_rad, r, obj);
   } else if (obj.type == ObjectiveType::walk) {
-    res.cost = obj.tiered ? tiered_walk_cost(r, v_refs_[spec.condition], s.duration_s, obj)
+    res.cost = obj.tiered ? tiered_walk_cost(r, v_refs_[spec.condition], s.duration_s, obj, tp.quiet)
                           : walk_cost(r, v_refs_[spec.condition], s.duration_s, obj);
   } else {
     res.cost = stand_cost(r, std::sqrt(drift2), s.duration_s);

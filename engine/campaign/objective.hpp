@@ -84,6 +84,7 @@ struct TrialPhysics {
   model::WorldOptions world;
   std::vector<double> mass_scales;
   bool alternate = false;
+  bool quiet = false;  // no torque noise, no pushes (RobustnessConfig::quiet_trials)
 };
 // The conditions of trial `trial` of a candidate whose trials number `trials`, whose first trial has
 // seed `first_seed` and this trial seed `seed`, under the campaign physics `base`. Deterministic.
@@ -92,8 +93,9 @@ TrialPhysics draw_trial_physics(const RobustnessConfig& r, const model::WorldOpt
 // The tiered walk cost (ObjectiveConfig::tiered, docs/campaigns.md "Tiered cost"): a walk that fell
 // costs 10000 + 1000 (1 - t / T); one that broke a gait constraint 1000 + min(8999, 1000 V), V the sum
 // of the constraints' relative violations; any other min(999, the weighted terms of walk_cost beyond
-// the authors' fitness).
-double tiered_walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const ObjectiveConfig& o);
+// the authors' fitness). `quiet`: a quiet trial, also held to max_quiet_stride_change.
+double tiered_walk_cost(const EpisodeResult& r, double v_ref, double duration_s, const ObjectiveConfig& o,
+                        bool quiet = false);
 // The streams of the robustness draws (mixed into the trial seed).
 inline constexpr std::uint64_t kRobustStream = 0x726f627573747068ull;     // "robustph"
 inline constexpr std::uint64_t kAlternateStream = 0x616c7465726e6174ull;  // "alternat"

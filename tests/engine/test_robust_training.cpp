@@ -221,6 +221,96 @@ TEST(RobustTraining, DrawsAreSeededWithinRangesAndTheAlternateTrialsNumberAsConf
   EXPECT_EQ(first_alternates.size(), 4u);   // every trial index gets the alternate physics for some candidate
 }
 
+// Quiet trials follow the alternate ones: every candidate of 4 trials has 1 alternate and 2 quiet
+// trials, never the same trial, and every trial index is quiet for some candidate.
+TEST(RobustTraining, QuietTrialsNumberAsConfiguredAndAvoidTheAlternateOnes) {
+  std::string robust = kRobust;
+  robust.replace(robust.find("alternate_trials = 1"), 20, "alternate_trials = 1\nquiet_trials = 2");
+  const CampaignConfig q = parse_campaign_config(std::string(kStand) + robust, "c.toml", ".");
+  ASSERT_EQ(q.robustness.quiet_trials, 2u);
+  std::set<std::size_t> quiet_indices;
+  for (std::uint64_t cand = 0; cand < 40; ++cand) {
+    const std::uint64_t first = 5000 + cand * 31;
+    std::size_t alternates = 0, quiets = 0;
+    for (std::size_t t = 0; t < 4; ++t) {
+      const TrialPhysics d = draw_trial_physics(q.robustness, q.physics, 4, t, first, first + t);
+      EXPECT_FALSE(d.alternate && d.quiet);
+      alternates += d.alternate, quiets += d.quiet;
+      if (d.quiet) quiet_indices.insert(t);
+    }
+    EXPECT_EQ(alternates, 1u);
+    EXPECT_EQ(quiets, 2u);
+  }
+  EXPECT_EQ(quiet_indices.size(), 4u);
+  // without quiet trials nothing is quiet, and the alternate draw is the one it always was
+  const CampaignConfig a = parse_campaign_config(std::string(kStand) + kRobust, "c.toml", ".");
+  for (std::size_t t = 0; t < 4; ++t) {
+    EXPECT_FALSE(draw_trial_physics(a.robustness, a.physics, 4, t, 77, 77 + t).quiet);
+    EXPECT_EQ(draw_trial_physics(a.robustness, a.physics, 4, t, 77, 77 + t).alternate,
+              draw_trial_physics(q.robustness, q.physics, 4, t, 77, 77 + t).alternate);
+  }
+}
+
+// A quiet trial runs without the torque noise and the pushes: its cost is that of the same episode
+// in a scenario without them, and differs from the noisy (pushed) trial's of the same seed.
+TEST(RobustTraining, QuietTrialsRunWithoutTheTorqueNoise) {
+  const CampaignConfig all_quiet =
+      parse_campaign_config(std::string(kStand) + "\n[robustness]\nquiet_trials = 4\n", "c.toml", ".");
+  const CampaignConfig noisy = parse_campaign_config(std::string(kStand) + "\n[robustness]\n", "c.toml", ".");
+  std::string silent = kStand;
+  silent.replace(silent.find("torque_noise = true"), 19, "torque_noise = false");
+  const CampaignConfig plain = parse_campaign_config(silent, "c.toml", ".");
+  const JobEvaluator q(all_quiet, all_quiet.jobs[0]), n(noisy, noisy.jobs[0]), p(plain, plain.jobs[0]);
+  const optim::Point x{0.5};
+  auto cost = [&](const JobEvaluator& ev, std::size_t t, std::uint64_t seed) {
+    return ev.run_trial({0, x, t, 4, 0, seed, 900}).cost;
+  };
+  for (std::size_t t = 0; t < 4; ++t) {
+    const std::uint64_t seed = 901 + t;  // the seed still orders QuickStep's rows
+    EXPECT_EQ(cost(q, t, seed), cost(p, t, seed)) << t;
+    EXPECT_NE(cost(n, t, seed), cost(q, t, seed)) << t;
+  }
+  // and without the pushes: a noise-free scenario file with pushes, quiet and not
+  const fs::path d = nw::test::fresh_test_dir(fs::temp_directory_path());
+  auto scenario = [&](const char* name, bool pushes) {
+    std::ofstream((d / name).string()) << "name = \"s\"\nv_ref = 0.0\n[pushes]\nenabled = " << (pushes ? "true" : "false")
+                                       << "\nf_max_N = 80.0\nfixed_magnitude = true\nduration_s = 0.2\n"
+                                          "interval_min_s = 5.0\ninterval_max_s = 5.0\nstart_s = 0.05\n"
+                                          "[options]\nduration_s = 0.3\ntorque_noise = false\n";
+    std::string text = kStand;
+    text.replace(text.find("duration_s = 0.3\ntorque_noise = true"), 36, "file = \"" + (d / name).string() + "\"");
+    return text;
+  };
+  const CampaignConfig pushed = parse_campaign_config(scenario("pushed.toml", true) + "\n[robustness]\n", "c.toml", ".");
+  const CampaignConfig quiet_pushed =
+      parse_campaign_config(scenario("pushed.toml", true) + "\n[robustness]\nquiet_trials = 4\n", "c.toml", ".");
+  const CampaignConfig still = parse_campaign_config(scenario("still.toml", false), "c.toml", ".");
+  const JobEvaluator pe(pushed, pushed.jobs[0]), qe(quiet_pushed, quiet_pushed.jobs[0]), se(still, still.jobs[0]);
+  EXPECT_EQ(cost(qe, 0, 901), cost(se, 0, 901));
+  EXPECT_GT(cost(pe, 0, 901), cost(se, 0, 901) + 0.01);  // pushed 80 N for 0.2 s: it drifts further
+  fs::remove_all(d);
+}
+
+// EpisodeSetup::late_after_strides sets where the late strides of the convergence measure begin:
+// in 4 s of the assisted reference's walk no foot has 20 strides, but each has more than one.
+TEST(RobustTraining, LateStridesBeginAfterTheSetupsCount) {
+  const ControllerConfig c =
+      load_controller_config(std::string(NW_SOURCE_DIR) + "/results/reference/straight_assisted.toml");
+  Scenario sc = default_scenario(0.65, 0.0, 4.0);
+  sc.options.start_state = "walking";
+  sc.options.lateral_assist = true;
+  EpisodeSetup s = episode_setup(sc);
+  const EpisodeResult standard = run_episode(model::coman(), *make_controller(c), s, 7);
+  s.late_after_strides = 1;
+  const EpisodeResult early = run_episode(model::coman(), *make_controller(c), s, 7);
+  ASSERT_FALSE(early.fell);
+  EXPECT_EQ(standard.late_strides, 0u);
+  EXPECT_GT(early.late_strides, 0u);
+  EXPECT_TRUE(std::isfinite(early.late_stride_length_change_max));
+  EXPECT_EQ(early.time_s, standard.time_s);  // only the measure moved
+  EXPECT_EQ(early.distance_m, standard.distance_m);
+}
+
 TEST(RobustTraining, ConfigErrorsNameTheKey) {
   const std::string s = kStand;
   expect_error(s + "\n[robustness]\nfoot_friction = [1.0, 0.6]\n", {"robustness.foot_friction", "below"});
@@ -233,6 +323,9 @@ TEST(RobustTraining, ConfigErrorsNameTheKey) {
   expect_error(s + "\n[robustness]\n[robustness.physics]\nsolver = \"worldstep\"\n", {"robustness.physics", "alternate_trials"});
   expect_error(s + "\n[robustness]\n[robustness.physics]\nsolver = \"fast\"\n", {"robustness.physics.solver", "fast"});
   expect_error(s + "\n[robustness]\nwobble = 1\n", {"robustness.wobble", "unknown key"});
+  expect_error(s + "\n[robustness]\nquiet_trials = 5\n", {"robustness.quiet_trials", "4 trials"});
+  expect_error(s + "\n[robustness]\nquiet_trials = 3\nalternate_trials = 2\n[robustness.physics]\nsolver = \"worldstep\"\n",
+               {"robustness.quiet_trials", "3 quiet and 2 alternate"});
 }
 
 // Tiers: any fall costs more than any walk that broke a constraint, which costs more than any walk
@@ -287,6 +380,20 @@ TEST(RobustTraining, TieredWalkCostKeepsItsTiersApart) {
   EXPECT_NEAR(tiered_walk_cost(good, 0.65, 30, o), 9999, 1e-6);  // not reported: charged as 1 (V = 9.5, capped)
   o.max_swing_drag = kInfinity;
 
+  o.max_quiet_stride_change = 0.01;
+  EpisodeResult wandering = good;
+  wandering.late_strides = 10, wandering.late_stride_time_change_max = 0.02;
+  wandering.late_stride_length_change_max = 0.11;
+  EXPECT_NEAR(tiered_walk_cost(wandering, 0.65, 30, o, true), 3000, 1e-6);  // 0.1 above: V = 2
+  EXPECT_NEAR(tiered_walk_cost(wandering, 0.65, 30, o), c_good, 1e-9);        // a noisy trial: not held to it
+  wandering.late_stride_length_change_max = 0.005;
+  EXPECT_NEAR(tiered_walk_cost(wandering, 0.65, 30, o, true), 1200, 1e-6);  // the time change: 0.01 above
+  wandering.late_stride_time_change_max = 0.004;
+  EXPECT_NEAR(tiered_walk_cost(wandering, 0.65, 30, o, true), c_good, 1e-9);
+  wandering.late_strides = 0;  // no late stride: charged as 1 (V = 19.8, capped)
+  EXPECT_NEAR(tiered_walk_cost(wandering, 0.65, 30, o, true), 9999, 1e-6);
+  o.max_quiet_stride_change = kInfinity;
+
   EpisodeResult fell = good;
   fell.fell = true, fell.status = EpisodeStatus::Fell, fell.time_s = 29.9;
   EpisodeResult early = fell;
@@ -325,6 +432,16 @@ type = "walk"
   EXPECT_EQ(c.objective.max_stride_time_jitter_s, 0.03);
   EXPECT_FALSE(parse_campaign_config(walk, "c.toml", ".").objective.tiered);
   expect_error(walk + "min_steps = 12\n", {"objective.cost", "tiered"});
+  expect_error(walk + "max_quiet_stride_change = 0.01\n", {"objective.cost", "tiered"});
+  expect_error(walk + "cost = \"tiered\"\nmax_quiet_stride_change = 0.01\n",
+               {"objective.max_quiet_stride_change", "robustness.quiet_trials"});
+  expect_error(walk + "cost = \"tiered\"\nquiet_after_strides = 0\n", {"objective.quiet_after_strides", "0"});
+  const CampaignConfig quiet = parse_campaign_config(
+      walk + "cost = \"tiered\"\nmax_quiet_stride_change = 0.01\nquiet_after_strides = 5\n[robustness]\nquiet_trials = 1\n",
+      "c.toml", ".");
+  EXPECT_EQ(quiet.objective.max_quiet_stride_change, 0.01);
+  EXPECT_EQ(quiet.objective.quiet_after_strides, 5u);
+  EXPECT_EQ(quiet.robustness.quiet_trials, 1u);
   expect_error(walk + "cost = \"product\"\n", {"objective.cost", "product"});
   expect_error(walk + "cost = \"tiered\"\ntorso_pitch_band = [0.3, 0.1]\n", {"objective.torso_pitch_band", "below"});
 }
