@@ -34,9 +34,9 @@ namespace {
 
 void write_file(const std::filesystem::path& p, const std::string& text) {
   std::ofstream out(p);
-  if (!out) throw std::runtime_error(fmt::format("plot_top_view: cannot write {}", p.string()));
+  if (!out) throw std::runtime_error(fmt::format("plot: cannot write {}", p.string()));
   out << text;
-  if (!out) throw std::runtime_error(fmt::format("plot_top_view: error writing {}", p.string()));
+  if (!out) throw std::runtime_error(fmt::format("plot: error writing {}", p.string()));
 }
 
 }  // namespace
@@ -121,6 +121,67 @@ void plot_top_view(const GaitTrace& tr, const std::string& out_png, const Report
   script += "\nunset output\n";
   write_file(dir / "plot.gp", script);
 
+  run_gnuplot((dir / "plot.gp").string(), png.string());
+}
+
+void plot_strides(const GaitTrace& tr, const std::string& out_png, const ReportOptions& o, const std::string& title) {
+  namespace fs = std::filesystem;
+  check_trace(tr);
+  const fs::path png = fs::absolute(out_png);
+  const fs::path dir = png.parent_path() / (png.stem().string() + ".gnuplot");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(fmt::format("plot_strides: cannot create {}: {}", dir.string(), ec.message()));
+  const auto contacts = report_contacts(tr, o);
+  const double t0 = tr.size() > 0 ? tr.t.front() : 0.0, t1 = tr.size() > 0 ? tr.t.back() : 0.0;
+  std::size_t strides = 0, maps = 0;  // strides, and strides followed by another (points of the map)
+  for (int k = 0; k < 2; ++k) {
+    const auto ks = static_cast<std::size_t>(k);
+    const LegGait g = leg_gait(tr.t, contacts[ks], tr.foot_pos[ks], t0, t1);
+    std::ostringstream ss;
+    ss.precision(9);
+    ss << "# t_strike_s length_m period_s next_length_m (" << (k == 0 ? "right" : "left") << " foot)\n";
+    for (std::size_t i = 0; i < g.strides.size(); ++i) {
+      const Stride& st = g.strides[i];
+      ss << st.t_strike_s << ' ' << st.length_m << ' ' << st.period_s << ' ';
+      if (i + 1 < g.strides.size())
+        ss << g.strides[i + 1].length_m << '\n';
+      else
+        ss << "NaN\n";
+    }
+    strides += g.strides.size();
+    maps += g.strides.empty() ? 0 : g.strides.size() - 1;
+    write_file(dir / (k == 0 ? "strides_r.dat" : "strides_l.dat"), ss.str());
+  }
+  const std::string r = gnuplot_quote((dir / "strides_r.dat").string()),
+                    l = gnuplot_quote((dir / "strides_l.dat").string());
+  std::string script = fmt::format(
+      "set terminal pngcairo size 1500,500 enhanced font 'sans,11'\n"
+      "set output {}\n"
+      "set multiplot layout 1,3 title {} noenhanced\n"
+      "set grid\nset key below horizontal\n",
+      gnuplot_quote(png.string()),
+      gnuplot_quote((title.empty() ? png.stem().string() : title) + fmt::format(" ({} strides)", strides)));
+  // a panel without data (a recording without a complete stride, or with one per foot): its message
+  auto empty_panel = [](const char* what) {
+    return fmt::format("set label 1 '{}' at graph 0.5, 0.5 center\nplot [0:1][0:1] -1 notitle\nunset label 1\n", what);
+  };
+  const char* style_r = "with linespoints lc rgb '#c0392b' pt 7 ps 0.5 title 'right'";
+  const char* style_l = "with linespoints lc rgb '#2471a3' pt 7 ps 0.5 title 'left'";
+  script += "set xlabel 'time of the opening step [s]'\nset ylabel 'stride length [m]'\n";
+  script += strides > 0 ? fmt::format("plot {} using 1:2 {}, {} using 1:2 {}\n", r, style_r, l, style_l)
+                        : empty_panel("no complete stride");
+  script += "set ylabel 'stride period [s]'\n";
+  script += strides > 0 ? fmt::format("plot {} using 1:3 {}, {} using 1:3 {}\n", r, style_r, l, style_l)
+                        : empty_panel("no complete stride");
+  script += "set xlabel 'stride length L_k [m]'\nset ylabel 'next stride length L_{k+1} [m]'\nset size ratio -1\n";
+  script += maps > 0 ? fmt::format("plot {} using 2:4 with points lc rgb '#c0392b' pt 7 ps 0.6 title 'right', "
+                                   "{} using 2:4 with points lc rgb '#2471a3' pt 7 ps 0.6 title 'left', "
+                                   "x with lines lc rgb 'gray' dt 2 title 'L_{{k+1}} = L_k'\n",
+                                   r, l)
+                     : empty_panel("fewer than two strides of a foot");
+  script += "unset multiplot\nunset output\n";
+  write_file(dir / "plot.gp", script);
   run_gnuplot((dir / "plot.gp").string(), png.string());
 }
 

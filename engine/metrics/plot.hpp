@@ -28,4 +28,14 @@ std::array<std::array<double, 2>, 5> footprint_corners(const Footprint& f, const
 void plot_top_view(const GaitTrace& trace, const std::string& out_png,
                    const ReportOptions& options = {}, const std::string& title = "");
 
+// The strides of a walk, each foot apart (leg_gait on the report's debounced contacts, the whole
+// trace): stride length and period against the time of the step that opens the stride, and the
+// return map of the stride length (L_{k+1} against L_k, with the diagonal). On a limit cycle the
+// traces flatten and the map shrinks to one point on the diagonal; a walk that wanders keeps a
+// cloud. Writes <out_png without extension>.gnuplot/{strides_r.dat, strides_l.dat, plot.gp,
+// plot.gp.log} (one row per stride: t_strike_s length_m period_s next_length_m, the last NaN),
+// runs gnuplot and checks the PNG. Throws std::runtime_error on failure.
+void plot_strides(const GaitTrace& trace, const std::string& out_png, const ReportOptions& options = {},
+                  const std::string& title = "");
+
 }  // namespace nw::engine::metrics

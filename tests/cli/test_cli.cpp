@@ -196,7 +196,7 @@ TEST(Cli, RecordPlotAndMetrics) {
   EXPECT_EQ(json_of(r)["record_rows"], 51);  // t = 0, 0.02, ..., 1.0
   r = run("plot " + csv + " --out " + (d / "plots").string() + " --times 0.2,0.8");
   ASSERT_EQ(r.code, 0) << r.out;
-  for (const char* png : {"sagittal.png", "frontal.png", "joints.png", "top.png"})
+  for (const char* png : {"sagittal.png", "frontal.png", "joints.png", "top.png", "strides.png"})
     EXPECT_GT(std::filesystem::file_size(d / "plots" / png), 1000u) << png;
   r = run("plot " + csv + " --out " + (d / "plots").string() + " --times 5");
   EXPECT_NE(r.code, 0);

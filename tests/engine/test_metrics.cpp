@@ -524,6 +524,42 @@ TEST(MetricsPlot, TopViewPngWithFootprints) {
   EXPECT_GE(std::count(all.begin(), all.end(), '\n'), 1 + 10 * 6);  // >= 10 stances x 6 lines
 }
 
+// The strides figure's data: a periodic synthetic walk (a 0.5 m stride every 1 s) gives every
+// stride of each foot with that length and period, and a return map on the diagonal.
+TEST(MetricsPlot, StridesFigureHoldsEveryStrideAndTheReturnMap) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot not installed";
+  const SyntheticWalk w;
+  const GaitTrace tr = make_walk(w, true);  // with contact chatter: debounced as the report
+  const fs::path png = temp_dir() / "strides.png";
+  plot_strides(tr, png.string(), {}, "synthetic walk");
+  ASSERT_TRUE(fs::exists(png));
+  for (const char* name : {"strides_r.dat", "strides_l.dat"}) {
+    std::ifstream in(temp_dir() / "strides.gnuplot" / name);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line.rfind("# t_strike_s length_m period_s next_length_m", 0), 0u) << line;
+    std::vector<std::array<double, 4>> rows;
+    while (std::getline(in, line)) {
+      std::istringstream ss(line);
+      std::array<double, 4> r{};
+      std::string last;
+      ss >> r[0] >> r[1] >> r[2] >> last;
+      r[3] = last == "NaN" ? std::nan("") : std::stod(last);
+      rows.push_back(r);
+    }
+    ASSERT_GE(rows.size(), 10u) << name;  // 12 s of 1 s strides, from each foot's first step
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      EXPECT_NEAR(rows[i][1], w.L, 1e-6) << name << " stride " << i;
+      EXPECT_NEAR(rows[i][2], w.T, 1.5 * w.dt) << name << " stride " << i;  // one sample
+      if (i + 1 < rows.size()) {
+        EXPECT_EQ(rows[i][3], rows[i + 1][1]);
+      } else {
+        EXPECT_TRUE(std::isnan(rows[i][3]));
+      }
+    }
+  }
+}
+
 // ---- Lateral orbit (engine/metrics/lateral.hpp) ----
 
 TEST(MetricsLateral, PeriodicStepTimeInvertsTheOrbitSpeed) {
