@@ -448,7 +448,8 @@ type = "walk"
 
 // A robust campaign of real episodes (draws of friction, contact, masses, one trial of each candidate
 // under dWorldStep) gives the same tables with one thread and with two, and differs from the same
-// campaign without [robustness] (the draws act).
+// campaign without [robustness] (the draws act); so does one with a quiet trial, which differs from
+// the one without (the quiet trial acts).
 TEST(RobustTraining, RobustCampaignIsIdenticalWithOneAndTwoThreadsAndTheDrawsAct) {
   const fs::path d = fs::temp_directory_path() / ("nw_test_robust_" + std::to_string(::getpid()));
   fs::remove_all(d);
@@ -464,9 +465,19 @@ TEST(RobustTraining, RobustCampaignIsIdenticalWithOneAndTwoThreadsAndTheDrawsAct
   o.threads = 2;
   run_campaign(robust, (d / "t2").string(), o);
   run_campaign(plain, (d / "p").string(), o);
+  // with a quiet trial among the four as well
+  std::string quiet_text = std::string(kStand) + kRobust;
+  quiet_text.replace(quiet_text.find("alternate_trials = 1"), 20, "alternate_trials = 1\nquiet_trials = 1");
+  const std::string quiet = (d / "q.toml").string();
+  std::ofstream(quiet) << quiet_text;
+  run_campaign(quiet, (d / "q2").string(), o);
+  o.threads = 1;
+  run_campaign(quiet, (d / "q1").string(), o);
   for (const char* f : {"final.csv", "history.csv"}) {
     EXPECT_EQ(read_file(d / "t1" / f), read_file(d / "t2" / f)) << f;
     EXPECT_NE(read_file(d / "t1" / f), read_file(d / "p" / f)) << f;
+    EXPECT_EQ(read_file(d / "q1" / f), read_file(d / "q2" / f)) << f;
+    EXPECT_NE(read_file(d / "q1" / f), read_file(d / "t1" / f)) << f;  // the quiet trial acts
   }
   fs::remove_all(d);
 }
