@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -39,17 +40,25 @@ void write_file(const std::filesystem::path& p, const std::string& text) {
   if (!out) throw std::runtime_error(fmt::format("plot: error writing {}", p.string()));
 }
 
+// The PNG's absolute path and, beside it, the folder of its data and script (<stem>.gnuplot/),
+// created; `who` names the caller in the error.
+std::pair<std::filesystem::path, std::filesystem::path> figure_paths(const std::string& out_png, const char* who) {
+  namespace fs = std::filesystem;
+  const fs::path png = fs::absolute(out_png);
+  const fs::path dir = png.parent_path() / (png.stem().string() + ".gnuplot");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(fmt::format("{}: cannot create {}: {}", who, dir.string(), ec.message()));
+  return {png, dir};
+}
+
 }  // namespace
 
 void plot_top_view(const GaitTrace& tr, const std::string& out_png, const ReportOptions& o,
                    const std::string& title) {
   namespace fs = std::filesystem;
   check_trace(tr);
-  const fs::path png = fs::absolute(out_png);
-  const fs::path dir = png.parent_path() / (png.stem().string() + ".gnuplot");
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(fmt::format("plot_top_view: cannot create {}: {}", dir.string(), ec.message()));
+  const auto [png, dir] = figure_paths(out_png, "plot_top_view");
 
   // Bounding box of everything drawn, to choose ranges and an image shape that fits the walk.
   double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
@@ -127,11 +136,7 @@ void plot_top_view(const GaitTrace& tr, const std::string& out_png, const Report
 void plot_strides(const GaitTrace& tr, const std::string& out_png, const ReportOptions& o, const std::string& title) {
   namespace fs = std::filesystem;
   check_trace(tr);
-  const fs::path png = fs::absolute(out_png);
-  const fs::path dir = png.parent_path() / (png.stem().string() + ".gnuplot");
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(fmt::format("plot_strides: cannot create {}: {}", dir.string(), ec.message()));
+  const auto [png, dir] = figure_paths(out_png, "plot_strides");
   const auto contacts = report_contacts(tr, o);
   const double t0 = tr.size() > 0 ? tr.t.front() : 0.0, t1 = tr.size() > 0 ? tr.t.back() : 0.0;
   std::size_t strides = 0, maps = 0;  // strides, and strides followed by another (points of the map)
