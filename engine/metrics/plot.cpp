@@ -56,7 +56,6 @@ std::pair<std::filesystem::path, std::filesystem::path> figure_paths(const std::
 
 void plot_top_view(const GaitTrace& tr, const std::string& out_png, const ReportOptions& o,
                    const std::string& title) {
-  namespace fs = std::filesystem;
   check_trace(tr);
   const auto [png, dir] = figure_paths(out_png, "plot_top_view");
 
@@ -134,7 +133,6 @@ void plot_top_view(const GaitTrace& tr, const std::string& out_png, const Report
 }
 
 void plot_strides(const GaitTrace& tr, const std::string& out_png, const ReportOptions& o, const std::string& title) {
-  namespace fs = std::filesystem;
   check_trace(tr);
   const auto [png, dir] = figure_paths(out_png, "plot_strides");
   const auto contacts = report_contacts(tr, o);
