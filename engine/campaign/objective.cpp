@@ -73,10 +73,8 @@ double tiered_walk_cost(const EpisodeResult& r, double v_ref, double duration_s,
     if (d > o.max_swing_drag) v += (d - o.max_swing_drag) / 0.1;  // per 0.1 of the swing above it
   }
   if (quiet && std::isfinite(o.max_quiet_stride_change)) {
-    const double c = r.late_strides > 0 && std::isfinite(r.late_stride_time_change_max) &&
-                             std::isfinite(r.late_stride_length_change_max)
-                         ? std::max(r.late_stride_time_change_max, r.late_stride_length_change_max)
-                         : 1.0;
+    const double c = measured_or(r.late_strides > 0,
+                                 std::max(r.late_stride_time_change_max, r.late_stride_length_change_max), 1.0);
     if (c > o.max_quiet_stride_change) v += (c - o.max_quiet_stride_change) / 0.05;  // per 5 % above it
   }
   if (r.leg_collisions > o.max_leg_collisions) v += (r.leg_collisions - o.max_leg_collisions) / std::max(1.0, o.max_leg_collisions);

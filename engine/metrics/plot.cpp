@@ -169,14 +169,17 @@ void plot_strides(const GaitTrace& tr, const std::string& out_png, const ReportO
   auto empty_panel = [](const char* what) {
     return fmt::format("set label 1 '{}' at graph 0.5, 0.5 center\nplot [0:1][0:1] -1 notitle\nunset label 1\n", what);
   };
-  const char* style_r = "with linespoints lc rgb '#c0392b' pt 7 ps 0.5 title 'right'";
-  const char* style_l = "with linespoints lc rgb '#2471a3' pt 7 ps 0.5 title 'left'";
-  script += "set xlabel 'time of the opening step [s]'\nset ylabel 'stride length [m]'\n";
-  script += strides > 0 ? fmt::format("plot {} using 1:2 {}, {} using 1:2 {}\n", r, style_r, l, style_l)
-                        : empty_panel("no complete stride");
-  script += "set ylabel 'stride period [s]'\n";
-  script += strides > 0 ? fmt::format("plot {} using 1:3 {}, {} using 1:3 {}\n", r, style_r, l, style_l)
-                        : empty_panel("no complete stride");
+  // one column of both feet's strides against the time of their opening steps
+  auto series = [&](int column, const char* ylabel) {
+    return fmt::format("set ylabel '{}'\n", ylabel) +
+           (strides > 0 ? fmt::format("plot {0} using 1:{2} with linespoints lc rgb '#c0392b' pt 7 ps 0.5 title 'right', "
+                                      "{1} using 1:{2} with linespoints lc rgb '#2471a3' pt 7 ps 0.5 title 'left'\n",
+                                      r, l, column)
+                        : empty_panel("no complete stride"));
+  };
+  script += "set xlabel 'time of the opening step [s]'\n";
+  script += series(2, "stride length [m]");
+  script += series(3, "stride period [s]");
   script += "set xlabel 'stride length L_k [m]'\nset ylabel 'next stride length L_{k+1} [m]'\nset size ratio -1\n";
   script += maps > 0 ? fmt::format("plot {} using 2:4 with points lc rgb '#c0392b' pt 7 ps 0.6 title 'right', "
                                    "{} using 2:4 with points lc rgb '#2471a3' pt 7 ps 0.6 title 'left', "

@@ -13,7 +13,6 @@ D=$(cd "$(dirname "$0")" && pwd)
 SPEEDS=0.40,0.50,0.60,0.65,0.70,0.80,0.90
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 sed 's/^f_max_N = .*/f_max_N = 20.0/' "$D/rung1_train.toml" > "$tmp/noisy.toml"
-sed '/^\[pushes\]/,/^\[/{s/^enabled = true/enabled = false/}; s/^torque_noise = true/torque_noise = false/' "$D/rung1_train.toml" > "$tmp/quiet.toml"
 sed '/^\[pushes\]/,/^\[/{s/^f_max_N = .*/f_max_N = 40.0/; s/^fixed_magnitude = .*//; s/^interval_min_s = .*/interval_min_s = 100.0/; s/^interval_max_s = .*/interval_max_s = 100.0/; s/^start_s = .*/start_s = 10.0/}' "$D/rung1_train.toml" | sed '/^\[pushes\]/a fixed_magnitude = true' > "$tmp/push.toml"
 NW=${NW:-$D/../../../../build/neurowalk}
 probe() { "$NW" probe "$C" --leg-collisions physical --threads 0 "$@"; }
@@ -23,7 +22,7 @@ probe --scenario "$tmp/noisy.toml" --speeds $SPEEDS --seeds "$SEEDS" --duration 
   --physics 'solver = "exact"' --physics 'solver = "quickstep", quickstep_iterations = 100' \
   --physics 'solver = "exact", foot_friction = 0.7' --physics 'solver = "exact", foot_friction = 1.0' || fail=1
 echo "== 2. no noise, no pushes: converged strides"
-probe --scenario "$tmp/quiet.toml" --speeds $SPEEDS --seeds 11 --duration 60 --require-whole --require-converged \
+probe --scenario "$D/rung1_quiet.toml" --speeds $SPEEDS --seeds 11 --duration 60 --require-whole --require-converged \
   --physics 'solver = "exact"' || fail=1
 echo "== 3. one 40 N push at 10 s"
 probe --scenario "$tmp/push.toml" --speeds 0.65 --seeds "$SEEDS" --duration 60 --require-whole \
