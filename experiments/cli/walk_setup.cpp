@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -23,13 +24,26 @@ engine::ControllerConfig walk_controller_config(const WalkFlags& f) {
 }
 
 // --start auto: the scenario's start state if its file names one (applied by episode_setup, so
-// nothing to apply here), else the controller file's [start] (the lateral-speed and hip-roll flags
-// override its values when given).
+// nothing to apply unless a start flag is given: the flags then replace the scenario's own walking
+// start values, and a scenario that starts from stance is an error), else the controller file's
+// [start] (the speed, lateral-speed and hip-roll flags override its values when given).
 ResolvedStart resolve_start(const WalkFlags& f, const engine::ControllerStart& declared, const engine::Scenario* sc) {
   std::string wanted = f.start;
   engine::ControllerStart w{"walking", f.start_lateral, f.start_hip_roll, f.start_speed};
   if (wanted == "auto") {
-    if (sc && sc->options.start_state_given) return {sc->options.start_state, std::nullopt};
+    if (sc && sc->options.start_state_given) {
+      const bool flagged = f.start_lateral_opt->count() || f.start_hip_roll_opt->count() || f.start_speed_opt->count();
+      if (!flagged) return {sc->options.start_state, std::nullopt};
+      if (sc->options.start_state != "walking")
+        throw std::runtime_error(fmt::format(
+            "{}: key 'options.start_state' is \"{}\", so --start-speed, --start-lateral-speed and "
+            "--start-hip-roll have no walking start to change (add --start walking)",
+            f.scenario, sc->options.start_state));
+      if (!f.start_lateral_opt->count()) w.lateral_mps = sc->options.start_lateral_mps;
+      if (!f.start_hip_roll_opt->count()) w.hip_roll_rad = sc->options.start_hip_roll_rad;
+      if (!f.start_speed_opt->count()) w.speed_mps = sc->options.start_speed_mps;
+      return {"walking", w};
+    }
     wanted = declared.state;
     if (!f.start_lateral_opt->count()) w.lateral_mps = declared.lateral_mps;
     if (!f.start_hip_roll_opt->count()) w.hip_roll_rad = declared.hip_roll_rad;
@@ -177,7 +191,8 @@ void add_episode_flags(CLI::App& w, WalkFlags& f, bool scenario_only) {
   w.add_flag("--lateral-assist", f.lateral_assist,
              "training stage: hold the waist's lateral position, roll and yaw with a stiff spring-damper");
   w.add_option("--start", f.start,
-               "start state: auto (the scenario's, else the controller file's [start], else stance), stance "
+               "start state: auto (the scenario's, else the controller file's [start], else stance; the "
+               "--start-* flags given replace its walking start values), stance "
                "(at rest, the controller's own start) or walking (mid-stride at the commanded speed; use with "
                "start.stand_duration = 0)")
       ->check(CLI::IsMember({"auto", "stance", "walking"}))

@@ -340,6 +340,32 @@ TEST(Cli, WalkUsesTheControllerFilesDeclaredStart) {
   EXPECT_EQ(json_of(s2)["start"], "stance");
 }
 
+TEST(Cli, StartFlagsReplaceTheScenariosWalkingStart) {
+  // A scenario that starts walking: a start flag replaces its value (the walk changes, and matches
+  // the scenario file that states the same value), the values not flagged stay the scenario's; a
+  // scenario that starts from stance refuses the flags, naming the file and the key.
+  const auto d = tmpdir();
+  const std::string a = (d / "a.toml").string(), b = (d / "b.toml").string(), st = (d / "st.toml").string();
+  const std::string opts = "\n[options]\nstart_state = \"walking\"\nstart_lateral_mps = 0.1\nstart_speed_mps = ";
+  std::ofstream(a) << "name = \"s\"\nv_ref = 0.65" << opts << "0.65\n";
+  std::ofstream(b) << "name = \"s\"\nv_ref = 0.65" << opts << "0.7\n";
+  std::ofstream(st) << "name = \"s\"\nv_ref = 0.65\n[options]\nstart_state = \"stance\"\n";
+  const std::string base = "walk --controller nms --set start.stand_duration=0 --duration 0.3 --json --seed 2 --scenario ";
+  CmdResult ra = run(base + a), rb = run(base + b), flagged = run(base + a + " --start-speed 0.7");
+  ASSERT_EQ(ra.code, 0) << ra.out;
+  ASSERT_EQ(flagged.code, 0) << flagged.out;
+  EXPECT_EQ(json_of(flagged)["start_speed_mps"], 0.7);
+  EXPECT_EQ(json_of(flagged)["start_lateral_mps"], 0.1);
+  EXPECT_NE(json_of(flagged)["trajectory_hash"], json_of(ra)["trajectory_hash"]);
+  EXPECT_EQ(json_of(flagged)["trajectory_hash"], json_of(rb)["trajectory_hash"]);
+  CmdResult same = run(base + a + " --start-speed 0.65 --start-lateral-speed 0.1");
+  EXPECT_EQ(json_of(same)["trajectory_hash"], json_of(ra)["trajectory_hash"]);
+  CmdResult bad = run(base + st + " --start-speed 0.7");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.out.find(st), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("options.start_state"), std::string::npos) << bad.out;
+}
+
 // `controller dump` derives a file: parameters set by name (range-checked), the start declared
 // (with its own speed) and the description replaced; a bad --set writes nothing.
 TEST(Cli, ControllerDumpDerivesAFile) {
