@@ -166,7 +166,7 @@ void Cmaes::tell(const std::vector<double>& costs) {
 }
 
 Point Cmaes::recombined_mean() const {
-  if (iteration_ == 0) return options_.x0.empty() ? Point(dim_, 0.5) : options_.x0;
+  if (iteration_ == 0 && !warm_) return options_.x0.empty() ? Point(dim_, 0.5) : options_.x0;
   const auto& xs = impl_->population.get_x();
   const auto& fs = impl_->population.get_f();
   std::vector<std::size_t> order(xs.size());
@@ -218,6 +218,7 @@ nlohmann::json Cmaes::save() const {
   j["iteration"] = iteration_;
   j["evaluations"] = evaluations_;
   j["failures"] = failures_;
+  if (warm_) j["warm_started"] = true;
   return j;
 }
 
@@ -251,11 +252,49 @@ void Cmaes::load(const nlohmann::json& j) {
     iteration_ = j.at("iteration").get<std::size_t>();
     evaluations_ = j.at("evaluations").get<std::size_t>();
     failures_ = j.at("failures").get<std::size_t>();
+    warm_ = j.value("warm_started", false);
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("Cmaes::load: malformed state: ") + e.what());
   } catch (const boost::archive::archive_exception& e) {
     throw std::invalid_argument(std::string("Cmaes::load: pagmo_cmaes is not a readable archive: ") + e.what());
   }
+  prepare_batch();
+}
+
+void Cmaes::warm_start(const nlohmann::json& parent) {
+  // Checked through a copy loaded as the parent's own options: load() validates the whole state.
+  CmaesOptions po = options_;
+  try {
+    const nlohmann::json& o = parent.at("options");
+    if (parent.at("algorithm") != name())
+      throw std::invalid_argument("Cmaes::warm_start: the parent's algorithm is " + parent.at("algorithm").dump() +
+                                  ", expected \"cmaes\"");
+    if (o.at("dimension").get<std::size_t>() != dim_)
+      throw std::invalid_argument(fmt::format("Cmaes::warm_start: the parent has {} coordinates, this search {}",
+                                              o.at("dimension").get<std::size_t>(), dim_));
+    if (o.at("population").get<std::size_t>() != options_.population)
+      throw std::invalid_argument(fmt::format("Cmaes::warm_start: the parent's population is {}, this search's {}",
+                                              o.at("population").get<std::size_t>(), options_.population));
+    po.sigma0 = decode_double(o.at("sigma0").get<std::string>(), "options.sigma0");
+    po.archive_size = o.at("archive_size").get<std::size_t>();
+    po.x0 = decode_vector(o.at("x0"), "options.x0");
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("Cmaes::warm_start: malformed parent state: ") + e.what());
+  }
+  Cmaes parent_es(dim_, po, 0);
+  parent_es.load(parent);
+  impl_->algorithm = parent_es.impl_->algorithm;
+  impl_->set_population(parent_es.impl_->population.get_x(), [&] {
+    std::vector<double> fs;
+    for (const auto& f : parent_es.impl_->population.get_f()) fs.push_back(f[0]);
+    return fs;
+  }());
+  // nothing told yet: the best point until the first tell is the parent's mean
+  warm_ = true;
+  iteration_ = evaluations_ = failures_ = 0;
+  archive_.clear();
+  best_cost_ = std::numeric_limits<double>::infinity();
+  best_x_ = recombined_mean();
   prepare_batch();
 }
 

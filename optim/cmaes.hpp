@@ -76,13 +76,22 @@ class Cmaes final : public BatchOptimizer {
 
   nlohmann::json save() const override;
   void load(const nlohmann::json& state) override;
+  // Continues another search's distribution (campaign warm starts): `parent` is a save() of a
+  // Cmaes of the same dimension and population. Its adapted state (pagmo's mean, step size,
+  // covariance, evolution paths and random engine) and its last population are taken as they are,
+  // so the next generation is the one the parent would sample next; what was told to the parent
+  // (best point, archive, counts) is not, since its costs may come from another objective. This
+  // optimizer's sigma0 and x0 are then unused. Throws std::invalid_argument if `parent` does not fit.
+  void warm_start(const nlohmann::json& parent);
+  bool warm_started() const { return warm_; }
 
   const CmaesOptions& options() const { return options_; }
   // the best distinct points told so far, best first (ties: the earlier one first)
   const std::vector<Evaluation>& best_archive() const { return archive_; }
   // The distribution's mean after the last tell: the last generation's best half recombined with
   // CMA-ES's default weights (w_i ~ ln(mu + 1/2) - ln i, mu = lambda / 2, ties the earlier sample
-  // first), which is pagmo's mean update; before any tell, x0. Under a noisy cost the mean is the
+  // first), which is pagmo's mean update; before any tell, x0 (after a warm start, the parent's
+  // mean). Under a noisy cost the mean is the
   // better estimate of the optimum than the luckiest sample (Hansen's advice for noisy problems).
   Point recombined_mean() const;
 
@@ -100,6 +109,7 @@ class Cmaes final : public BatchOptimizer {
   double best_cost_ = std::numeric_limits<double>::infinity();
   std::vector<Evaluation> archive_;
   std::size_t iteration_ = 0, evaluations_ = 0, failures_ = 0;
+  bool warm_ = false;  // warm_start()ed: the population before the first tell is the parent's
 };
 
 }  // namespace nw::optim

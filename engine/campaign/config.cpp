@@ -481,8 +481,12 @@ void read_optimizer(const Reader& r, const toml::table& root, CampaignConfig& c)
     if (!o.pso.is_valid(&err)) r.fail("optimizer", err);
   } else if (type == "cmaes") {
     o.type = OptimizerType::cmaes;
-    r.allow(*t, "optimizer.", {"type", "population", "iterations", "sigma0", "start_from_base"});
+    r.allow(*t, "optimizer.", {"type", "population", "iterations", "sigma0", "start_from_base", "warm_start"});
     o.start_from_base = r.boolean(*t, "optimizer.", "start_from_base").value_or(false);
+    if (auto w = r.string(*t, "optimizer.", "warm_start")) {
+      if (w->empty()) r.fail("optimizer.warm_start", "empty (a campaign folder)");
+      o.warm_start = resolve_path(c.base_dir, *w);
+    }
     if (auto v = r.integer(*t, "optimizer.", "population", 5, 100000)) o.cmaes.population = static_cast<std::size_t>(*v);
     if (auto v = r.integer(*t, "optimizer.", "iterations", 1, 10000000))
       o.cmaes.max_iterations = static_cast<std::size_t>(*v);

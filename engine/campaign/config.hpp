@@ -69,6 +69,9 @@ struct OptimizerConfig {
   bool start_from_base = false;  // pso: particle 0 starts at the base controller's values (clamped to the bounds);
                                  // cmaes: the first mean is the base controller (else the centre of the box)
   optim::CmaesOptions cmaes;  // type == cmaes (max_iterations = iterations)
+  // cmaes: a campaign folder (resolved against the config's folder) whose jobs' CMA-ES states this
+  // campaign's jobs continue (Cmaes::warm_start; docs/campaigns.md, "Warm starts"); "" = none
+  std::string warm_start;
   optim::NloptOptions nlopt;  // type == nlopt
   std::size_t budget = 0;     // nlopt: evaluations per job
   std::size_t iteration_size = 20;  // nlopt: evaluations per checkpoint / history row

@@ -39,6 +39,8 @@ namespace {
 
 constexpr const char* kMetaFormat = "neurowalk-campaign";
 constexpr const char* kJobFormat = "neurowalk-campaign-job";
+constexpr const char* kWarmFormat = "neurowalk-campaign-warm-start";
+constexpr const char* kWarmFile = "warm_start.json";
 constexpr int kVersion = 1;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -177,14 +179,25 @@ optim::Point job_base_point(const CampaignConfig& cfg, const JobSpec& job) {
 // The batch optimizer of a job (PSO or CMA-ES): the config's options, with the base controller as
 // PSO's first particle or CMA-ES's first mean if start_from_base, restored from the job's
 // checkpointed state if it has one.
-std::unique_ptr<optim::BatchOptimizer> job_optimizer(const CampaignConfig& cfg, const JobState& st) {
+// `warm`: the parent's CMA-ES state to continue when the job has no state of its own yet (a warm
+// start; nullptr = none).
+std::unique_ptr<optim::BatchOptimizer> job_optimizer(const CampaignConfig& cfg, const JobState& st,
+                                                     const nlohmann::json* warm = nullptr) {
   const JobSpec& job = cfg.jobs[st.job];
   const std::uint64_t seed = optimizer_seed(job_seed(cfg.seed, job.id));
   std::unique_ptr<optim::BatchOptimizer> opt;
   if (cfg.optimizer.type == OptimizerType::cmaes) {
     optim::CmaesOptions co = cfg.optimizer.cmaes;
     if (cfg.optimizer.start_from_base) co.x0 = job_base_point(cfg, job);
-    opt = std::make_unique<optim::Cmaes>(cfg.space.dimension(), co, seed);
+    auto es = std::make_unique<optim::Cmaes>(cfg.space.dimension(), co, seed);
+    if (warm && st.optimizer.is_null()) {
+      try {
+        es->warm_start(*warm);
+      } catch (const std::invalid_argument& e) {
+        throw CampaignError(fmt::format("optimizer.warm_start: job {}: {}", st.job, e.what()));
+      }
+    }
+    opt = std::move(es);
   } else {
     optim::PsoOptions po = cfg.optimizer.pso;
     if (cfg.optimizer.start_from_base) po.initial_points = {job_base_point(cfg, job)};
@@ -233,6 +246,76 @@ LoadedJob load_job(const std::string& dir, std::size_t id, const Meta& meta, boo
   return out;
 }
 
+// ---- warm starts -------------------------------------------------------------------------------
+
+// The free parameters as "name [lower, upper]" (what a CMA-ES state's coordinates mean).
+std::vector<std::string> free_coordinates(const CampaignConfig& cfg) {
+  std::vector<std::string> out;
+  for (const auto& p : cfg.space.parameters())
+    if (!p.fixed) out.push_back(fmt::format("{} [{}, {}]", p.name, p.lower, p.upper));
+  return out;
+}
+
+// The body of warm_start.json for `cfg`: each job's CMA-ES state in the parent campaign as it is
+// now, checked to fit (same optimizer, jobs, population and free parameters with their bounds).
+// Only reads the parent (a running parent is fine). Throws CampaignError naming the key.
+nlohmann::json warm_start_body(const CampaignConfig& cfg, std::ostream& msg) {
+  const std::string& parent = cfg.optimizer.warm_start;
+  const auto fail = [&](const std::string& why) {
+    return CampaignError(fmt::format("{}: key 'optimizer.warm_start' = {}: {}", cfg.source, parent, why));
+  };
+  CampaignSnapshot snap;
+  try {
+    snap = load_campaign(parent, {}, &msg);
+  } catch (const CampaignError& e) {
+    throw fail(e.what());
+  }
+  if (snap.cfg.optimizer.type != OptimizerType::cmaes) throw fail("the parent campaign's optimizer is not cmaes");
+  if (snap.cfg.jobs.size() != cfg.jobs.size())
+    throw fail(fmt::format("the parent has {} jobs, this campaign {}", snap.cfg.jobs.size(), cfg.jobs.size()));
+  if (snap.cfg.optimizer.cmaes.population != cfg.optimizer.cmaes.population)
+    throw fail(fmt::format("the parent's population is {}, this campaign's {}", snap.cfg.optimizer.cmaes.population,
+                           cfg.optimizer.cmaes.population));
+  const auto mine = free_coordinates(cfg), theirs = free_coordinates(snap.cfg);
+  if (mine != theirs) {
+    std::size_t i = 0;
+    while (i < mine.size() && i < theirs.size() && mine[i] == theirs[i]) ++i;
+    throw fail(fmt::format("the free parameters differ at number {}: {} here, {} in the parent (a warm start needs "
+                           "the same free parameters with the same bounds, in the same order)",
+                           i + 1, i < mine.size() ? mine[i] : "none", i < theirs.size() ? theirs[i] : "none"));
+  }
+  nlohmann::json jobs = nlohmann::json::array();
+  for (const JobState& st : snap.states) {
+    if (st.optimizer.is_null()) throw fail(fmt::format("the parent's job {} has no checkpoint yet", st.job));
+    jobs.push_back({{"job", st.job},
+                    {"parent_iterations", st.iterations},
+                    {"parent_best_cost", json_number(st.best_cost)},
+                    {"optimizer", st.optimizer}});
+  }
+  return {{"format", kWarmFormat}, {"version", kVersion}, {"parent", parent},
+          {"parent_config_hash", hex64(snap.cfg.hash)}, {"jobs", jobs}};
+}
+
+// The warm start of a campaign folder: per job, the parent's state to continue (empty if the config
+// names none). Throws CampaignError if the config names one and the folder's file is missing or broken.
+std::vector<nlohmann::json> load_warm_states(const CampaignConfig& cfg, const std::string& dir) {
+  std::vector<nlohmann::json> out;
+  if (cfg.optimizer.warm_start.empty()) return out;
+  const std::string path = (fs::path(dir) / kWarmFile).string();
+  std::vector<std::string> msgs;
+  const auto loaded = load_checked_json(path, &msgs);
+  if (!loaded)
+    throw CampaignError(fmt::format("{}: missing or unreadable ({}); the config warm-starts (optimizer.warm_start), "
+                                    "so start the campaign again in a new folder",
+                                    path, msgs.empty() ? "no file" : msgs.front()));
+  const auto& j = loaded->body;
+  if (j.value("format", "") != kWarmFormat || j.value("version", 0) != kVersion || !j.contains("jobs") ||
+      j.at("jobs").size() != cfg.jobs.size())
+    throw CampaignError(path + ": not this campaign's warm start (format, version or job count)");
+  for (const auto& e : j.at("jobs")) out.push_back(e.at("optimizer"));
+  return out;
+}
+
 HistoryRow stats(std::size_t iteration, const std::vector<CandidateOutcome>& outs, double best_so_far,
                  std::size_t evaluations) {
   HistoryRow h;
@@ -265,7 +348,8 @@ HistoryRow stats(std::size_t iteration, const std::vector<CandidateOutcome>& out
 class Run {
  public:
   Run(const CampaignConfig& cfg, std::string dir, Meta meta, const RunOptions& opt, std::ostream& msg)
-      : cfg_(cfg), dir_(std::move(dir)), meta_(std::move(meta)), opt_(opt), msg_(msg) {
+      : cfg_(cfg), dir_(std::move(dir)), meta_(std::move(meta)), opt_(opt), msg_(msg),
+        warm_(load_warm_states(cfg, dir_)) {
     if (opt.executor) {
       exec_ = opt.executor(cfg);
     } else {
@@ -445,7 +529,8 @@ class Run {
     JobState& st = lj.state;
     const JobSpec& job = cfg_.jobs[st.job];
     const JobEvaluator ev(cfg_, job);
-    const std::unique_ptr<optim::BatchOptimizer> opt = job_optimizer(cfg_, st);
+    const std::unique_ptr<optim::BatchOptimizer> opt =
+        job_optimizer(cfg_, st, warm_.empty() ? nullptr : &warm_[st.job]);
     // PSO's re-evaluated personal bests: the best's cost is a mean over its evaluations
     const bool averaged = cfg_.optimizer.type == OptimizerType::pso && cfg_.optimizer.pso.reevaluate > 0;
     while (!opt->done()) {
@@ -548,6 +633,7 @@ class Run {
   Meta meta_;
   const RunOptions& opt_;
   std::ostream& msg_;
+  const std::vector<nlohmann::json> warm_;  // per job: the parent state a warm start continues (or empty)
   std::unique_ptr<Farm> farm_;            // the local thread farm (when no executor is given)
   std::unique_ptr<TrialExecutor> exec_;   // where the episodes run
   std::vector<LoadedJob> jobs_;
@@ -688,6 +774,8 @@ RunSummary run_campaign(const std::string& config_path, const std::string& dir, 
   std::ostream& msg = messages_of(options);
   const CampaignConfig cfg = load_campaign_config(config_path);
   check_new_campaign_dir(dir);  // before anything is created in DIR
+  // the parent's states as they are now, checked before anything is written
+  const nlohmann::json warm = cfg.optimizer.warm_start.empty() ? nlohmann::json() : warm_start_body(cfg, msg);
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "checkpoints", ec);
   if (ec) throw CampaignError(dir + ": cannot create: " + ec.message());
@@ -701,6 +789,13 @@ RunSummary run_campaign(const std::string& config_path, const std::string& dir, 
   meta.iterations_per_job = cfg.optimizer.max_iterations();
   write_checked_file((fs::path(dir) / "campaign.json").string(), meta.to_json().dump(2));
   fs::copy_file(config_path, fs::path(dir) / "campaign.toml", fs::copy_options::overwrite_existing, ec);
+  if (!warm.is_null()) {
+    write_checked_file((fs::path(dir) / kWarmFile).string(), warm.dump(1));
+    for (const auto& j : warm.at("jobs"))
+      msg << fmt::format("campaign: job {} continues {}'s CMA-ES state after its {} iterations\n",
+                         j.at("job").get<std::size_t>(), cfg.optimizer.warm_start,
+                         j.at("parent_iterations").get<std::size_t>());
+  }
 
   std::vector<LoadedJob> jobs(cfg.jobs.size());
   for (std::size_t i = 0; i < jobs.size(); ++i) jobs[i].state.job = i;

@@ -739,6 +739,71 @@ TEST(CampaignRun, CmaesCampaignImprovesOnItsBaseAndResumesExactly) {
   check_resume_identity(text.c_str(), {1, 6, 13, 22});
 }
 
+// A warm start (optimizer.warm_start): a campaign that continues another's CMA-ES states. With a
+// noise-free cost, its generations are the ones the parent would have run next (those of the same
+// campaign run for longer); it resumes exactly from warm_start.json before its first checkpoint;
+// a parent that does not fit is refused, naming the key and the difference, before anything is
+// written; the parent is only read.
+TEST(CampaignRun, AWarmStartContinuesTheParentsCmaesSearch) {
+  const std::string base = replace(analytic_cmaes(), "noise = 0.001", "noise = 0");
+  const std::string parent_text = replace(base, "iterations = 6", "iterations = 3");
+  const fs::path d = test_dir();
+  std::ostringstream msg;
+  run_campaign(write_file(d / "p.toml", parent_text), (d / "p").string(), quiet(msg));
+  run_campaign(write_file(d / "r.toml", base), (d / "r").string(), quiet(msg));
+  const std::string parent_final = read_file(d / "p" / "final.csv");
+  const std::string child_text = replace(parent_text, "start_from_base = true", "start_from_base = true\nwarm_start = \"p\"");
+  const std::string cfg = write_file(d / "c.toml", child_text);
+  EXPECT_EQ(parse_campaign_config(child_text, "c.toml", d.string()).optimizer.warm_start, (d / "p").string());
+  run_campaign(cfg, (d / "c").string(), quiet(msg));
+  EXPECT_TRUE(fs::exists(d / "c" / "warm_start.json"));
+  EXPECT_EQ(read_file(d / "p" / "final.csv"), parent_final);
+  const auto hr = optim::read_csv_file((d / "r" / "history.csv").string());
+  const auto hc = optim::read_csv_file((d / "c" / "history.csv").string());
+  const auto rj = hr.numeric_column("job"), ri = hr.numeric_column("iteration");
+  const auto cj = hc.numeric_column("job"), ci = hc.numeric_column("iteration");
+  ASSERT_EQ(cj.size(), 4u * 3u);
+  std::size_t compared = 0;
+  for (const char* col : {"iteration_best_cost", "mean_cost", "median_cost"}) {
+    const auto vr = hr.numeric_column(col), vc = hc.numeric_column(col);
+    for (std::size_t k = 0; k < cj.size(); ++k)
+      for (std::size_t m = 0; m < rj.size(); ++m) {
+        if (rj[m] != cj[k] || ri[m] != ci[k] + 3) continue;
+        EXPECT_EQ(vc[k], vr[m]) << col << " job " << cj[k] << " it " << ci[k];
+        ++compared;
+      }
+  }
+  EXPECT_EQ(compared, 3u * 4u * 3u);
+  // stopped before every job has a checkpoint, the resume continues the warm start exactly
+  RunOptions o = quiet(msg);
+  o.stop_after_checkpoint = [](std::size_t c) { return c >= 1; };
+  EXPECT_TRUE(run_campaign(cfg, (d / "k").string(), o).stopped);
+  resume_campaign((d / "k").string(), quiet(msg, 1));
+  expect_same_tables(d / "c", d / "k");
+  // a parent that does not fit: named, and nothing written
+  const auto refused = [&](const std::string& text, std::initializer_list<std::string> fragments) {
+    const fs::path out = d / "refused";
+    try {
+      run_campaign(write_file(d / "x.toml", text), out.string(), quiet(msg));
+      ADD_FAILURE() << "no error for:\n" << text;
+    } catch (const CampaignError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("optimizer.warm_start"), std::string::npos) << m;
+      for (const auto& f : fragments) EXPECT_NE(m.find(f), std::string::npos) << "'" << f << "' not in: " << m;
+    }
+    EXPECT_FALSE(fs::exists(out));
+  };
+  refused(replace(child_text, "squat_amplitude = [0.0, 0.3]", "squat_amplitude = [0.0, 0.4]"),
+          {"squat_amplitude [0, 0.4]", "squat_amplitude [0, 0.3]"});
+  refused(replace(child_text, "population = 8", "population = 9"), {"population is 8"});
+  refused(replace(child_text, "warm_start = \"p\"", "warm_start = \"nowhere\""), {"nowhere"});
+  write_file(d / "pso.toml", replace(kAnalytic, "iterations = 6", "iterations = 1"));
+  run_campaign((d / "pso.toml").string(), (d / "pso").string(), quiet(msg));
+  refused(replace(child_text, "warm_start = \"p\"", "warm_start = \"pso\""), {"not cmaes"});
+  expect_config_error(replace(kAnalytic, "iterations = 6", "iterations = 6\nwarm_start = \"p\""),
+                      {"optimizer.warm_start", "unknown key"});
+}
+
 TEST(CampaignConfig, CmaesOptionsAreCheckedAndNamed) {
   const std::string text = analytic_cmaes();
   expect_config_error(replace(text, "population = 8", "population = 4"), {"optimizer.population", "4"});

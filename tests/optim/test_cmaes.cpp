@@ -197,6 +197,49 @@ TEST(Cmaes, LoadRefusesAnotherOptimizersOrABrokenState) {
   EXPECT_TRUE(same_bits(ok.ask(), es.ask()));
 }
 
+TEST(Cmaes, AWarmStartContinuesTheParentsDistributionButNotItsRecord) {
+  Cmaes parent(5, options(), 21);
+  for (int i = 0; i < 8; ++i) parent.tell(costs_of(parent.ask()));
+  // another seed, sigma0, x0 and archive size: the parent's state decides the samples
+  CmaesOptions o = options(3);
+  o.sigma0 = 0.4;
+  o.x0 = Point(5, 0.9);
+  o.archive_size = 4;
+  Cmaes child(5, o, 999);
+  child.warm_start(parent.save());
+  EXPECT_TRUE(child.warm_started());
+  EXPECT_TRUE(same_bits(child.ask(), parent.ask()));
+  EXPECT_TRUE(same_bits({child.recombined_mean()}, {parent.recombined_mean()}));
+  EXPECT_TRUE(same_bits({child.best_x()}, {parent.recombined_mean()}));
+  EXPECT_EQ(child.best_cost(), kInf);
+  EXPECT_EQ(child.iteration(), 0u);
+  EXPECT_EQ(child.evaluations(), 0u);
+  EXPECT_TRUE(child.best_archive().empty());
+  // a save before the first tell keeps the parent's mean; the same costs give the same generations
+  Cmaes reloaded(5, o, 5);
+  reloaded.load(child.save());
+  EXPECT_TRUE(same_bits({reloaded.recombined_mean()}, {parent.recombined_mean()}));
+  for (int i = 0; i < 3; ++i) {
+    const std::vector<double> c = costs_of(parent.ask());
+    parent.tell(c);
+    child.tell(c);
+    reloaded.tell(c);
+    ASSERT_TRUE(same_bits(child.ask(), parent.ask())) << "iteration " << i;
+    ASSERT_TRUE(same_bits(reloaded.ask(), parent.ask())) << "iteration " << i;
+  }
+  EXPECT_EQ(child.iteration(), 3u);
+  EXPECT_TRUE(child.done());  // its own iteration budget (3), not the parent's count
+  EXPECT_LE(child.best_archive().size(), 4u);
+  // a parent of another dimension or population, or another optimizer's state, is refused
+  EXPECT_THROW(Cmaes(4, options(), 1).warm_start(parent.save()), std::invalid_argument);
+  CmaesOptions p13 = options();
+  p13.population = 13;
+  EXPECT_THROW(Cmaes(5, p13, 1).warm_start(parent.save()), std::invalid_argument);
+  nlohmann::json j = parent.save();
+  j["algorithm"] = "pso-inertia";
+  EXPECT_THROW(Cmaes(5, options(), 1).warm_start(j), std::invalid_argument);
+}
+
 TEST(Cmaes, FailuresAreCountedAndTheArchiveKeepsTheBestDistinctPoints) {
   CmaesOptions o = options();
   o.archive_size = 5;
