@@ -256,10 +256,10 @@ std::vector<std::string> free_coordinates(const CampaignConfig& cfg) {
   return out;
 }
 
-// The body of warm_start.json for `cfg`: each job's CMA-ES state in the parent campaign as it is
+// The body of warm_start.json for `cfg` run into `dir`: each job's CMA-ES state in the parent campaign as it is
 // now, checked to fit (same optimizer, jobs, population and free parameters with their bounds).
 // Only reads the parent (a running parent is fine). Throws CampaignError naming the key.
-nlohmann::json warm_start_body(const CampaignConfig& cfg, std::ostream& msg) {
+nlohmann::json warm_start_body(const CampaignConfig& cfg, const std::string& dir, std::ostream& msg) {
   const std::string& parent = cfg.optimizer.warm_start;
   const auto fail = [&](const std::string& why) {
     return CampaignError(fmt::format("{}: key 'optimizer.warm_start' = {}: {}", cfg.source, parent, why));
@@ -292,7 +292,8 @@ nlohmann::json warm_start_body(const CampaignConfig& cfg, std::ostream& msg) {
                     {"parent_best_cost", json_number(st.best_cost)},
                     {"optimizer", st.optimizer}});
   }
-  return {{"format", kWarmFormat}, {"version", kVersion}, {"parent", parent},
+  // the parent's folder relative to this one (as campaign.json records the config), for the record
+  return {{"format", kWarmFormat}, {"version", kVersion}, {"parent", stored_config_path(parent, dir)},
           {"parent_config_hash", hex64(snap.cfg.hash)}, {"jobs", jobs}};
 }
 
@@ -775,7 +776,7 @@ RunSummary run_campaign(const std::string& config_path, const std::string& dir, 
   const CampaignConfig cfg = load_campaign_config(config_path);
   check_new_campaign_dir(dir);  // before anything is created in DIR
   // the parent's states as they are now, checked before anything is written
-  const nlohmann::json warm = cfg.optimizer.warm_start.empty() ? nlohmann::json() : warm_start_body(cfg, msg);
+  const nlohmann::json warm = cfg.optimizer.warm_start.empty() ? nlohmann::json() : warm_start_body(cfg, dir, msg);
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "checkpoints", ec);
   if (ec) throw CampaignError(dir + ": cannot create: " + ec.message());
@@ -792,8 +793,8 @@ RunSummary run_campaign(const std::string& config_path, const std::string& dir, 
   if (!warm.is_null()) {
     write_checked_file((fs::path(dir) / kWarmFile).string(), warm.dump(1));
     for (const auto& j : warm.at("jobs"))
-      msg << fmt::format("campaign: job {} continues {}'s CMA-ES state after its {} iterations\n",
-                         j.at("job").get<std::size_t>(), cfg.optimizer.warm_start,
+      msg << fmt::format("campaign: job {} continues the CMA-ES state of {} after its {} iterations\n",
+                         j.at("job").get<std::size_t>(), warm.at("parent").get<std::string>(),
                          j.at("parent_iterations").get<std::size_t>());
   }
 

@@ -756,7 +756,9 @@ TEST(CampaignRun, AWarmStartContinuesTheParentsCmaesSearch) {
   const std::string cfg = write_file(d / "c.toml", child_text);
   EXPECT_EQ(parse_campaign_config(child_text, "c.toml", d.string()).optimizer.warm_start, (d / "p").string());
   run_campaign(cfg, (d / "c").string(), quiet(msg));
-  EXPECT_TRUE(fs::exists(d / "c" / "warm_start.json"));
+  const std::string warm = read_file(d / "c" / "warm_start.json");
+  EXPECT_NE(warm.find("\"parent\": \"../p\""), std::string::npos) << warm.substr(0, 300);  // relative, for the record
+  EXPECT_NE(warm.find("\"parent_iterations\": 3"), std::string::npos);
   EXPECT_EQ(read_file(d / "p" / "final.csv"), parent_final);
   const auto hr = optim::read_csv_file((d / "r" / "history.csv").string());
   const auto hc = optim::read_csv_file((d / "c" / "history.csv").string());
