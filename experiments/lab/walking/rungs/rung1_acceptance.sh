@@ -12,13 +12,12 @@ SEEDS=${2:-11-20}
 D=$(cd "$(dirname "$0")" && pwd)
 SPEEDS=0.40,0.50,0.60,0.65,0.70,0.80,0.90
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-sed 's/^f_max_N = .*/f_max_N = 20.0/' "$D/rung1_train.toml" > "$tmp/noisy.toml"
 sed '/^\[pushes\]/,/^\[/{s/^f_max_N = .*/f_max_N = 40.0/; s/^fixed_magnitude = .*//; s/^interval_min_s = .*/interval_min_s = 100.0/; s/^interval_max_s = .*/interval_max_s = 100.0/; s/^start_s = .*/start_s = 10.0/}' "$D/rung1_train.toml" | sed '/^\[pushes\]/a fixed_magnitude = true' > "$tmp/push.toml"
 NW=${NW:-$D/../../../../build/neurowalk}
 probe() { "$NW" probe "$C" --leg-collisions physical --threads 0 "$@"; }
 fail=0
 echo "== 1. noise and pushes, two solvers and two frictions, 60 s"
-probe --scenario "$tmp/noisy.toml" --speeds $SPEEDS --seeds "$SEEDS" --duration 60 --require-whole \
+probe --scenario "$D/rung1_train.toml" --speeds $SPEEDS --seeds "$SEEDS" --duration 60 --require-whole \
   --physics 'solver = "exact"' --physics 'solver = "quickstep", quickstep_iterations = 100' \
   --physics 'solver = "exact", foot_friction = 0.7' --physics 'solver = "exact", foot_friction = 1.0' || fail=1
 echo "== 2. no noise, no pushes: converged strides"
