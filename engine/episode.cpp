@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
+#include "engine/metrics/landing.hpp"
 #include "engine/metrics/lateral.hpp"
 #include "engine/metrics/scuff.hpp"
 #include "engine/metrics/speed.hpp"
@@ -36,6 +38,29 @@ void touchdown_meters_step(metrics::LateralOrbitMeter& orbit, metrics::ScuffMete
   }
   orbit.step(t, contact, feet, c, cv, yaw, compensation);
   scuff.step(t, contact, {{{feet[0][0], feet[0][1]}, {feet[1][0], feet[1][1]}}}, {c[0], c[1]}, yaw);
+}
+
+// The vertical speed of foot f's lowest sole corner (the one that touches first).
+double lowest_sole_corner_vz(const model::World& w, const model::RobotModel& m, int f) {
+  const int b = f == 0 ? model::kRFootBody : model::kLFootBody;
+  const model::LinkPose pose = w.link_pose(b);
+  const model::Vec3 c = w.body_position(b), v = w.body_linear_velocity(b), omega = w.body_angular_velocity(b);
+  double z_min = std::numeric_limits<double>::infinity(), vz = 0;
+  for (double x : {m.foot.x_back, m.foot.x_front})
+    for (double y : {-m.foot.half_width, m.foot.half_width}) {
+      const model::Vec3 p = pose.p + pose.R * model::Vec3(x, y, -m.foot.sole_depth);
+      if (p.z() < z_min) z_min = p.z(), vz = (v + omega.cross(p - c)).z();
+    }
+  return vz;
+}
+
+void landing_meter_step(metrics::LandingMeter& landing, const model::World& w, const model::RobotModel& m, double t) {
+  const std::array<bool, 2> contact{w.foot_contact(0).in_contact, w.foot_contact(1).in_contact};
+  std::array<double, 2> vz{0, 0};
+  if (landing.speed_needed(contact))
+    for (int f = 0; f < 2; ++f)
+      if (!contact[static_cast<std::size_t>(f)]) vz[static_cast<std::size_t>(f)] = lowest_sole_corner_vz(w, m, f);
+  landing.step(t, contact, vz);
 }
 
 constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
@@ -135,6 +160,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     orbit_opt.late_after_strides = setup.late_after_strides;
     metrics::LateralOrbitMeter orbit(orbit_opt);
     metrics::ScuffMeter scuff;
+    metrics::LandingMeter landing;
     metrics::SpeedTrackingMeter speed;
     double sum_pitch = 0, sum_roll_abs = 0;       // torso angles after the first second
     long torso_n = 0;
@@ -195,6 +221,7 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
         ++torso_n;
       }
       touchdown_meters_step(orbit, scuff, w, res.time_s, yaw, setup.lateral_assist.gravity_fraction_at(res.time_s));
+      landing_meter_step(landing, w, setup.plant ? *setup.plant : robot_model, res.time_s);
       speed.step(res.time_s, dt, speed.reads_position(res.time_s) ? (w.com() - com0).dot(fwd) : 0.0, command.v_ref);
       if (w.leg_collision() && !colliding) ++res.leg_collisions;
       colliding = w.leg_collision();
@@ -213,6 +240,9 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
     }
     res.orbit_touchdowns = orbit.touchdowns();
     res.scuffs = static_cast<int>(scuff.scuffs());
+    res.landings = landing.touchdowns();
+    res.mean_touchdown_speed_mps = landing.mean_touchdown_speed_mps();
+    res.max_touchdown_speed_mps = landing.max_touchdown_speed_mps();
     res.mean_orbit_speed_error_mps = orbit.mean_abs_speed_error_mps();
     res.mean_step_time_s = orbit.mean_step_time_s();
     res.strides_compared = orbit.strides_compared();

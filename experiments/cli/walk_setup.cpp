@@ -115,6 +115,9 @@ nlohmann::json walk_result_json(const WalkFlags& f, const WalkEpisode& ep, const
   j["heading_change_rad"] = r.heading_change_rad;
   j["leg_collisions"] = r.leg_collisions;
   j["scuffs"] = r.scuffs;
+  j["landings"] = r.landings;
+  j["mean_touchdown_speed_mps"] = std::isfinite(r.mean_touchdown_speed_mps) ? nlohmann::json(r.mean_touchdown_speed_mps) : nlohmann::json(nullptr);
+  j["max_touchdown_speed_mps"] = std::isfinite(r.max_touchdown_speed_mps) ? nlohmann::json(r.max_touchdown_speed_mps) : nlohmann::json(nullptr);
   j["mean_torso_pitch_rad"] = r.mean_torso_pitch_rad;
   j["mean_abs_torso_roll_rad"] = r.mean_abs_torso_roll_rad;
   const auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };

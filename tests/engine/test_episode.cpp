@@ -59,6 +59,25 @@ TEST(Episode, PdStanceHoldsTenSeconds) {
   EXPECT_EQ(r.leg_collisions, 0);
 }
 
+// Landings (engine/metrics/landing.hpp), a known answer: the PD stand dropped from 5 cm lands both
+// feet at sqrt(2 g h), within one step of gravity (the speed is that of the last step without
+// contact, which may end up to one step's travel before or after the sole reaches the ground).
+TEST(Episode, ADropFromFiveCentimetresLandsAtTheFreeFallSpeed) {
+  model::StandSpec stand;
+  EpisodeSetup s = stand_setup(1.0);
+  s.start_clearance = 0.05;
+  const EpisodeResult r = run_episode(model::coman(), stand, s, 7);
+  ASSERT_EQ(r.status, EpisodeStatus::Ok) << r.message;
+  EXPECT_EQ(r.landings, 2u);
+  const double v = std::sqrt(2 * 9.81 * 0.05);
+  EXPECT_NEAR(r.max_touchdown_speed_mps, v, 9.81 * 0.001 + 1e-3);
+  EXPECT_NEAR(r.mean_touchdown_speed_mps, v, 9.81 * 0.001 + 1e-3);
+  // from the stand's own start (soles on the ground) nothing lands
+  const EpisodeResult still = run_episode(model::coman(), stand, stand_setup(1.0), 7);
+  EXPECT_EQ(still.landings, 0u);
+  EXPECT_TRUE(std::isnan(still.mean_touchdown_speed_mps));
+}
+
 TEST(Episode, ZeroTorqueFalls) {
   model::LimpSpec limp;
   const EpisodeResult r = run_episode(model::coman(), limp, stand_setup(5.0), 7);
