@@ -349,8 +349,7 @@ HistoryRow stats(std::size_t iteration, const std::vector<CandidateOutcome>& out
 class Run {
  public:
   Run(const CampaignConfig& cfg, std::string dir, Meta meta, const RunOptions& opt, std::ostream& msg)
-      : cfg_(cfg), dir_(std::move(dir)), meta_(std::move(meta)), opt_(opt), msg_(msg),
-        warm_(load_warm_states(cfg, dir_)) {
+      : cfg_(cfg), dir_(std::move(dir)), meta_(std::move(meta)), opt_(opt), msg_(msg) {
     if (opt.executor) {
       exec_ = opt.executor(cfg);
     } else {
@@ -361,6 +360,9 @@ class Run {
 
   RunSummary go(std::vector<LoadedJob> jobs) {
     jobs_ = std::move(jobs);
+    // a warm start's states, if a job has none of its own yet (read before any driver starts)
+    if (std::any_of(jobs_.begin(), jobs_.end(), [](const LoadedJob& j) { return j.state.optimizer.is_null(); }))
+      warm_ = load_warm_states(cfg_, dir_);
     t0_ = Clock::now();
     for (const auto& j : jobs_)
       if (!skip(j.state))
@@ -634,7 +636,7 @@ class Run {
   Meta meta_;
   const RunOptions& opt_;
   std::ostream& msg_;
-  const std::vector<nlohmann::json> warm_;  // per job: the parent state a warm start continues (or empty)
+  std::vector<nlohmann::json> warm_;  // per job: the parent state a warm start continues (or empty)
   std::unique_ptr<Farm> farm_;            // the local thread farm (when no executor is given)
   std::unique_ptr<TrialExecutor> exec_;   // where the episodes run
   std::vector<LoadedJob> jobs_;

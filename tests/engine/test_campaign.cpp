@@ -782,6 +782,22 @@ TEST(CampaignRun, AWarmStartContinuesTheParentsCmaesSearch) {
   EXPECT_TRUE(run_campaign(cfg, (d / "k").string(), o).stopped);
   resume_campaign((d / "k").string(), quiet(msg, 1));
   expect_same_tables(d / "c", d / "k");
+  // without its warm_start.json a folder with a job that has no checkpoint yet is refused (the job
+  // would start cold), naming the file; one whose jobs all have checkpoints does not need it
+  RunOptions o1 = quiet(msg);
+  o1.stop_after_checkpoint = [](std::size_t c) { return c >= 1; };
+  run_campaign(cfg, (d / "k2").string(), o1);
+  fs::remove(d / "k2" / "warm_start.json");
+  fs::remove(d / "k2" / "checkpoints" / "job_3.ckpt");
+  fs::remove(d / "k2" / "checkpoints" / "job_3.ckpt.prev");
+  try {
+    resume_campaign((d / "k2").string(), quiet(msg));
+    ADD_FAILURE() << "resumed without warm_start.json";
+  } catch (const CampaignError& e) {
+    EXPECT_NE(std::string(e.what()).find("warm_start.json"), std::string::npos) << e.what();
+  }
+  fs::remove(d / "k" / "warm_start.json");
+  EXPECT_NO_THROW(resume_campaign((d / "k").string(), quiet(msg)));
   // a parent that does not fit: named, and nothing written
   const auto refused = [&](const std::string& text, std::initializer_list<std::string> fragments) {
     const fs::path out = d / "refused";
