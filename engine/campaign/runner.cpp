@@ -256,9 +256,9 @@ std::vector<std::string> free_coordinates(const CampaignConfig& cfg) {
   return out;
 }
 
-// The body of warm_start.json for `cfg` run into `dir`: each job's CMA-ES state in the parent campaign as it is
-// now, checked to fit (same optimizer, jobs, population and free parameters with their bounds).
-// Only reads the parent (a running parent is fine). Throws CampaignError naming the key.
+// The body of warm_start.json for `cfg` run into `dir`: each job's CMA-ES state in the parent
+// campaign as it is now, checked to fit (same optimizer, jobs, population and free parameters with
+// their bounds). Only reads the parent (a running parent is fine). Throws CampaignError naming the key.
 nlohmann::json warm_start_body(const CampaignConfig& cfg, const std::string& dir, std::ostream& msg) {
   const std::string& parent = cfg.optimizer.warm_start;
   const auto fail = [&](const std::string& why) {
