@@ -16,11 +16,31 @@
 namespace nw::engine {
 namespace {
 
-// Feeds the lateral orbit and scuff meters one physics step; the feet and the COM are read only
-// when one of them registers a touch-down this step.
-void touchdown_meters_step(metrics::LateralOrbitMeter& orbit, metrics::ScuffMeter& scuff, const model::World& w,
-                           double t, double yaw, double compensation) {
+// The vertical speed of foot f's lowest sole corner (the one that touches first).
+double lowest_sole_corner_vz(const model::World& w, const model::FootSpec& foot, int f) {
+  const int b = f == 0 ? model::kRFootBody : model::kLFootBody;
+  const model::LinkPose pose = w.link_pose(b);
+  const model::Vec3 c = w.body_position(b), v = w.body_linear_velocity(b), omega = w.body_angular_velocity(b);
+  double z_min = std::numeric_limits<double>::infinity(), vz = 0;
+  for (int k = 0; k < 4; ++k) {
+    const model::Vec3 p = pose.p + pose.R * model::sole_corner(foot, k);
+    if (p.z() < z_min) z_min = p.z(), vz = (v + omega.cross(p - c)).z();
+  }
+  return vz;
+}
+
+// Feeds the landing, lateral orbit and scuff meters one physics step; the sole speeds are read only
+// for a foot in the air, the feet and the COM only when the orbit or scuff meter registers a
+// touch-down this step.
+void touchdown_meters_step(metrics::LateralOrbitMeter& orbit, metrics::ScuffMeter& scuff,
+                           metrics::LandingMeter& landing, const model::World& w, const model::FootSpec& foot, double t,
+                           double yaw, double compensation) {
   const std::array<bool, 2> contact{w.foot_contact(0).in_contact, w.foot_contact(1).in_contact};
+  std::array<double, 2> vz{0, 0};
+  if (landing.speed_needed(contact))
+    for (int f = 0; f < 2; ++f)
+      if (!contact[static_cast<std::size_t>(f)]) vz[static_cast<std::size_t>(f)] = lowest_sole_corner_vz(w, foot, f);
+  landing.step(t, contact, vz);
   std::array<std::array<double, 3>, 2> feet{};
   std::array<double, 3> c{}, cv{};
   const bool strike = orbit.strike_pending(t, contact);
@@ -38,29 +58,6 @@ void touchdown_meters_step(metrics::LateralOrbitMeter& orbit, metrics::ScuffMete
   }
   orbit.step(t, contact, feet, c, cv, yaw, compensation);
   scuff.step(t, contact, {{{feet[0][0], feet[0][1]}, {feet[1][0], feet[1][1]}}}, {c[0], c[1]}, yaw);
-}
-
-// The vertical speed of foot f's lowest sole corner (the one that touches first).
-double lowest_sole_corner_vz(const model::World& w, const model::RobotModel& m, int f) {
-  const int b = f == 0 ? model::kRFootBody : model::kLFootBody;
-  const model::LinkPose pose = w.link_pose(b);
-  const model::Vec3 c = w.body_position(b), v = w.body_linear_velocity(b), omega = w.body_angular_velocity(b);
-  double z_min = std::numeric_limits<double>::infinity(), vz = 0;
-  for (double x : {m.foot.x_back, m.foot.x_front})
-    for (double y : {-m.foot.half_width, m.foot.half_width}) {
-      const model::Vec3 p = pose.p + pose.R * model::Vec3(x, y, -m.foot.sole_depth);
-      if (p.z() < z_min) z_min = p.z(), vz = (v + omega.cross(p - c)).z();
-    }
-  return vz;
-}
-
-void landing_meter_step(metrics::LandingMeter& landing, const model::World& w, const model::RobotModel& m, double t) {
-  const std::array<bool, 2> contact{w.foot_contact(0).in_contact, w.foot_contact(1).in_contact};
-  std::array<double, 2> vz{0, 0};
-  if (landing.speed_needed(contact))
-    for (int f = 0; f < 2; ++f)
-      if (!contact[static_cast<std::size_t>(f)]) vz[static_cast<std::size_t>(f)] = lowest_sole_corner_vz(w, m, f);
-  landing.step(t, contact, vz);
 }
 
 constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
@@ -135,7 +132,8 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
   res.trajectory_hash = kFnvOffset;
   try {
     model::ode_thread_init();
-    Robot robot(setup.plant ? *setup.plant : robot_model, setup.robot, mix_seed(seed, 2));  // seeds noise and the world's solver order
+    const RobotModel& plant = setup.plant ? *setup.plant : robot_model;  // the simulated robot
+    Robot robot(plant, setup.robot, mix_seed(seed, 2));  // seeds noise and the world's solver order
     {
       const Vec3 v0 = Eigen::AngleAxisd(setup.start_heading, Vec3::UnitZ()) * setup.start_base_velocity;
       robot.place(setup.start_pose, setup.start_heading, setup.start_clearance, &setup.start_qd, v0);
@@ -220,8 +218,8 @@ EpisodeResult run_episode(const model::RobotModel& robot_model, const model::Con
         sum_roll_abs += std::abs(std::atan2(Rt(2, 1), Rt(2, 2)));
         ++torso_n;
       }
-      touchdown_meters_step(orbit, scuff, w, res.time_s, yaw, setup.lateral_assist.gravity_fraction_at(res.time_s));
-      landing_meter_step(landing, w, setup.plant ? *setup.plant : robot_model, res.time_s);
+      touchdown_meters_step(orbit, scuff, landing, w, plant.foot, res.time_s, yaw,
+                            setup.lateral_assist.gravity_fraction_at(res.time_s));
       speed.step(res.time_s, dt, speed.reads_position(res.time_s) ? (w.com() - com0).dot(fwd) : 0.0, command.v_ref);
       if (w.leg_collision() && !colliding) ++res.leg_collisions;
       colliding = w.leg_collision();

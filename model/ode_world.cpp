@@ -404,10 +404,7 @@ void World::collide_feet() {
   }
 }
 
-Vec3 World::sole_corner_in_link(int k) const {
-  const FootSpec& f = model_.foot;
-  return Vec3(k < 2 ? f.x_back : f.x_front, (k % 2 == 0 ? -1 : 1) * f.half_width, -f.sole_depth);
-}
+Vec3 World::sole_corner_in_link(int k) const { return sole_corner(model_.foot, k); }
 
 // Stick-slip friction at the sole corners, in the spirit of the authors' contact model
 // (the authors' stiction rule, docs/sources.md "Contact"): a corner that touches down is anchored where it touched; while it stays

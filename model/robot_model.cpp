@@ -285,13 +285,8 @@ Vec3 com_of(const RobotModel& m, const std::vector<LinkPose>& poses) {
 
 double lowest_sole_z(const RobotModel& m, const std::vector<LinkPose>& poses) {
   double zmin = std::numeric_limits<double>::infinity();
-  for (int b : {kRFootBody, kLFootBody}) {
-    for (double x : {m.foot.x_back, m.foot.x_front})
-      for (double y : {-m.foot.half_width, m.foot.half_width}) {
-        const Vec3 c = poses[b].p + poses[b].R * Vec3(x, y, -m.foot.sole_depth);
-        zmin = std::min(zmin, c.z());
-      }
-  }
+  for (int b : {kRFootBody, kLFootBody})
+    for (int k = 0; k < 4; ++k) zmin = std::min(zmin, (poses[b].p + poses[b].R * sole_corner(m.foot, k)).z());
   return zmin;
 }
 

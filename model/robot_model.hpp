@@ -108,6 +108,12 @@ struct FootSpec {
   double ft_sensor_depth = 0.065;  // F/T sensor frame below the ankle axis [m]
 };
 
+// The four sole corners in the foot link's frame: k = 0, 1 at the heel, 2, 3 at the toe; even k on
+// the foot's -y side.
+inline Vec3 sole_corner(const FootSpec& f, int k) {
+  return Vec3(k < 2 ? f.x_back : f.x_front, (k % 2 == 0 ? -1 : 1) * f.half_width, -f.sole_depth);
+}
+
 struct ContactSpec {
   double stiffness = 2.0e5;  // per contact point [N/m]
   double damping = 1.5e3;    // per contact point [N s/m]

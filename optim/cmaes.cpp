@@ -46,6 +46,13 @@ struct TableProblem {
   std::string get_name() const { return "neurowalk ask/tell table"; }
 };
 
+// The population's costs (one objective).
+std::vector<double> costs_of(const pagmo::population& pop) {
+  std::vector<double> fs;
+  for (const auto& f : pop.get_f()) fs.push_back(f[0]);
+  return fs;
+}
+
 unsigned pagmo_seed(std::uint64_t seed) { return static_cast<unsigned>(seed ^ (seed >> 32)); }
 
 std::string to_hex(const std::string& bytes) {
@@ -206,10 +213,8 @@ nlohmann::json Cmaes::save() const {
     oa << impl_->algorithm;
   }
   j["pagmo_cmaes"] = to_hex(ss.str());
-  std::vector<double> fs;
-  for (const auto& f : impl_->population.get_f()) fs.push_back(f[0]);
   j["population_x"] = encode_matrix(impl_->population.get_x());
-  j["population_f"] = encode_vector(fs);
+  j["population_f"] = encode_vector(costs_of(impl_->population));
   j["best_x"] = encode_vector(best_x_);
   j["best_cost"] = encode_double(best_cost_);
   nlohmann::json a = nlohmann::json::array();
@@ -284,11 +289,7 @@ void Cmaes::warm_start(const nlohmann::json& parent) {
   Cmaes parent_es(dim_, po, 0);
   parent_es.load(parent);
   impl_->algorithm = parent_es.impl_->algorithm;
-  impl_->set_population(parent_es.impl_->population.get_x(), [&] {
-    std::vector<double> fs;
-    for (const auto& f : parent_es.impl_->population.get_f()) fs.push_back(f[0]);
-    return fs;
-  }());
+  impl_->set_population(parent_es.impl_->population.get_x(), costs_of(parent_es.impl_->population));
   // nothing told yet: the best point until the first tell is the parent's mean
   warm_ = true;
   iteration_ = evaluations_ = failures_ = 0;

@@ -30,6 +30,12 @@ engine::ControllerConfig walk_controller_config(const WalkFlags& f) {
 ResolvedStart resolve_start(const WalkFlags& f, const engine::ControllerStart& declared, const engine::Scenario* sc) {
   std::string wanted = f.start;
   engine::ControllerStart w{"walking", f.start_lateral, f.start_hip_roll, f.start_speed};
+  // the values of the flags not given come from `d`
+  const auto unflagged_from = [&](const engine::ControllerStart& d) {
+    if (!f.start_lateral_opt->count()) w.lateral_mps = d.lateral_mps;
+    if (!f.start_hip_roll_opt->count()) w.hip_roll_rad = d.hip_roll_rad;
+    if (!f.start_speed_opt->count()) w.speed_mps = d.speed_mps;
+  };
   if (wanted == "auto") {
     if (sc && sc->options.start_state_given) {
       const bool flagged = f.start_lateral_opt->count() || f.start_hip_roll_opt->count() || f.start_speed_opt->count();
@@ -39,15 +45,12 @@ ResolvedStart resolve_start(const WalkFlags& f, const engine::ControllerStart& d
             "{}: key 'options.start_state' is \"{}\", so --start-speed, --start-lateral-speed and "
             "--start-hip-roll have no walking start to change (add --start walking)",
             f.scenario, sc->options.start_state));
-      if (!f.start_lateral_opt->count()) w.lateral_mps = sc->options.start_lateral_mps;
-      if (!f.start_hip_roll_opt->count()) w.hip_roll_rad = sc->options.start_hip_roll_rad;
-      if (!f.start_speed_opt->count()) w.speed_mps = sc->options.start_speed_mps;
+      const engine::ScenarioOptions& o = sc->options;
+      unflagged_from({"walking", o.start_lateral_mps, o.start_hip_roll_rad, o.start_speed_mps});
       return {"walking", w};
     }
     wanted = declared.state;
-    if (!f.start_lateral_opt->count()) w.lateral_mps = declared.lateral_mps;
-    if (!f.start_hip_roll_opt->count()) w.hip_roll_rad = declared.hip_roll_rad;
-    if (!f.start_speed_opt->count()) w.speed_mps = declared.speed_mps;
+    unflagged_from(declared);
   }
   if (wanted == "walking") return {"walking", w};
   return {sc ? sc->options.start_state : wanted, std::nullopt};
@@ -115,12 +118,12 @@ nlohmann::json walk_result_json(const WalkFlags& f, const WalkEpisode& ep, const
   j["heading_change_rad"] = r.heading_change_rad;
   j["leg_collisions"] = r.leg_collisions;
   j["scuffs"] = r.scuffs;
+  const auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   j["landings"] = r.landings;
-  j["mean_touchdown_speed_mps"] = std::isfinite(r.mean_touchdown_speed_mps) ? nlohmann::json(r.mean_touchdown_speed_mps) : nlohmann::json(nullptr);
-  j["max_touchdown_speed_mps"] = std::isfinite(r.max_touchdown_speed_mps) ? nlohmann::json(r.max_touchdown_speed_mps) : nlohmann::json(nullptr);
+  j["mean_touchdown_speed_mps"] = finite_or_null(r.mean_touchdown_speed_mps);
+  j["max_touchdown_speed_mps"] = finite_or_null(r.max_touchdown_speed_mps);
   j["mean_torso_pitch_rad"] = r.mean_torso_pitch_rad;
   j["mean_abs_torso_roll_rad"] = r.mean_abs_torso_roll_rad;
-  const auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   j["orbit_touchdowns"] = r.orbit_touchdowns;
   j["mean_orbit_speed_error_mps"] = finite_or_null(r.mean_orbit_speed_error_mps);
   j["mean_step_time_s"] = finite_or_null(r.mean_step_time_s);
