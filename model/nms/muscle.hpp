@@ -12,7 +12,9 @@
 //   f_l  = exp(c |(l_ce - l_opt)/(w l_opt)|^3), floored at f_l_min
 //   f_v  = (F_se + F_be) / (A F_max f_l + F_pe), clamped to [0, f_v_max = 1.5]
 //   v_ce = l_opt * inverse force-velocity(f_v)         (finite for f_v <= 1.5: the pole is at 1.513)
-//   l_ce += h v_ce   (explicit Euler, `substeps` sub-steps per call; l_mtu and A held)
+//   l_ce += h v_ce   (explicit Euler, `substeps` sub-steps per call; l_mtu and A held), or, selectable,
+//   l_ce' = l_ce + h v_ce(l_ce')  (implicit Euler: stable where the CE is stiff, at low activation;
+//                                  docs/muscles.md, "Contraction integrators")
 // Output force F = F_se at the final l_ce. Joint torques: muscle_geometry.hpp.
 #include <algorithm>
 #include <cstdint>
@@ -46,9 +48,15 @@ enum class ActivationScheme : std::uint8_t {
   kImplicitEuler,  ///< A = (f S + A)/(1 + f), f = dt/tau (the authors' code)
 };
 
+enum class ContractionScheme : std::uint8_t {
+  kExplicitEuler,  ///< l_ce += h v_ce(l_ce) (the authors' code)
+  kImplicitEuler,  ///< l_ce' = l_ce + h v_ce(l_ce'), solved in a bracket that always holds a root
+};
+
 struct MuscleOptions {
   int substeps = 5;  ///< contraction-dynamics sub-steps per step() (authors: 5 per 1 ms)
   ActivationScheme activation = ActivationScheme::kExact;
+  ContractionScheme contraction = ContractionScheme::kExplicitEuler;
 };
 
 /// Mutable state of one muscle (everything a controller or a fitness may read).
@@ -83,6 +91,19 @@ double buffer_force(const MuscleParams& p, double l_ce);           ///< F_be
 double force_velocity(const MuscleParams& p, double vn);
 /// Inverse: normalised velocity vn [l_opt/s] for a factor f_v (clamped to [0, f_v_max]).
 double inverse_force_velocity(const MuscleParams& p, double f_v);
+/// One implicit-Euler contraction sub-step of length h with l_mtu and A held: the CE length x with
+/// x = l_ce + h v_ce(x). The root lies in [l_ce + h v_lo, l_ce + h v_hi] (the velocities at f_v = 0
+/// and f_v_max), where the residual changes sign; Newton's method (Boost.Math) finds it there from
+/// l_ce + h v_guess (the last sub-step's velocity: a few iterations) to about 1e-12 relative, with
+/// TOMS 748 on the bracket as the fallback. The same inputs give the same bits. Lengths stay in
+/// [0, 4 (l_opt + l_slack)].
+struct ContractionStep {
+  double l_ce = 0;  ///< the new CE length [m]
+  double v_ce = 0;  ///< (new - old) / h [m/s]
+  double F_ce = 0;  ///< F_se + F_be - F_pe f_v at the new length [N]
+};
+ContractionStep implicit_contraction_step(const MuscleParams& p, double A, double l_mtu, double l_ce, double h,
+                                          double v_guess = 0.0);
 /// Metabolic power [W] (Bhargava 2004 / Wang 2012; docs/muscles.md).
 double metabolic_rate(const MuscleParams& p, double S, double A, double l_ce, double v_ce,
                       double F, double F_ce);

@@ -30,6 +30,7 @@ MuscleBatch::MuscleBatch(std::span<const MuscleParams> params)
   // Lanes are processed in pairs: an odd batch gets a copy of its last muscle as padding.
   for (int i = 0; i < n_pad_; ++i) {
     const MuscleParams& p = params[static_cast<std::size_t>(std::min(i, n_ - 1))];
+    params_.push_back(p);
     F_max_[i] = p.F_max;
     mass_[i] = p.mass;
     lambda_[i] = p.lambda;
@@ -121,9 +122,19 @@ void MuscleBatch::step(std::span<const double> l_mtu, std::span<const double> st
   // Contraction dynamics: explicit Euler sub-steps, all muscles at once.
   const int ns = std::max(1, opt.substeps);
   const double h = dt / ns;
+  if (opt.contraction == ContractionScheme::kImplicitEuler) {
+    // One scalar root per muscle and sub-step (nms::implicit_contraction_step: the same bits).
+    for (int i = 0; i < n_pad_; ++i)
+      for (int k = 0; k < ns; ++k) {
+        const ContractionStep c = implicit_contraction_step(params_[static_cast<std::size_t>(i)], A_[i], l_mtu_[i], l_ce_[i], h, v_ce_[i]);
+        l_ce_[i] = c.l_ce;
+        v_ce_[i] = c.v_ce;
+        F_ce_[i] = c.F_ce;
+      }
+  }
   const Vec AF = A_ * F_max_;
   Vec F_sb(n_pad_), F_pe(n_pad_), f_l(n_pad_), f_v(n_pad_);
-  for (int k = 0; k < ns; ++k) {
+  for (int k = 0; k < ns && opt.contraction == ContractionScheme::kExplicitEuler; ++k) {
     F_sb = ((l_mtu_ - l_ce_) * inv_l_slack_ - 1.0).max(0.0).square() * k_se_ +
            (l_min_ - l_ce_).max(0.0).square() * k_be_;
     F_pe = (l_ce_ - l_opt_).max(0.0).square() * k_pe_;

@@ -11,6 +11,7 @@
 // per step; test MuscleBatch.AgreesWithTheScalarStep), not bit for bit.
 #include <Eigen/Core>
 #include <span>
+#include <vector>
 
 #include "model/nms/muscle.hpp"
 
@@ -39,6 +40,7 @@ class MuscleBatch {
   static void exp_in_place(Vec& x);  // x = exp(x) (libmvec where available); x.size() even
 
   int n_ = 0, n_pad_ = 0;
+  std::vector<MuscleParams> params_;  // per lane (padding included), for the implicit contraction
   // Constants.
   Vec F_max_, l_opt_, l_slack_, inv_l_slack_, k_se_, k_pe_, k_be_, l_min_, inv_wl_, c_, fl_min_, fv_max_,
       v_max_l_, K_, N_, l_max_, floor_, S_min_, tau_, mass_, lambda_;

@@ -228,6 +228,12 @@ void visit_muscles(NmsParams& p, ParamVisitor& v) {
     integer("muscle.activation", act, 0, 1, "variant: 0 = exact first-order update, 1 = implicit Euler (authors)");
     p.muscles.muscle.activation = act == 1 ? ActivationScheme::kImplicitEuler : ActivationScheme::kExact;
   }
+  {
+    int con = p.muscles.muscle.contraction == ContractionScheme::kImplicitEuler ? 1 : 0;
+    integer("muscle.contraction", con, 0, 1,
+            "variant: contraction sub-steps, 0 = explicit Euler (authors), 1 = implicit Euler (stable at low activation; docs/muscles.md)");
+    p.muscles.muscle.contraction = con == 1 ? ContractionScheme::kImplicitEuler : ContractionScheme::kExplicitEuler;
+  }
   flag("muscle.simulate_unused", p.muscles.simulate_unused, "simulate muscles of position-servoed joints (torques unused)");
   {
     const auto names = muscle_type_names();

@@ -49,12 +49,14 @@ static void BM_MusclesScalar(benchmark::State& st) {
 }
 BENCHMARK(BM_MusclesScalar)->Arg(34)->Arg(48)->Unit(benchmark::kMicrosecond);
 
-// Arguments: muscles, sub-steps (the slope over sub-steps is the cost of one sub-step).
+// Arguments: muscles, sub-steps (the slope over sub-steps is the cost of one sub-step), contraction
+// scheme (0 = explicit Euler, the authors'; 1 = implicit Euler, a root per muscle and sub-step).
 static void BM_MusclesBatch(benchmark::State& st) {
   Drive d(static_cast<int>(st.range(0)));
   nms::MuscleBatch b(d.params);
   nms::MuscleOptions o;
   o.substeps = static_cast<int>(st.range(1));
+  o.contraction = st.range(2) == 1 ? nms::ContractionScheme::kImplicitEuler : nms::ContractionScheme::kExplicitEuler;
   long k = 0;
   for (auto _ : st) {
     b.step(d.l[static_cast<std::size_t>(k)], d.s[static_cast<std::size_t>(k)], 1e-3, o);
@@ -62,4 +64,12 @@ static void BM_MusclesBatch(benchmark::State& st) {
     benchmark::DoNotOptimize(b.force(0));
   }
 }
-BENCHMARK(BM_MusclesBatch)->Args({34, 5})->Args({48, 5})->Args({34, 1})->Args({34, 10})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MusclesBatch)
+    ->Args({34, 5, 0})
+    ->Args({48, 5, 0})
+    ->Args({34, 1, 0})
+    ->Args({34, 10, 0})
+    ->Args({34, 1, 1})
+    ->Args({34, 2, 1})
+    ->Args({34, 5, 1})
+    ->Unit(benchmark::kMicrosecond);

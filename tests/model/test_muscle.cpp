@@ -1,7 +1,9 @@
 // Hill muscle, lever arms and the 27-type muscle table.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -374,4 +376,98 @@ TEST(MuscleHill, MetabolicRateMatchesTheLibmFormula) {
       const double expected = act + maint + 0.0225 * m;
       EXPECT_NEAR(nms::metabolic_rate(p, S, A, p.l_opt, 0.0, 100.0, 100.0), expected, 1e-13 * expected) << S << " " << A;
     }
+}
+
+namespace {
+// A passive hip flexor (stimulation 0, so A = S_min) stretched at 0.1 m/s from l_ce = l_opt, 1 ms
+// ticks: the force of each tick after a 50 ms transient.
+std::vector<double> passive_stretch_forces(const nms::MuscleOptions& opt, int ticks = 300) {
+  const MuscleParams p = nms::make_muscle(nms::kHFL, Side::kRight).params;
+  nms::MuscleState s = nms::initial_state(p);
+  std::vector<double> F;
+  for (int k = 0; k < ticks; ++k) {
+    const double F_k = nms::step(p, s, p.l_opt + p.l_slack + 0.1 * 1e-3 * k, 0.0, 1e-3, opt);
+    if (k >= 50) F.push_back(F_k);
+  }
+  return F;
+}
+double max_second_difference(const std::vector<double>& F) {
+  double m = 0;
+  for (std::size_t k = 2; k < F.size(); ++k) m = std::max(m, std::abs(F[k] - 2.0 * F[k - 1] + F[k - 2]));
+  return m;
+}
+nms::MuscleOptions contraction(nms::ContractionScheme c, int substeps) {
+  nms::MuscleOptions o;
+  o.contraction = c;
+  o.substeps = substeps;
+  return o;
+}
+}  // namespace
+
+// At low activation the contractile element is stiff: the tendon's stiffness over the small force
+// A F_max f_l makes the CE velocity's sensitivity to its length of order -1e4 to -1e5 per second,
+// so the authors' explicit Euler sub-steps of 0.2 ms are unstable and the force alternates from
+// tick to tick (second differences near 90 N here). Implicit Euler follows the smooth solution:
+// against explicit Euler at 2000 sub-steps (0.5 us, stable there) it is smooth with one or five
+// sub-steps, and first order (measured: 45 N off with one, 10 N with five; the authors' 59 N).
+TEST(MuscleHill, ImplicitContractionFollowsAPassiveStretchWithoutChatter) {
+  using nms::ContractionScheme;
+  const auto fine = passive_stretch_forces(contraction(ContractionScheme::kExplicitEuler, 2000));
+  const auto authors = passive_stretch_forces(contraction(ContractionScheme::kExplicitEuler, 5));
+  const double scale = *std::max_element(fine.begin(), fine.end());
+  ASSERT_GT(scale, 500.0);                                   // a real load, not a slack tendon
+  EXPECT_LT(max_second_difference(fine), 0.001 * scale);     // the reference is smooth
+  EXPECT_GT(max_second_difference(authors), 0.05 * scale);  // the authors' scheme chatters
+  std::vector<double> err;
+  for (int n : {1, 5}) {
+    const auto f = passive_stretch_forces(contraction(ContractionScheme::kImplicitEuler, n));
+    double e = 0;
+    for (std::size_t k = 0; k < f.size(); ++k) e = std::max(e, std::abs(f[k] - fine[k]));
+    std::printf("implicit Euler x%d: max error %.1f N, max second difference %.3f N (peak force %.0f N)\n", n, e,
+                max_second_difference(f), scale);
+    EXPECT_LT(max_second_difference(f), 0.001 * scale) << n << " sub-steps";
+    err.push_back(e);
+  }
+  EXPECT_LT(err[0], 0.06 * scale);
+  EXPECT_LT(err[1], 0.02 * scale);
+  EXPECT_GT(err[0], 3.0 * err[1]);  // first order: five sub-steps about five times closer
+}
+
+// The implicit sub-step solves its equation: the new length is the old one plus h times the CE
+// velocity at the new length (to rounding), for active and passive, stretched and slack muscles.
+TEST(MuscleHill, ImplicitContractionStepSolvesItsEquation) {
+  const MuscleParams p = sol();
+  for (double A : {0.01, 0.2, 1.0})
+    for (double stretch : {-0.02, 0.0, 0.002, 0.006})
+      for (double r : {0.3, 0.8, 1.0, 1.4}) {
+        const double l_ce = r * p.l_opt, l_mtu = l_ce + p.l_slack * (1.0 + stretch), h = 2e-4;
+        const nms::ContractionStep c = nms::implicit_contraction_step(p, A, l_mtu, l_ce, h);
+        // The CE velocity at the new length, from the building blocks.
+        const double F_se = nms::tendon_force(p, l_mtu - c.l_ce), F_be = nms::buffer_force(p, c.l_ce);
+        const double denom = std::max(1e-9 * p.F_max, A * p.F_max * nms::force_length(p, c.l_ce) + nms::parallel_force(p, c.l_ce));
+        const double v = nms::inverse_force_velocity(p, (F_se + F_be) / denom) * p.l_opt;
+        EXPECT_NEAR(c.l_ce, l_ce + h * v, 1e-11 * p.l_opt) << "A " << A << " stretch " << stretch << " r " << r;
+        EXPECT_NEAR(c.v_ce, v, 1e-6 * p.v_max * p.l_opt) << "A " << A << " stretch " << stretch << " r " << r;
+      }
+}
+
+TEST(MuscleHill, ImplicitContractionNeverProducesNaN) {
+  std::mt19937_64 rng(43);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double big = std::numeric_limits<double>::max();
+  const std::vector<double> lengths = {0.0, -1.0, 1e-12, 0.1, 0.3, 10.0, 1e6, big};
+  const std::vector<double> stims = {0.0, 0.5, 1.0, 1e9, std::nan("")};
+  nms::MuscleOptions o;
+  o.contraction = nms::ContractionScheme::kImplicitEuler;
+  for (const auto& m : nms::coman_muscles()) {
+    nms::MuscleState s = nms::initial_state(m.params);
+    for (int k = 0; k < 100; ++k) {
+      const double l = lengths[static_cast<std::size_t>(u(rng) * lengths.size()) % lengths.size()];
+      const double st = stims[static_cast<std::size_t>(u(rng) * stims.size()) % stims.size()];
+      nms::step(m.params, s, l, st, 1e-3, o);
+      ASSERT_TRUE(finite_state(s)) << m.name << " l=" << l << " S=" << st;
+      ASSERT_GE(s.l_ce, 0.0);
+      ASSERT_GE(s.F, 0.0);
+    }
+  }
 }

@@ -172,3 +172,21 @@ TEST(MuscleAccuracy, SubstepsConvergeToTheReference) {
   for (std::size_t i = 1; i < rms.size(); ++i) EXPECT_LT(rms[i], rms[i - 1]) << "refinement " << i;
   EXPECT_LT(rms[3], 0.5 * rms[1]);
 }
+
+// Implicit Euler (docs/muscles.md, "Contraction integrators") on the same episode and reference:
+// it converges to the reference as the sub-steps grow, and with the default five sub-steps it is
+// at least as close as the authors' explicit scheme in RMS and at the worst tick.
+TEST(MuscleAccuracy, ImplicitContractionConvergesToTheReference) {
+  const Recording& rec = recording();
+  const Error authors = replay_error(rec, explicit_euler(5));
+  std::vector<Error> e;
+  for (int n : {1, 2, 5, 20}) {
+    nms::MuscleOptions o = explicit_euler(n);
+    o.contraction = nms::ContractionScheme::kImplicitEuler;
+    e.push_back(replay_error(rec, o));
+    print(("implicit Euler x" + std::to_string(n)).c_str(), e.back());
+  }
+  for (std::size_t i = 1; i < e.size(); ++i) EXPECT_LT(e[i].rms_rel, e[i - 1].rms_rel) << "refinement " << i;
+  EXPECT_LE(e[2].rms_rel, authors.rms_rel);
+  EXPECT_LE(e[2].max_rel, authors.max_rel);
+}

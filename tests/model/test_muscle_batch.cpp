@@ -83,6 +83,10 @@ TEST(MuscleBatch, AgreesWithOtherSchemes) {
   o.substeps = 2;
   o.activation = nms::ActivationScheme::kImplicitEuler;
   EXPECT_LT(max_force_difference(o), 1e-8);
+  // The implicit contraction runs the scalar sub-step per lane: only the final force and the
+  // metabolic terms are the batch's own arithmetic.
+  o.contraction = nms::ContractionScheme::kImplicitEuler;
+  EXPECT_LT(max_force_difference(o), 1e-12);
 }
 
 TEST(MuscleBatch, GuardsItsInputsLikeTheScalarStep) {
