@@ -143,10 +143,18 @@ ContractionStep implicit_contraction_step(const MuscleParams& p, double A, doubl
           },
           std::clamp(l_ce + h * (std::isfinite(v_guess) ? v_guess : 0.0), a, b), a, b, 40, iterations);
     } catch (const std::exception&) {
-      std::uintmax_t iterations = 100;
-      const auto r = boost::math::tools::toms748_solve(g, a, b, g(a), g(b), boost::math::tools::eps_tolerance<double>(44),
-                                                       iterations);
-      x = 0.5 * (r.first + r.second);
+      // The bracket's residuals differ in sign up to rounding; an end that rounds to a root is one.
+      const double ga = g(a), gb = g(b);
+      if (ga >= 0.0) {
+        x = a;
+      } else if (gb <= 0.0) {
+        x = b;
+      } else {
+        std::uintmax_t iterations = 100;
+        const auto r =
+            boost::math::tools::toms748_solve(g, a, b, ga, gb, boost::math::tools::eps_tolerance<double>(44), iterations);
+        x = 0.5 * (r.first + r.second);
+      }
     }
   }
   return {x, (x - l_ce) / h, ce_velocity(p, A, l_mtu, x).F_ce};
