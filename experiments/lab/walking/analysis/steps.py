@@ -3,7 +3,8 @@
 
 Reads a trajectory CSV written by `neurowalk walk --record FILE --record-rate 200` (or faster) and
 prints, for the steps after --after seconds: how each touchdown's step length covaries with the
-state at touchdown, the heel's speeds just before it lands, and how often the contacts bounce.
+state at touchdown, the heel's speeds just before it lands, how often the contacts bounce, the step
+lengths' autocorrelation and how far each heel moves once it has struck.
 
     neurowalk walk --controller C.toml --scenario experiments/lab/walking/rungs/rung1_quiet.toml \
         --seed 11 --solver exact --leg-collisions physical --duration 100 --record /tmp/w.csv --record-rate 200
@@ -58,6 +59,9 @@ def main():
                 np.min(d[hip][i0:i]),  # the swing's peak hip flexion (negative = flexed)
                 (i1 - i0) * dt,
                 d["base_z_m"][i],
+                t[i],
+                # how far the heel moves along the floor in the 0.2 s after it strikes
+                d["p_%s_heel_x_m" % side][min(i + int(round(0.2 / dt)), len(t) - 1)] - d["p_%s_heel_x_m" % side][i],
             ))
     r = np.array(rows)
     names = ["COM speed", "heel vx", "heel vz", "hip at touchdown", "peak hip flexion", "swing time", "base height"]
@@ -68,6 +72,15 @@ def main():
         corr = np.corrcoef(r[:, j], r[:, 0])[0, 1] if sd > 0 else float("nan")
         print("  %-18s mean %8.4f  sd %7.4f  correlation with the step length %5.2f" % (n, r[:, j].mean(), sd, corr))
     print("swings %d: %d touchdowns bounce, %d push-offs touch down again before the swing" % (swings, bounces, recontacts))
+    # In time order: a step length's correlation with the next ones. Independent errors of each foot
+    # placement give -0.5 at lag 1 and 0 beyond (an error lengthens one step and shortens the next);
+    # a slow drift gives positive correlations.
+    x = r[np.argsort(r[:, 8]), 0]
+    x = x - x.mean()
+    ac = [float(np.dot(x[:-k], x[k:]) / np.dot(x, x)) for k in range(1, 5)]
+    print("  step length autocorrelation, lags 1-4: " + " ".join("%.2f" % v for v in ac))
+    slide = np.abs(r[:, 9])
+    print("  heel travel along the floor in the 0.2 s after the strike: mean %.4f m, max %.4f m" % (slide.mean(), slide.max()))
 
 
 if __name__ == "__main__":
