@@ -156,7 +156,7 @@ nlohmann::json walk_result_json(const WalkFlags& f, const WalkEpisode& ep, const
     j["start_lateral_mps"] = ep.start.walking->lateral_mps;
     j["start_speed_mps"] = ep.start.walking->speed_mps > 0 ? ep.start.walking->speed_mps : setup.command(0.0).v_ref;
   }
-  j["lateral_assist"] = f.lateral_assist;
+  j["lateral_assist"] = setup.lateral_assist.enabled;  // the flag or the scenario's option
   j["pushes"] = r.pushes;
   j["dt_s"] = setup.robot.world.dt;
   j["solver"] = model::solver_name(setup.robot.world);

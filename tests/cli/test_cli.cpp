@@ -366,6 +366,27 @@ TEST(Cli, StartFlagsReplaceTheScenariosWalkingStart) {
   EXPECT_NE(bad.out.find("options.start_state"), std::string::npos) << bad.out;
 }
 
+// The walk JSON's `lateral_assist` is the assist that ran: the flag's or the scenario's option, and
+// the assist's account (`assist`) comes with it.
+TEST(Cli, WalkJsonReportsTheScenariosLateralAssist) {
+  const auto d = tmpdir();
+  const std::string on = (d / "on.toml").string(), off = (d / "off.toml").string();
+  const std::string opts = "name = \"s\"\nv_ref = 0.65\n[options]\nstart_state = \"walking\"\nlateral_assist = ";
+  std::ofstream(on) << opts << "true\n";
+  std::ofstream(off) << opts << "false\n";
+  const std::string base = "walk --controller nms --set start.stand_duration=0 --duration 0.3 --json --seed 2 --scenario ";
+  CmdResult a = run(base + on), b = run(base + off), flagged = run(base + off + " --lateral-assist");
+  ASSERT_EQ(a.code, 0) << a.out;
+  ASSERT_EQ(b.code, 0) << b.out;
+  ASSERT_EQ(flagged.code, 0) << flagged.out;
+  EXPECT_EQ(json_of(a)["lateral_assist"], true);
+  EXPECT_TRUE(json_of(a).contains("assist"));
+  EXPECT_EQ(json_of(b)["lateral_assist"], false);
+  EXPECT_FALSE(json_of(b).contains("assist"));
+  EXPECT_EQ(json_of(flagged)["lateral_assist"], true);
+  EXPECT_EQ(json_of(flagged)["trajectory_hash"], json_of(a)["trajectory_hash"]);
+}
+
 // `controller dump` derives a file: parameters set by name (range-checked), the start declared
 // (with its own speed) and the description replaced; a bad --set writes nothing.
 TEST(Cli, ControllerDumpDerivesAFile) {
