@@ -82,31 +82,29 @@ double metabolic_rate(const MuscleParams& p, double S, double A, double l_ce, do
 }
 
 namespace {
-// The CE velocity [m/s] at length l_ce (l_mtu and A held), its derivative by l_ce [1/s] and F_ce:
-// the explicit sub-step's terms, differentiated piecewise (zero where f_v is clamped or f_l floored).
+// One evaluation of the contraction dynamics at CE length l_ce (l_mtu and A held): the CE velocity
+// [m/s] and F_ce, and, when asked, dv_ce/dl_ce [1/s] (piecewise: zero where f_v is clamped or f_l
+// floored). The explicit sub-step and the implicit one's residual both use it.
 struct CeVelocity {
-  double v_ce, dv_dl, F_ce;
+  double v_ce, F_ce, dv_dl;
 };
-CeVelocity ce_velocity(const MuscleParams& p, double A, double l_mtu, double l_ce) {
-  const double eps = (l_mtu - l_ce - p.l_slack) / p.l_slack;
-  const double k_se = p.F_max / (p.eps_ref * p.eps_ref);
-  const double F_se = eps > 0.0 ? k_se * eps * eps : 0.0;
-  const double dF_se = eps > 0.0 ? -2.0 * k_se * eps / p.l_slack : 0.0;
-  const double wl = p.w * p.l_opt, bl = 0.5 * p.w * p.l_opt, lmin = p.l_min();
-  const double F_be = l_ce < lmin ? p.F_max * sq((lmin - l_ce) / bl) : 0.0;
-  const double dF_be = l_ce < lmin ? -2.0 * p.F_max * (lmin - l_ce) / (bl * bl) : 0.0;
-  const double F_pe = l_ce > p.l_opt ? p.F_max * sq((l_ce - p.l_opt) / wl) : 0.0;
-  const double dF_pe = l_ce > p.l_opt ? 2.0 * p.F_max * (l_ce - p.l_opt) / (wl * wl) : 0.0;
-  const double d = (l_ce - p.l_opt) / wl;
-  const double e = std::exp(p.c * std::abs(d) * d * d);
-  const double f_l = std::max(p.f_l_min, e);
-  const double df_l = e > p.f_l_min ? e * 3.0 * p.c * std::abs(d) * d / wl : 0.0;
+CeVelocity ce_velocity(const MuscleParams& p, double A, double l_mtu, double l_ce, bool derivative) {
+  const double F_se = tendon_force(p, l_mtu - l_ce), F_be = buffer_force(p, l_ce), F_pe = parallel_force(p, l_ce);
+  const double f_l = force_length(p, l_ce);
   const double floor = 1e-9 * p.F_max, den = A * p.F_max * f_l + F_pe;
   const double denom = std::max(floor, den);
-  const double ddenom = den > floor ? A * p.F_max * df_l + dF_pe : 0.0;
   const double raw = (F_se + F_be) / denom;
   const double f_v = std::clamp(raw, 0.0, p.f_v_max);
-  const double df = raw > 0.0 && raw < p.f_v_max ? ((dF_se + dF_be) - raw * ddenom) / denom : 0.0;
+  CeVelocity out{inverse_force_velocity(p, f_v) * p.l_opt, std::max(0.0, F_se + F_be - F_pe * f_v), 0.0};
+  if (!derivative || !(raw > 0.0 && raw < p.f_v_max)) return out;
+  const double eps = (l_mtu - l_ce - p.l_slack) / p.l_slack, wl = p.w * p.l_opt, bl = 0.5 * wl, lmin = p.l_min();
+  const double dF_se = eps > 0.0 ? -2.0 * p.F_max * eps / (p.eps_ref * p.eps_ref * p.l_slack) : 0.0;
+  const double dF_be = l_ce < lmin ? -2.0 * p.F_max * (lmin - l_ce) / (bl * bl) : 0.0;
+  const double dF_pe = l_ce > p.l_opt ? 2.0 * p.F_max * (l_ce - p.l_opt) / (wl * wl) : 0.0;
+  const double d = (l_ce - p.l_opt) / wl;
+  const double df_l = f_l > p.f_l_min ? f_l * 3.0 * p.c * std::abs(d) * d / wl : 0.0;
+  const double ddenom = den > floor ? A * p.F_max * df_l + dF_pe : 0.0;
+  const double df = ((dF_se + dF_be) - raw * ddenom) / denom;
   double dv_df;
   if (f_v < 1.0) {
     dv_df = p.v_max * (1.0 + p.K) / sq(1.0 + p.K * f_v);
@@ -114,7 +112,8 @@ CeVelocity ce_velocity(const MuscleParams& p, double A, double l_mtu, double l_c
     const double D = (p.N - 1.0) - 7.56 * p.K * (f_v - p.N);
     dv_df = p.v_max * (D + 7.56 * p.K * (f_v - 1.0)) / (D * D);
   }
-  return {inverse_force_velocity(p, f_v) * p.l_opt, dv_df * df * p.l_opt, std::max(0.0, F_se + F_be - F_pe * f_v)};
+  out.dv_dl = dv_df * df * p.l_opt;
+  return out;
 }
 }  // namespace
 
@@ -126,7 +125,7 @@ ContractionStep implicit_contraction_step(const MuscleParams& p, double A, doubl
   // bracket) from l_ce + h v_guess; TOMS 748 on the bracket should Newton report a failure.
   const double v_lo = inverse_force_velocity(p, 0.0) * p.l_opt, v_hi = inverse_force_velocity(p, p.f_v_max) * p.l_opt;
   const double a = std::clamp(l_ce + h * v_lo, 0.0, lmax(p)), b = std::clamp(l_ce + h * v_hi, 0.0, lmax(p));
-  const auto g = [&](double x) { return x - l_ce - h * ce_velocity(p, A, l_mtu, x).v_ce; };
+  const auto g = [&](double x) { return x - l_ce - h * ce_velocity(p, A, l_mtu, x, false).v_ce; };
   const bool a_clamped = a != l_ce + h * v_lo, b_clamped = b != l_ce + h * v_hi;
   double x;
   if (a_clamped && g(a) >= 0.0) {
@@ -138,7 +137,7 @@ ContractionStep implicit_contraction_step(const MuscleParams& p, double A, doubl
       std::uintmax_t iterations = 50;
       x = boost::math::tools::newton_raphson_iterate(
           [&](double y) {
-            const CeVelocity c = ce_velocity(p, A, l_mtu, y);
+            const CeVelocity c = ce_velocity(p, A, l_mtu, y, true);
             return std::make_pair(y - l_ce - h * c.v_ce, 1.0 - h * c.dv_dl);
           },
           std::clamp(l_ce + h * (std::isfinite(v_guess) ? v_guess : 0.0), a, b), a, b, 40, iterations);
@@ -157,7 +156,7 @@ ContractionStep implicit_contraction_step(const MuscleParams& p, double A, doubl
       }
     }
   }
-  return {x, (x - l_ce) / h, ce_velocity(p, A, l_mtu, x).F_ce};
+  return {x, (x - l_ce) / h, ce_velocity(p, A, l_mtu, x, false).F_ce};
 }
 
 double step(const MuscleParams& p, MuscleState& s, double l_mtu, double stim, double dt,
@@ -179,25 +178,18 @@ double step(const MuscleParams& p, MuscleState& s, double l_mtu, double stim, do
   // Contraction dynamics.
   const int n = std::max(1, opt.substeps);
   const double h = dt / n;
-  const double denom_floor = 1e-9 * p.F_max;
-  double F_se = 0.0, f_v = 1.0;
-  if (opt.contraction == ContractionScheme::kImplicitEuler) {
-    for (int k = 0; k < n; ++k) {
+  for (int k = 0; k < n; ++k) {
+    if (opt.contraction == ContractionScheme::kImplicitEuler) {
       const ContractionStep c = implicit_contraction_step(p, s.A, s.l_mtu, s.l_ce, h, s.v_ce);
       s.l_ce = c.l_ce;
       s.v_ce = c.v_ce;
       s.F_ce = c.F_ce;
+    } else {
+      const CeVelocity c = ce_velocity(p, s.A, s.l_mtu, s.l_ce, false);
+      s.F_ce = c.F_ce;
+      s.v_ce = c.v_ce;
+      s.l_ce = std::clamp(s.l_ce + h * s.v_ce, 0.0, lmax(p));
     }
-  }
-  for (int k = 0; k < n && opt.contraction == ContractionScheme::kExplicitEuler; ++k) {
-    F_se = tendon_force(p, s.l_mtu - s.l_ce);
-    const double F_be = buffer_force(p, s.l_ce);
-    const double F_pe = parallel_force(p, s.l_ce);
-    const double denom = std::max(denom_floor, s.A * p.F_max * force_length(p, s.l_ce) + F_pe);
-    f_v = std::clamp((F_se + F_be) / denom, 0.0, p.f_v_max);
-    s.F_ce = std::max(0.0, F_se + F_be - F_pe * f_v);
-    s.v_ce = inverse_force_velocity(p, f_v) * p.l_opt;
-    s.l_ce = std::clamp(s.l_ce + h * s.v_ce, 0.0, lmax(p));
   }
   s.F = tendon_force(p, s.l_mtu - s.l_ce);
 

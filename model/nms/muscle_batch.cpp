@@ -119,7 +119,7 @@ void MuscleBatch::step(std::span<const double> l_mtu, std::span<const double> st
   }
   A_ = A_.max(0.0).min(1.0);
 
-  // Contraction dynamics: explicit Euler sub-steps, all muscles at once.
+  // Contraction dynamics: implicit Euler per muscle, or explicit Euler sub-steps for all muscles at once.
   const int ns = std::max(1, opt.substeps);
   const double h = dt / ns;
   if (opt.contraction == ContractionScheme::kImplicitEuler) {
@@ -131,21 +131,22 @@ void MuscleBatch::step(std::span<const double> l_mtu, std::span<const double> st
         v_ce_[i] = c.v_ce;
         F_ce_[i] = c.F_ce;
       }
-  }
-  const Vec AF = A_ * F_max_;
-  Vec F_sb(n_pad_), F_pe(n_pad_), f_l(n_pad_), f_v(n_pad_);
-  for (int k = 0; k < ns && opt.contraction == ContractionScheme::kExplicitEuler; ++k) {
-    F_sb = ((l_mtu_ - l_ce_) * inv_l_slack_ - 1.0).max(0.0).square() * k_se_ +
-           (l_min_ - l_ce_).max(0.0).square() * k_be_;
-    F_pe = (l_ce_ - l_opt_).max(0.0).square() * k_pe_;
-    f_l = c_ * ((l_ce_ - l_opt_).abs() * inv_wl_).cube();
-    exp_in_place(f_l);
-    f_v = (F_sb / (AF * f_l.max(fl_min_) + F_pe).max(floor_)).max(0.0).min(fv_max_);
-    F_ce_ = (F_sb - F_pe * f_v).max(0.0);
-    // Inverse force-velocity: v = v_max (f - 1) / (1 + K f) (concentric, f < 1) or
-    // v_max (f - 1) / ((N - 1) - 7.56 K (f - N)) (eccentric); one division for both.
-    v_ce_ = v_max_l_ * (f_v - 1.0) / (f_v < 1.0).select(1.0 + K_ * f_v, (N_ - 1.0) - 7.56 * K_ * (f_v - N_));
-    l_ce_ = (l_ce_ + h * v_ce_).max(0.0).min(l_max_);
+  } else {
+    const Vec AF = A_ * F_max_;
+    Vec F_sb(n_pad_), F_pe(n_pad_), f_l(n_pad_), f_v(n_pad_);
+    for (int k = 0; k < ns; ++k) {
+      F_sb = ((l_mtu_ - l_ce_) * inv_l_slack_ - 1.0).max(0.0).square() * k_se_ +
+             (l_min_ - l_ce_).max(0.0).square() * k_be_;
+      F_pe = (l_ce_ - l_opt_).max(0.0).square() * k_pe_;
+      f_l = c_ * ((l_ce_ - l_opt_).abs() * inv_wl_).cube();
+      exp_in_place(f_l);
+      f_v = (F_sb / (AF * f_l.max(fl_min_) + F_pe).max(floor_)).max(0.0).min(fv_max_);
+      F_ce_ = (F_sb - F_pe * f_v).max(0.0);
+      // Inverse force-velocity: v = v_max (f - 1) / (1 + K f) (concentric, f < 1) or
+      // v_max (f - 1) / ((N - 1) - 7.56 K (f - N)) (eccentric); one division for both.
+      v_ce_ = v_max_l_ * (f_v - 1.0) / (f_v < 1.0).select(1.0 + K_ * f_v, (N_ - 1.0) - 7.56 * K_ * (f_v - N_));
+      l_ce_ = (l_ce_ + h * v_ce_).max(0.0).min(l_max_);
+    }
   }
   F_ = ((l_mtu_ - l_ce_) * inv_l_slack_ - 1.0).max(0.0).square() * k_se_;
 
