@@ -12,7 +12,7 @@ namespace {
 const std::set<std::string>& keys() {
   static const std::set<std::string> k{"dt_s", "solver", "quickstep_iterations", "leg_collisions", "spin_friction_m",
                                        "friction", "foot_friction", "contact_stiffness_scale",
-                                       "contact_damping_scale"};
+                                       "contact_damping_scale", "contact_damping"};
   return k;
 }
 
@@ -96,6 +96,9 @@ void read_contact_overrides(const toml::table& t, model::WorldOptions& w) {
                                       kMinFootFriction, kMaxFootFriction, model::ContactSpec{}.friction));
   number(t, "contact_stiffness_scale", kMinContactScale, kMaxContactScale, w.contact_stiffness_scale);
   number(t, "contact_damping_scale", kMinContactScale, kMaxContactScale, w.contact_damping_scale);
+  std::size_t damping = static_cast<std::size_t>(w.contact_damping);
+  if (choice_index(t, "contact_damping", model::kContactDampingNames, damping))
+    w.contact_damping = static_cast<model::ContactDamping>(damping);
 }
 
 std::string physics_table_toml(const model::WorldOptions& w) {
@@ -116,6 +119,8 @@ std::string contact_overrides_toml(const model::WorldOptions& w) {
     s += fmt::format("contact_stiffness_scale = {}\n", w.contact_stiffness_scale);
   if (w.contact_damping_scale != d.contact_damping_scale)
     s += fmt::format("contact_damping_scale = {}\n", w.contact_damping_scale);
+  if (w.contact_damping != d.contact_damping)
+    s += fmt::format("contact_damping = \"{}\"\n", model::contact_damping_name(w.contact_damping));
   return s;
 }
 

@@ -27,7 +27,8 @@ void read_physics_table(const toml::table& t, model::WorldOptions& w);
 // The contact overrides' allowed ranges (foot_friction: 0 = the model's, else within the range).
 inline constexpr double kMinFootFriction = 0.05, kMaxFootFriction = 3.0;
 inline constexpr double kMinContactScale = 0.1, kMaxContactScale = 10.0;
-// Reads foot_friction, contact_stiffness_scale and contact_damping_scale (part of read_physics_table).
+// Reads foot_friction, contact_stiffness_scale, contact_damping_scale and contact_damping ("linear" or
+// "hunt_crossley") (part of read_physics_table).
 void read_contact_overrides(const toml::table& t, model::WorldOptions& w);
 // Their lines, only those that differ from the model's contact (empty for the unchanged physics).
 std::string contact_overrides_toml(const model::WorldOptions& w);

@@ -119,11 +119,18 @@ dSurfaceParameters contact_surface(const ContactSpec& cs, double h, double spin_
   return s;
 }
 
+void set_hunt_crossley_softness(const ContactSpec& cs, double h, double depth, dSurfaceParameters& s) {
+  const double damping = cs.stiffness * cs.hunt_crossley_dissipation * std::max(0.0, depth);
+  s.soft_erp = h * cs.stiffness / (h * cs.stiffness + damping);
+  s.soft_cfm = 1.0 / (h * cs.stiffness + damping);
+}
+
 ContactSpec effective_contact(const ContactSpec& model_contact, const WorldOptions& opt) {
   ContactSpec c = model_contact;
   if (opt.foot_friction > 0) c.friction = opt.foot_friction;
   c.stiffness *= opt.contact_stiffness_scale;
   c.damping *= opt.contact_damping_scale;
+  c.hunt_crossley_dissipation *= opt.contact_damping_scale;
   return c;
 }
 
@@ -359,6 +366,8 @@ void World::near_callback(void* data, dGeomID a, dGeomID b) {
     dContact c{};
     c.geom = cg[i];
     c.surface = surface;
+    if (self->opt_.contact_damping == ContactDamping::HuntCrossley)
+      set_hunt_crossley_softness(self->contact_, self->opt_.dt, cg[i].depth, c.surface);
     dJointID cj = dJointCreateContact(self->world_, self->contact_group_, &c);
     dJointAttach(cj, dGeomGetBody(c.geom.g1), dGeomGetBody(c.geom.g2));
     ContactSlot& slot = self->slots_[self->n_slots_++];

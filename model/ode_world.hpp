@@ -39,6 +39,10 @@ enum class Solver { QuickStep, WorldStep, Exact };
 // Anchored friction acts where a contact point lies within 2 cm of a sole corner, as every contact of
 // a box sole on a plane does; a contact elsewhere (a foot across a terrain box's edge) gets none.
 enum class Friction { Solver, Anchored };
+// The normal damping of each foot-ground contact point: Linear (ContactSpec::damping, a fixed damper:
+// the force jumps to damping x speed at the first touch) or HuntCrossley (stiffness x
+// hunt_crossley_dissipation x penetration: the force starts at 0 and grows with the penetration).
+enum class ContactDamping { Linear, HuntCrossley };
 
 struct WorldOptions {
   double dt = 0.001;                // physics step [s]
@@ -57,7 +61,8 @@ struct WorldOptions {
   // model's contact stiffness and damping. The defaults leave the model's contact unchanged.
   double foot_friction = 0.0;
   double contact_stiffness_scale = 1.0;
-  double contact_damping_scale = 1.0;
+  double contact_damping_scale = 1.0;  // also scales the Hunt-Crossley dissipation
+  ContactDamping contact_damping = ContactDamping::Linear;
 };
 // The model's foot-ground contact with the options' overrides applied.
 ContactSpec effective_contact(const ContactSpec& model_contact, const WorldOptions& opt);
@@ -67,7 +72,9 @@ ContactSpec effective_contact(const ContactSpec& model_contact, const WorldOptio
 inline constexpr std::array<std::string_view, 3> kSolverNames{"quickstep", "worldstep", "exact"};
 inline constexpr std::array<std::string_view, 2> kLegCollisionNames{"counted", "physical"};
 inline constexpr std::array<std::string_view, 2> kFrictionNames{"solver", "anchored"};
+inline constexpr std::array<std::string_view, 2> kContactDampingNames{"linear", "hunt_crossley"};
 std::string friction_name(Friction f);  // kFrictionNames[f]
+inline std::string_view contact_damping_name(ContactDamping d) { return kContactDampingNames[static_cast<std::size_t>(d)]; }
 inline std::string_view solver_option_name(Solver s) { return kSolverNames[static_cast<std::size_t>(s)]; }
 inline std::string_view leg_collisions_name(bool physical) { return kLegCollisionNames[physical ? 1 : 0]; }
 
@@ -81,6 +88,9 @@ inline bool exact_lcp_solver(Solver s) { return s != Solver::QuickStep; }
 // with ODE's soft ERP/CFM for step dt, pyramid Coulomb friction, and (spin_friction_m > 0) spinning
 // friction: up to spin_friction_m x the normal force against rotation about the contact normal.
 dSurfaceParameters contact_surface(const ContactSpec& c, double dt, double spin_friction_m = 0.0);
+// Hunt-Crossley: the soft ERP/CFM of one contact point penetrating `depth` [m] (damping
+// c.stiffness x c.hunt_crossley_dissipation x depth).
+void set_hunt_crossley_softness(const ContactSpec& c, double dt, double depth, dSurfaceParameters& s);
 
 // A terrain made of a flat ground plane and optional boxes (steps, obstacles) and holes.
 struct TerrainBox {

@@ -116,7 +116,11 @@ inline Vec3 sole_corner(const FootSpec& f, int k) {
 
 struct ContactSpec {
   double stiffness = 2.0e5;  // per contact point [N/m]
-  double damping = 1.5e3;    // per contact point [N s/m]
+  double damping = 1.5e3;    // per contact point [N s/m] (the linear normal damping)
+  // Hunt-Crossley normal damping (WorldOptions::contact_damping): a damper of stiffness x this x the
+  // point's penetration, so that the force grows from 0 at the first touch: F = k x (1 + d xdot), the
+  // form of the authors' contact (their d_z = 30 s/m; docs/physics.md, "Contact damping").
+  double hunt_crossley_dissipation = 30.0;  // d [s/m]
   double friction = 0.8;     // Coulomb coefficient (pyramid, dContactApprox1)
   int max_points_per_foot = 4;
   // Anchored friction (WorldOptions::friction = Friction::Anchored): a tangential spring-damper from

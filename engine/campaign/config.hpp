@@ -8,7 +8,8 @@
 //                { from, to, step } or a list of values
 //   [scenario]   file = "..." (relative to the config) or inline duration_s, v_ref, h_ref,
 //                torque_noise, stop_at_fall
-//   [physics]    dt_s, solver, quickstep_iterations, leg_collisions, spin_friction_m, friction
+//   [physics]    dt_s, solver, quickstep_iterations, leg_collisions, spin_friction_m, friction,
+//                foot_friction, contact_stiffness_scale, contact_damping_scale, contact_damping
 //   [controller] base = "stand" (a type) or a controller file (relative to the config)
 //   [free]       name = [lower, upper] (or "registered" for the registered range)
 //   [optimizer]  type = "pso" (variant, swarm, iterations, max_velocity) or

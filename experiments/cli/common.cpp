@@ -66,6 +66,11 @@ void PhysicsFlags::add(CLI::App& app) {
                                 "factor on the foot-ground contact damping")
                      ->check(finite_range(engine::kMinContactScale, engine::kMaxContactScale))
                      ->capture_default_str());
+  damping_model_opt = (app.add_option("--contact-damping", contact_damping,
+                                      "foot-ground normal damping: linear (a fixed damper per point) or hunt_crossley "
+                                      "(grows with the penetration from 0 at the touch; docs/physics.md)")
+                           ->check(one_of(model::kContactDampingNames))
+                           ->capture_default_str());
 }
 
 model::WorldOptions PhysicsFlags::options(const model::WorldOptions* declared) const {
@@ -84,6 +89,9 @@ model::WorldOptions PhysicsFlags::options(const model::WorldOptions* declared) c
     throw CLI::ValidationError("--foot-friction", "must be 0 (the model's) or in [0.05, 3]");
   if (set(stiffness_opt)) o.contact_stiffness_scale = contact_stiffness_scale;
   if (set(damping_opt)) o.contact_damping_scale = contact_damping_scale;
+  if (set(damping_model_opt))
+    o.contact_damping = contact_damping == model::kContactDampingNames[1] ? model::ContactDamping::HuntCrossley
+                                                                          : model::ContactDamping::Linear;
   return o;
 }
 }  // namespace nw::cli

@@ -70,10 +70,11 @@ struct PhysicsFlags {
   double foot_friction = model::WorldOptions{}.foot_friction;
   double contact_stiffness_scale = model::WorldOptions{}.contact_stiffness_scale;
   double contact_damping_scale = model::WorldOptions{}.contact_damping_scale;
+  std::string contact_damping{model::contact_damping_name(model::WorldOptions{}.contact_damping)};
   // set by add(): a flag given on the command line overrides a controller file's declared physics
   CLI::Option *dt_opt = nullptr, *solver_opt = nullptr, *iterations_opt = nullptr, *leg_opt = nullptr,
               *spin_opt = nullptr, *friction_opt = nullptr, *foot_friction_opt = nullptr, *stiffness_opt = nullptr,
-              *damping_opt = nullptr;
+              *damping_opt = nullptr, *damping_model_opt = nullptr;
   void add(CLI::App& app);
   // The flags' options; with `declared` (a controller file's [physics]), its values for every flag
   // not given on the command line.

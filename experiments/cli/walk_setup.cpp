@@ -167,7 +167,11 @@ nlohmann::json walk_result_json(const WalkFlags& f, const WalkEpisode& ep, const
     const model::ContactSpec c = model::effective_contact(model::coman().contact, setup.robot.world);
     j["foot_friction"] = c.friction;
     j["contact_stiffness_N_per_m"] = c.stiffness;
-    j["contact_damping_Ns_per_m"] = c.damping;
+    j["contact_damping"] = model::contact_damping_name(setup.robot.world.contact_damping);
+    if (setup.robot.world.contact_damping == model::ContactDamping::HuntCrossley)
+      j["contact_dissipation_s_per_m"] = c.hunt_crossley_dissipation;
+    else
+      j["contact_damping_Ns_per_m"] = c.damping;
   }
   j["torque_noise"] = setup.robot.torque_noise;
   j["trajectory_hash"] = fmt::format("{:016x}", r.trajectory_hash);

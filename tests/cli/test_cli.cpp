@@ -109,6 +109,12 @@ TEST(Cli, FootFrictionAndContactScalesArePhysicsFlagsThatChangeTheEpisode) {
   EXPECT_EQ(soft["contact_stiffness_N_per_m"], 0.5 * off["contact_stiffness_N_per_m"].get<double>());
   EXPECT_EQ(soft["contact_damping_Ns_per_m"], 2.0 * off["contact_damping_Ns_per_m"].get<double>());
   EXPECT_NE(soft["trajectory_hash"], off["trajectory_hash"]);
+  EXPECT_EQ(off["contact_damping"], "linear");
+  const auto hc = json_of(run("walk --controller stand --duration 1 --seed 3 --contact-damping hunt_crossley --json"));
+  EXPECT_EQ(hc["contact_damping"], "hunt_crossley");
+  EXPECT_EQ(hc["contact_dissipation_s_per_m"], 30.0);
+  EXPECT_NE(hc["trajectory_hash"], off["trajectory_hash"]);
+  EXPECT_NE(run("walk --contact-damping viscous").code, 0);
   for (const char* bad : {"walk --foot-friction 0.01", "walk --foot-friction 5", "walk --contact-stiffness-scale 0"}) {
     const CmdResult r = run(bad);
     EXPECT_NE(r.code, 0) << bad;

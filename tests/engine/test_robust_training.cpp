@@ -155,6 +155,66 @@ TEST(ContactOverrides, PhysicsTableReadsAndWritesThemWithRanges) {
   }
 }
 
+namespace {
+
+// The robot, joints held at the stance pose, dropped onto the floor from 3 mm at 0.5 m/s: the total
+// vertical ground force after 1 s.
+double force_at_rest(model::ContactDamping damping) {
+  const model::RobotModel& m = model::coman();
+  model::WorldOptions o;
+  o.solver = model::Solver::WorldStep;
+  o.contact_damping = damping;
+  model::World w(m, o);
+  const auto q0 = model::stance_pose();
+  w.set_pose(q0, 0, 0.003, nullptr, model::Vec3(0, 0, -0.5));
+  for (long k = 0; k < 1000; ++k) {
+    for (int j = 0; j < model::kNumJoints; ++j)
+      w.set_joint_velocity_drive(j, 20.0 * (q0[static_cast<std::size_t>(j)] - w.joint_angle(j)), 3000.0);
+    w.step();
+  }
+  return w.foot_contact(0).force.z() + w.foot_contact(1).force.z();
+}
+
+}  // namespace
+
+// Hunt-Crossley damping is k d x the penetration: at zero penetration a point is a pure (implicit)
+// spring, ERP 1 and CFM 1 / (h k); at a penetration p its ERP and CFM are the linear contact's with the
+// damping k d p. At rest both carry the weight. The option reads, writes and scales like the others.
+TEST(ContactOverrides, HuntCrossleyDampingGrowsWithThePenetration) {
+  const model::ContactSpec c = model::coman().contact;
+  const double h = 0.001;
+  dSurfaceParameters s = model::contact_surface(c, h);
+  model::set_hunt_crossley_softness(c, h, 0.0, s);
+  EXPECT_DOUBLE_EQ(s.soft_erp, 1.0);
+  EXPECT_DOUBLE_EQ(s.soft_cfm, 1.0 / (h * c.stiffness));
+  const double p = 2e-4;
+  model::ContactSpec same = c;
+  same.damping = c.stiffness * c.hunt_crossley_dissipation * p;
+  const dSurfaceParameters lin = model::contact_surface(same, h);
+  model::set_hunt_crossley_softness(c, h, p, s);
+  EXPECT_DOUBLE_EQ(s.soft_erp, lin.soft_erp);
+  EXPECT_DOUBLE_EQ(s.soft_cfm, lin.soft_cfm);
+
+  const double mg = model::coman().total_mass() * 9.81;
+  EXPECT_NEAR(force_at_rest(model::ContactDamping::Linear), mg, 0.01 * mg);
+  EXPECT_NEAR(force_at_rest(model::ContactDamping::HuntCrossley), mg, 0.01 * mg);
+
+  model::WorldOptions w;
+  read_physics_table(toml::parse("contact_damping = \"hunt_crossley\"\ncontact_damping_scale = 0.5\n"), w);
+  EXPECT_EQ(w.contact_damping, model::ContactDamping::HuntCrossley);
+  EXPECT_DOUBLE_EQ(model::effective_contact(c, w).hunt_crossley_dissipation, 0.5 * c.hunt_crossley_dissipation);
+  EXPECT_NE(contact_overrides_toml(w).find("contact_damping = \"hunt_crossley\""), std::string::npos);
+  EXPECT_EQ(contact_overrides_toml(model::WorldOptions{}), "");
+  model::WorldOptions x;
+  try {
+    read_physics_table(toml::parse("contact_damping = \"viscous\""), x);
+    ADD_FAILURE() << "no error for an unknown damping";
+  } catch (const PhysicsTableError& e) {
+    EXPECT_EQ(e.key, "physics.contact_damping");
+    EXPECT_NE(std::string(e.what()).find("hunt_crossley"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RobustTraining, LinkMassScalesScaleEachLinksMassAndInertia) {
   const model::RobotModel& m = model::coman();
   std::vector<double> s(m.links.size(), 1.0);
