@@ -4,7 +4,9 @@
 Reads a trajectory CSV written by `neurowalk walk --record FILE --record-rate 200` (or faster) and
 prints, for the steps after --after seconds: how each touchdown's step length covaries with the
 state at touchdown, the heel's speeds just before it lands, how often the contacts bounce, the step
-lengths' autocorrelation and how far each heel moves once it has struck.
+lengths' autocorrelation and how far each heel moves once it has struck; with --list N, the last N
+steps in time order and how far each step differs from the one 2, 4, 6 or 8 steps before (a gait
+on a period-k stride cycle repeats after 2k steps).
 
     neurowalk walk --controller C.toml --scenario experiments/lab/walking/rungs/rung1_quiet.toml \
         --seed 11 --solver exact --leg-collisions physical --duration 100 --record /tmp/w.csv --record-rate 200
@@ -30,13 +32,19 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("csv")
     ap.add_argument("--after", type=float, default=20.0, help="steps after this time [s] (default 20)")
+    ap.add_argument("--list", type=int, default=0, metavar="N",
+                    help="also print the last N steps in time order (side, length in mm) and, for periods of 2-8 "
+                         "steps, the largest change of a step length from the step that many steps before")
     a = ap.parse_args()
     d = np.genfromtxt(a.csv, delimiter=",", names=True)
     t = d["t_s"]
     dt = t[1] - t[0]
     vx_com = np.gradient(d["com_x_m"], t)
     rows, bounces, recontacts, swings = [], 0, 0, 0
+    n_right = 0
     for side, other in (("r", "l"), ("l", "r")):
+        if side == "l":
+            n_right = len(rows)
         segs = segments((d["contact_" + side] > 0.5).astype(int))
         for k, (c, i0, i1) in enumerate(segs):
             if c or (i1 - i0) * dt <= 0.2 or k + 1 >= len(segs) or i1 < 2:
@@ -79,6 +87,13 @@ def main():
     x = x - x.mean()
     ac = [float(np.dot(x[:-k], x[k:]) / np.dot(x, x)) for k in range(1, 5)]
     print("  step length autocorrelation, lags 1-4: " + " ".join("%.2f" % v for v in ac))
+    if a.list > 0:
+        order = np.argsort(r[:, 8])
+        side = ["r" if k < n_right else "l" for k in range(len(r))]
+        print("  last steps: " + " ".join("%s%.0f" % (side[k], 1000 * r[k, 0]) for k in order[-a.list:]))
+        x = r[order, 0][-max(a.list, 9):]
+        for p in (2, 4, 6, 8):
+            print("  period %d steps: largest |L[k] - L[k-%d]| %.1f mm" % (p, p, 1000 * np.max(np.abs(x[p:] - x[:-p]))))
     slide = np.abs(r[:, 9])
     print("  heel travel along the floor in the 0.2 s after the strike: mean %.4f m, max %.4f m" % (slide.mean(), slide.max()))
 
