@@ -75,6 +75,12 @@ void expect_error(const std::string& text, std::initializer_list<std::string> fr
 
 using nw::test::read_file;
 
+// Stiff velocity drives holding every joint at q0 for the next step.
+void hold_joints(model::World& w, const std::array<double, model::kNumJoints>& q0) {
+  for (int j = 0; j < model::kNumJoints; ++j)
+    w.set_joint_velocity_drive(j, 20.0 * (q0[static_cast<std::size_t>(j)] - w.joint_angle(j)), 3000.0);
+}
+
 // The horizontal push at the standing robot's COM, joints held (as in the anchored-friction test),
 // under dWorldStep; returns the right foot's slide [m] after `seconds`.
 double slide_under_push(double mu_option, double force_N, double seconds) {
@@ -88,8 +94,7 @@ double slide_under_push(double mu_option, double force_N, double seconds) {
   const long settle = 300, steps = settle + std::lround(seconds / o.dt);
   double x0 = 0;
   for (long k = 0; k < steps; ++k) {
-    for (int j = 0; j < model::kNumJoints; ++j)
-      w.set_joint_velocity_drive(j, 20.0 * (q0[static_cast<std::size_t>(j)] - w.joint_angle(j)), 3000.0);
+    hold_joints(w, q0);
     if (k == settle) x0 = w.link_pose(model::kRFootBody).p.x();
     if (k >= settle) {
       const model::LinkPose lp = w.link_pose(model::kWaistBody);
@@ -98,6 +103,23 @@ double slide_under_push(double mu_option, double force_N, double seconds) {
     w.step();
   }
   return w.link_pose(model::kRFootBody).p.x() - x0;
+}
+
+// The robot, joints held at the stance pose, dropped onto the floor from 3 mm at 0.5 m/s: the total
+// vertical ground force after 1 s.
+double force_at_rest(model::ContactDamping damping) {
+  const model::RobotModel& m = model::coman();
+  model::WorldOptions o;
+  o.solver = model::Solver::WorldStep;
+  o.contact_damping = damping;
+  model::World w(m, o);
+  const auto q0 = model::stance_pose();
+  w.set_pose(q0, 0, 0.003, nullptr, model::Vec3(0, 0, -0.5));
+  for (long k = 0; k < 1000; ++k) {
+    hold_joints(w, q0);
+    w.step();
+  }
+  return w.foot_contact(0).force.z() + w.foot_contact(1).force.z();
 }
 
 }  // namespace
@@ -154,28 +176,6 @@ TEST(ContactOverrides, PhysicsTableReadsAndWritesThemWithRanges) {
     }
   }
 }
-
-namespace {
-
-// The robot, joints held at the stance pose, dropped onto the floor from 3 mm at 0.5 m/s: the total
-// vertical ground force after 1 s.
-double force_at_rest(model::ContactDamping damping) {
-  const model::RobotModel& m = model::coman();
-  model::WorldOptions o;
-  o.solver = model::Solver::WorldStep;
-  o.contact_damping = damping;
-  model::World w(m, o);
-  const auto q0 = model::stance_pose();
-  w.set_pose(q0, 0, 0.003, nullptr, model::Vec3(0, 0, -0.5));
-  for (long k = 0; k < 1000; ++k) {
-    for (int j = 0; j < model::kNumJoints; ++j)
-      w.set_joint_velocity_drive(j, 20.0 * (q0[static_cast<std::size_t>(j)] - w.joint_angle(j)), 3000.0);
-    w.step();
-  }
-  return w.foot_contact(0).force.z() + w.foot_contact(1).force.z();
-}
-
-}  // namespace
 
 // Hunt-Crossley damping is k d x the penetration: at zero penetration a point is a pure (implicit)
 // spring, ERP 1 and CFM 1 / (h k); at a penetration p its ERP and CFM are the linear contact's with the
