@@ -103,12 +103,21 @@ Solver solver_from_name(std::string_view name) {
 
 std::string friction_name(Friction f) { return std::string(kFrictionNames[static_cast<std::size_t>(f)]); }
 
+namespace {
+
+// ODE's soft ERP/CFM of a spring k and a damper c over a step h (implicit: stable for any k and c).
+void set_softness(double h, double k, double c, dSurfaceParameters& s) {
+  s.soft_erp = h * k / (h * k + c);
+  s.soft_cfm = 1.0 / (h * k + c);
+}
+
+}  // namespace
+
 dSurfaceParameters contact_surface(const ContactSpec& cs, double h, double spin_friction_m) {
   dSurfaceParameters s{};
   s.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
   s.mu = cs.friction;
-  s.soft_erp = h * cs.stiffness / (h * cs.stiffness + cs.damping);
-  s.soft_cfm = 1.0 / (h * cs.stiffness + cs.damping);
+  set_softness(h, cs.stiffness, cs.damping, s);
   if (spin_friction_m > 0) {
     // Axis-dependent mode, or ODE applies rho to all three axes; mu2 = mu keeps the sliding friction.
     s.mode |= dContactRolling | dContactAxisDep;
@@ -120,9 +129,7 @@ dSurfaceParameters contact_surface(const ContactSpec& cs, double h, double spin_
 }
 
 void set_hunt_crossley_softness(const ContactSpec& cs, double h, double depth, dSurfaceParameters& s) {
-  const double damping = cs.stiffness * cs.hunt_crossley_dissipation * std::max(0.0, depth);
-  s.soft_erp = h * cs.stiffness / (h * cs.stiffness + damping);
-  s.soft_cfm = 1.0 / (h * cs.stiffness + damping);
+  set_softness(h, cs.stiffness, cs.stiffness * cs.hunt_crossley_dissipation * std::max(0.0, depth), s);
 }
 
 ContactSpec effective_contact(const ContactSpec& model_contact, const WorldOptions& opt) {
