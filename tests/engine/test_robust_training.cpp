@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -75,8 +76,19 @@ void expect_error(const std::string& text, std::initializer_list<std::string> fr
 
 using nw::test::read_file;
 
-// Stiff velocity drives holding every joint at q0 for the next step.
-void hold_joints(model::World& w, const std::array<double, model::kNumJoints>& q0) {
+// The robot at the stance pose under dWorldStep with the options `o`, placed `clearance` above the
+// floor with the base velocity v0; hold_joints then holds every joint there (stiff velocity drives)
+// for the next step.
+std::unique_ptr<model::World> robot_at_stance(model::WorldOptions o, double clearance = 0,
+                                              const model::Vec3& v0 = model::Vec3::Zero()) {
+  o.solver = model::Solver::WorldStep;
+  auto w = std::make_unique<model::World>(model::coman(), o);
+  w->set_pose(model::stance_pose(), 0, clearance, nullptr, v0);
+  return w;
+}
+
+void hold_joints(model::World& w) {
+  const auto q0 = model::stance_pose();
   for (int j = 0; j < model::kNumJoints; ++j)
     w.set_joint_velocity_drive(j, 20.0 * (q0[static_cast<std::size_t>(j)] - w.joint_angle(j)), 3000.0);
 }
@@ -84,17 +96,14 @@ void hold_joints(model::World& w, const std::array<double, model::kNumJoints>& q
 // The horizontal push at the standing robot's COM, joints held (as in the anchored-friction test),
 // under dWorldStep; returns the right foot's slide [m] after `seconds`.
 double slide_under_push(double mu_option, double force_N, double seconds) {
-  const model::RobotModel& m = model::coman();
   model::WorldOptions o;
-  o.solver = model::Solver::WorldStep;
   o.foot_friction = mu_option;
-  model::World w(m, o);
-  const auto q0 = model::stance_pose();
-  w.set_pose(q0);
+  const auto world = robot_at_stance(o);
+  model::World& w = *world;
   const long settle = 300, steps = settle + std::lround(seconds / o.dt);
   double x0 = 0;
   for (long k = 0; k < steps; ++k) {
-    hold_joints(w, q0);
+    hold_joints(w);
     if (k == settle) x0 = w.link_pose(model::kRFootBody).p.x();
     if (k >= settle) {
       const model::LinkPose lp = w.link_pose(model::kWaistBody);
@@ -108,18 +117,14 @@ double slide_under_push(double mu_option, double force_N, double seconds) {
 // The robot, joints held at the stance pose, dropped onto the floor from 3 mm at 0.5 m/s: the total
 // vertical ground force after 1 s.
 double force_at_rest(model::ContactDamping damping) {
-  const model::RobotModel& m = model::coman();
   model::WorldOptions o;
-  o.solver = model::Solver::WorldStep;
   o.contact_damping = damping;
-  model::World w(m, o);
-  const auto q0 = model::stance_pose();
-  w.set_pose(q0, 0, 0.003, nullptr, model::Vec3(0, 0, -0.5));
+  const auto w = robot_at_stance(o, 0.003, model::Vec3(0, 0, -0.5));
   for (long k = 0; k < 1000; ++k) {
-    hold_joints(w, q0);
-    w.step();
+    hold_joints(*w);
+    w->step();
   }
-  return w.foot_contact(0).force.z() + w.foot_contact(1).force.z();
+  return w->foot_contact(0).force.z() + w->foot_contact(1).force.z();
 }
 
 }  // namespace

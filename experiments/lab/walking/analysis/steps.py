@@ -41,10 +41,7 @@ def main():
     dt = t[1] - t[0]
     vx_com = np.gradient(d["com_x_m"], t)
     rows, bounces, recontacts, swings = [], 0, 0, 0
-    n_right = 0
     for side, other in (("r", "l"), ("l", "r")):
-        if side == "l":
-            n_right = len(rows)
         segs = segments((d["contact_" + side] > 0.5).astype(int))
         for k, (c, i0, i1) in enumerate(segs):
             if c or (i1 - i0) * dt <= 0.2 or k + 1 >= len(segs) or i1 < 2:
@@ -70,6 +67,7 @@ def main():
                 t[i],
                 # how far the heel moves along the floor in the 0.2 s after it strikes
                 d["p_%s_heel_x_m" % side][min(i + int(round(0.2 / dt)), len(t) - 1)] - d["p_%s_heel_x_m" % side][i],
+                1.0 if side == "r" else 0.0,  # the foot that landed
             ))
     r = np.array(rows)
     names = ["COM speed", "heel vx", "heel vz", "hip at touchdown", "peak hip flexion", "swing time", "base height"]
@@ -89,8 +87,7 @@ def main():
     print("  step length autocorrelation, lags 1-4: " + " ".join("%.2f" % v for v in ac))
     if a.list > 0:
         order = np.argsort(r[:, 8])
-        side = ["r" if k < n_right else "l" for k in range(len(r))]
-        print("  last steps: " + " ".join("%s%.0f" % (side[k], 1000 * r[k, 0]) for k in order[-a.list:]))
+        print("  last steps: " + " ".join("%s%.0f" % ("r" if r[k, 10] else "l", 1000 * r[k, 0]) for k in order[-a.list:]))
         x = r[order, 0][-max(a.list, 9):]
         for p in (2, 4, 6, 8):
             print("  period %d steps: largest |L[k] - L[k-%d]| %.1f mm" % (p, p, 1000 * np.max(np.abs(x[p:] - x[:-p]))))
