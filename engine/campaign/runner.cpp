@@ -345,6 +345,28 @@ HistoryRow stats(std::size_t iteration, const std::vector<CandidateOutcome>& out
   return h;
 }
 
+// How widely an iteration's candidates are spread, per free parameter in its normalised [0, 1] box
+// units: the median, smallest and largest of the parameters' population standard deviations (a
+// CMA-ES run's step size times its covariance's axes, as sampled; PSO's swarm width). Empty for
+// fewer than two candidates (NLopt's single points).
+nlohmann::json population_spread(const std::vector<optim::Point>& xs) {
+  if (xs.size() < 2 || xs.front().empty()) return nullptr;
+  const std::size_t n = xs.front().size();
+  std::vector<double> sd(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    double mean = 0;
+    for (const auto& x : xs) mean += x[j];
+    mean /= static_cast<double>(xs.size());
+    double ss = 0;
+    for (const auto& x : xs) ss += (x[j] - mean) * (x[j] - mean);
+    sd[j] = std::sqrt(ss / static_cast<double>(xs.size()));
+  }
+  std::vector<double> s = sd;
+  std::sort(s.begin(), s.end());
+  const double median = n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
+  return {{"median", json_number(median)}, {"min", json_number(s.front())}, {"max", json_number(s.back())}};
+}
+
 // The log's account of an iteration's gait constraints (tiered walk cost): of all its trials, how
 // many fell and how many broke each constraint; the iteration's best candidate's mean violations.
 nlohmann::json constraint_report(const std::vector<CandidateOutcome>& outs) {
@@ -487,7 +509,7 @@ class Run {
 
   // After an iteration: history, counters, failure check, checkpoint, log line, progress.
   void finish_iteration(LoadedJob& lj, HistoryRow row, const std::vector<CandidateOutcome>& outs, double wall,
-                        bool last) {
+                        bool last, const nlohmann::json& spread = nullptr) {
     JobState& st = lj.state;
     std::size_t episodes = 0;
     double sim = 0;
@@ -525,6 +547,7 @@ class Run {
                           {"evaluations", row.evaluations}, {"failures", row.failures}, {"diverged", row.diverged},
                           {"episodes", episodes}, {"simulated_s", sim}, {"wall_s", wall},
                           {"checkpoint_s", save_s}};
+      if (!spread.is_null()) j["spread"] = spread;
       if (cfg_.objective.type == ObjectiveType::walk && cfg_.objective.tiered) j["constraints"] = constraint_report(outs);
       if (all_failed) j["message"] = st.message;
       log_ << j.dump() << '\n';
@@ -592,7 +615,8 @@ class Run {
           }
       }
       st.optimizer = opt->save();
-      finish_iteration(lj, stats(it, outs, opt->best_cost(), opt->evaluations()), outs, seconds_since(t0), opt->done());
+      finish_iteration(lj, stats(it, outs, opt->best_cost(), opt->evaluations()), outs, seconds_since(t0), opt->done(),
+                       population_spread(xs));
     }
     if (st.status != "done") {  // resumed after the last iteration's checkpoint was lost
       st.status = "done";

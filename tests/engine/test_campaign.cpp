@@ -716,6 +716,24 @@ TEST(CampaignRun, CmaesCampaignImprovesOnItsBaseAndResumesExactly) {
   ASSERT_EQ(hb.size(), 24u);
   for (std::size_t i = 1; i < 6; ++i) EXPECT_LE(hb[i], hb[i - 1]);
   EXPECT_LT(hb[5], hb[0]);  // six generations improve on the first
+  // the log gives each generation's spread: the per-parameter population standard deviations in
+  // box units, starting near sigma0 (0.2)
+  std::ifstream log(d / "out" / "log.jsonl");
+  std::size_t spreads = 0;
+  for (std::string line; std::getline(log, line);) {
+    const auto j = nlohmann::json::parse(line);
+    ASSERT_TRUE(j.contains("spread")) << line;
+    const double lo = j["spread"]["min"], mid = j["spread"]["median"], hi = j["spread"]["max"];
+    EXPECT_GT(lo, 0.0);
+    EXPECT_LE(lo, mid);
+    EXPECT_LE(mid, hi);
+    EXPECT_LT(hi, 0.5);
+    if (j["iteration"] == 0) {
+      EXPECT_NEAR(mid, 0.2, 0.1) << line;
+    }
+    ++spreads;
+  }
+  EXPECT_EQ(spreads, 24u);
   // validation ranks the best distinct points told
   const CampaignSnapshot snap = load_campaign((d / "out").string(), {}, &msg);
   const auto cands = job_candidates(snap.cfg, snap.states[0]);
