@@ -5,9 +5,6 @@
 
 namespace nw::engine {
 
-namespace {
-// The standard walking start at forward speed v (0: the command at 0 s) with the given lateral speed
-// and hip roll (the one path for a scenario's start and a controller file's declared start).
 void apply_walking_start_at(EpisodeSetup& setup, double v_mps, double lateral_mps, double hip_roll_rad) {
   if (!(v_mps > 0)) v_mps = setup.command ? setup.command(0.0).v_ref : WalkingStart{}.speed_mps;
   WalkingStart w = walking_start_at(v_mps);
@@ -15,7 +12,6 @@ void apply_walking_start_at(EpisodeSetup& setup, double v_mps, double lateral_mp
   w.hip_roll = hip_roll_rad;
   apply_walking_start(setup, w);
 }
-}  // namespace
 
 model::TerrainSpec terrain_spec(const Terrain& t, const std::string& source) {
   model::TerrainSpec spec;

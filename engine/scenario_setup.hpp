@@ -16,6 +16,11 @@ model::TerrainSpec terrain_spec(const Terrain& terrain, const std::string& sourc
 EpisodeSetup episode_setup(const Scenario& scenario, const model::WorldOptions& world = {},
                            const std::string& source = "<scenario>");
 
+// The standard walking start at forward speed v_mps (0: the command at 0 s) with the given lateral
+// speed and hip roll, replacing the setup's start state (the one path for a scenario's start, a
+// controller file's declared start and a campaign's drawn start).
+void apply_walking_start_at(EpisodeSetup& setup, double v_mps, double lateral_mps, double hip_roll_rad);
+
 // A controller file's declared start ([start]): the walking start with its lateral speed and hip
 // roll, or nothing for "stance".
 void apply_declared_start(EpisodeSetup& setup, const ControllerStart& start);

@@ -420,7 +420,7 @@ void read_robustness(const Reader& r, const toml::table& root, CampaignConfig& c
     RobustnessConfig& rb = c.robustness;
     rb.enabled = true;
     r.allow(*t, "robustness.", {"foot_friction", "contact_stiffness_scale", "contact_damping_scale", "link_mass_scale",
-                                "alternate_trials", "quiet_trials", "physics"});
+                                "start_speed_mps", "start_lateral_mps", "alternate_trials", "quiet_trials", "physics"});
     if (const toml::node* n = t->get("foot_friction")) {
       std::tie(rb.foot_friction_lo, rb.foot_friction_hi) =
           range_pair(r, *n, "robustness.foot_friction", kMinFootFriction, kMaxFootFriction);
@@ -432,6 +432,24 @@ void read_robustness(const Reader& r, const toml::table& root, CampaignConfig& c
       std::tie(rb.damping_scale_lo, rb.damping_scale_hi) =
           range_pair(r, *n, "robustness.contact_damping_scale", kMinContactScale, kMaxContactScale);
     if (auto v = r.number(*t, "robustness.", "link_mass_scale", 0, 0.5)) rb.link_mass_scale = *v;
+    const bool walking_start = c.scenario.options.start_state == "walking";
+    if (const toml::node* n = t->get("start_speed_mps")) {
+      std::tie(rb.start_speed_lo, rb.start_speed_hi) =
+          range_pair(r, *n, "robustness.start_speed_mps", 0.0, kMaxStartSpeedMps);
+      if (!(rb.start_speed_lo > 0))
+        r.fail("robustness.start_speed_mps", fmt::format("{} m/s: a start speed must be positive", rb.start_speed_lo));
+      if (!walking_start)
+        r.fail("robustness.start_speed_mps", "needs the scenario's walking start (start_state = \"walking\")");
+      if (!c.objective.start_speeds.empty())
+        r.fail("robustness.start_speed_mps",
+               "objective.start_speeds sets the start speeds already (use one of the two)");
+    }
+    if (const toml::node* n = t->get("start_lateral_mps")) {
+      std::tie(rb.start_lateral_lo, rb.start_lateral_hi) = range_pair(r, *n, "robustness.start_lateral_mps", -1.0, 1.0);
+      rb.has_start_lateral = true;
+      if (!walking_start)
+        r.fail("robustness.start_lateral_mps", "needs the scenario's walking start (start_state = \"walking\")");
+    }
     rb.alternate = c.physics;
     if (const auto* p = r.table(*t, "robustness.", "physics", false)) {
       try {

@@ -17,8 +17,8 @@
 //                type = "nlopt" (algorithm, budget, population, iteration_size, initial_step,
 //                failure_cost)
 //   [objective]  type = "walk" | "stand" | "turning" | "analytic_sphere", trials, and the type's options
-//   [robustness] foot_friction, contact_stiffness_scale, contact_damping_scale ([lo, hi]),
-//                link_mass_scale, alternate_trials, quiet_trials, and [robustness.physics] (walk and stand only)
+//   [robustness] foot_friction, contact_stiffness_scale, contact_damping_scale, start_speed_mps,
+//                start_lateral_mps ([lo, hi]), link_mass_scale, alternate_trials, quiet_trials, and [robustness.physics] (walk and stand only)
 #pragma once
 
 #include <cstddef>
@@ -187,6 +187,12 @@ struct RobustnessConfig {
   double stiffness_scale_lo = 1, stiffness_scale_hi = 1;
   double damping_scale_lo = 1, damping_scale_hi = 1;
   double link_mass_scale = 0;  // each link's mass and inertia x (1 + U(-a, a)), independently
+  // The walking start, drawn per trial (a gait's basin, not one state it was tuned from): its
+  // forward speed [m/s] ({0, 0}: the scenario's or the condition's) and its lateral speed [m/s]
+  // (has_start_lateral false: the scenario's). Needs the scenario's walking start.
+  double start_speed_lo = 0, start_speed_hi = 0;
+  bool has_start_lateral = false;
+  double start_lateral_lo = 0, start_lateral_hi = 0;
   // Trials of each candidate run under `alternate` (the [physics] with [robustness.physics] applied);
   // which ones is drawn per candidate from its first trial's seed (consecutive, cyclically).
   std::size_t alternate_trials = 0;

@@ -73,6 +73,8 @@ TrialPhysics draw_trial_physics(const RobustnessConfig& rb, const model::WorldOp
   if (rb.foot_friction_hi > 0) tp.world.foot_friction = draw(0, rb.foot_friction_lo, rb.foot_friction_hi);
   tp.world.contact_stiffness_scale *= draw(1, rb.stiffness_scale_lo, rb.stiffness_scale_hi);
   tp.world.contact_damping_scale *= draw(2, rb.damping_scale_lo, rb.damping_scale_hi);
+  if (rb.start_speed_hi > 0) tp.start_speed_mps = draw(3, rb.start_speed_lo, rb.start_speed_hi);
+  if (rb.has_start_lateral) tp.start_lateral_mps = draw(4, rb.start_lateral_lo, rb.start_lateral_hi);
   if (rb.link_mass_scale > 0) {
     tp.mass_scales.resize(model::coman().links.size());
     for (std::size_t i = 0; i < tp.mass_scales.size(); ++i)
@@ -140,8 +142,11 @@ JobEvaluator::JobEvaluator(const CampaignConfig& cfg, const JobSpec& job)
       if (cfg.objective.type == ObjectiveType::turning && !sc.options.start_state_given)
         apply_declared_start(setups_.back(), controller_.start);
       v_refs_.push_back(v);
+      start_speeds_.push_back(s);
     }
   }
+  start_lateral_mps_ = sc.options.start_lateral_mps;
+  start_hip_roll_rad_ = sc.options.start_hip_roll_rad;
 }
 
 ControllerConfig JobEvaluator::controller_for(const optim::Point& x01) const {
@@ -226,6 +231,9 @@ TrialResult JobEvaluator::run_trial(const TrialSpec& spec, const model::Controll
   const TrialPhysics tp =
       draw_trial_physics(cfg_.robustness, s.robot.world, spec.trials, spec.trial, spec.first_seed, spec.seed);
   s.robot.world = tp.world;
+  if (tp.start_speed_mps > 0 || tp.start_lateral_mps)
+    apply_walking_start_at(s, tp.start_speed_mps > 0 ? tp.start_speed_mps : start_speeds_[spec.condition],
+                           tp.start_lateral_mps.value_or(start_lateral_mps_), start_hip_roll_rad_);
   if (tp.quiet) {
     s.robot.torque_noise = false;
     s.pushes.enabled = false;

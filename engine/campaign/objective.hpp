@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "engine/campaign/config.hpp"
@@ -91,6 +92,8 @@ struct TrialPhysics {
   std::vector<double> mass_scales;
   bool alternate = false;
   bool quiet = false;  // no torque noise, no pushes (RobustnessConfig::quiet_trials)
+  double start_speed_mps = 0;                   // the drawn walking start's forward speed (0: none drawn)
+  std::optional<double> start_lateral_mps;      // its drawn lateral speed (none: the scenario's)
 };
 // The conditions of trial `trial` of a candidate whose trials number `trials`, whose first trial has
 // seed `first_seed` and this trial seed `seed`, under the campaign physics `base`. Deterministic.
@@ -194,6 +197,8 @@ class JobEvaluator {
   // start_speeds (else the scenario's start); trial t runs setups_[t % n], scored against v_refs_[t % n]
   std::vector<EpisodeSetup> setups_;
   std::vector<double> v_refs_;
+  std::vector<double> start_speeds_;  // each condition's walking start speed (0: the command at 0 s)
+  double start_lateral_mps_ = 0, start_hip_roll_rad_ = 0;  // the scenario's walking start
 };
 
 }  // namespace nw::engine::campaign

@@ -473,6 +473,66 @@ TEST(CampaignObjective, StartSpeedsCycleThroughTheTrials) {
   expect_config_error(replace(with("[0.3]"), "start_state = \"walking\"", ""), {"objective.start_speeds", "walking start"});
 }
 
+// [robustness] start_speed_mps / start_lateral_mps: each trial's walking start drawn from the
+// ranges (index 3 and 4 of the trial's draw, leaving the friction, contact and mass draws as they
+// were). A degenerate range is that start exactly; a drawn start moves the robot as a start at the
+// drawn speed does; the draws stay within their ranges and differ between trials; keys are checked.
+TEST(CampaignObjective, RobustnessDrawsEachTrialsWalkingStart) {
+  // the stand objective charges the drift, so the start's speed and direction show in the cost
+  const std::string walk = replace(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\ntrials = 2"),
+                                   "duration_s = 0.3", "duration_s = 0.3\nv_ref = 0.6\nstart_state = \"walking\"");
+  const auto drawn = [&](const std::string& keys) { return walk + "\n[robustness]\n" + keys + "\n"; };
+  const auto at = [&](const std::string& key, double v) {
+    return replace(walk, "start_state = \"walking\"", "start_state = \"walking\"\n" + key + " = " + std::to_string(v));
+  };
+  const CandidateOutcome slow = evaluate_once(at("start_speed_mps", 0.3)), fast = evaluate_once(at("start_speed_mps", 0.9));
+  EXPECT_EQ(evaluate_once(drawn("start_speed_mps = [0.3, 0.3]")).cost, slow.cost);
+  EXPECT_EQ(evaluate_once(drawn("start_speed_mps = [0.9, 0.9]")).cost, fast.cost);
+  EXPECT_GT(fast.mean_speed_mps, slow.mean_speed_mps + 0.2);
+  EXPECT_NE(fast.cost, slow.cost);
+  const double mixed = evaluate_once(drawn("start_speed_mps = [0.3, 0.9]")).mean_speed_mps;
+  EXPECT_GT(mixed, slow.mean_speed_mps);  // two trials, each started at its own drawn speed in between
+  EXPECT_LT(mixed, fast.mean_speed_mps);
+  const double side = evaluate_once(at("start_lateral_mps", 0.3)).cost;
+  EXPECT_EQ(evaluate_once(drawn("start_lateral_mps = [0.3, 0.3]")).cost, side);
+  EXPECT_NE(side, evaluate_once(walk).cost);
+
+  const std::string friction = "foot_friction = [0.6, 1.0]\ncontact_stiffness_scale = [0.5, 1.5]\nlink_mass_scale = 0.03";
+  const CampaignConfig plain = parse_campaign_config(drawn(friction), "c.toml", ".");
+  const CampaignConfig c = parse_campaign_config(
+      drawn(friction + "\nstart_speed_mps = [0.4, 0.8]\nstart_lateral_mps = [-0.1, 0.3]"), "c.toml", ".");
+  std::set<double> speeds;
+  for (std::uint64_t seed = 100; seed < 140; ++seed) {
+    const TrialPhysics d = draw_trial_physics(c.robustness, c.physics, 2, 0, seed, seed);
+    const TrialPhysics p = draw_trial_physics(plain.robustness, plain.physics, 2, 0, seed, seed);
+    EXPECT_EQ(p.start_speed_mps, 0.0);
+    EXPECT_FALSE(p.start_lateral_mps);
+    EXPECT_GE(d.start_speed_mps, 0.4);
+    EXPECT_LE(d.start_speed_mps, 0.8);
+    ASSERT_TRUE(d.start_lateral_mps);
+    EXPECT_GE(*d.start_lateral_mps, -0.1);
+    EXPECT_LE(*d.start_lateral_mps, 0.3);
+    EXPECT_EQ(d.world.foot_friction, p.world.foot_friction);
+    EXPECT_EQ(d.world.contact_stiffness_scale, p.world.contact_stiffness_scale);
+    EXPECT_EQ(d.mass_scales, p.mass_scales);
+    EXPECT_EQ(d.start_speed_mps, draw_trial_physics(c.robustness, c.physics, 2, 0, seed, seed).start_speed_mps);
+    speeds.insert(d.start_speed_mps);
+  }
+  EXPECT_EQ(speeds.size(), 40u);
+
+  expect_config_error(drawn("start_speed_mps = [0.0, 0.5]"), {"robustness.start_speed_mps", "positive"});
+  expect_config_error(drawn("start_speed_mps = [0.3, 1.5]"), {"robustness.start_speed_mps", "1.5"});
+  expect_config_error(drawn("start_speed_mps = 0.5"), {"robustness.start_speed_mps", "[lo, hi]"});
+  expect_config_error(drawn("start_lateral_mps = [-1.5, 0.0]"), {"robustness.start_lateral_mps", "-1.5"});
+  expect_config_error(replace(drawn("start_speed_mps = [0.3, 0.6]"), "start_state = \"walking\"", ""),
+                      {"robustness.start_speed_mps", "walking start"});
+  expect_config_error(replace(drawn("start_lateral_mps = [0.0, 0.2]"), "start_state = \"walking\"", ""),
+                      {"robustness.start_lateral_mps", "walking start"});
+  const std::string walk_objective = replace(drawn("start_speed_mps = [0.3, 0.6]"), "type = \"stand\"", "type = \"walk\"");
+  expect_config_error(replace(walk_objective, "trials = 2", "trials = 2\nstart_speeds = [0.3]"),
+                      {"robustness.start_speed_mps", "objective.start_speeds"});
+}
+
 // ---- checkpoints ---------------------------------------------------------------------------------
 
 TEST(CampaignCheckpoint, DetectsTruncationAndCorruptionAndFallsBack) {
