@@ -479,11 +479,11 @@ TEST(CampaignObjective, StartSpeedsCycleThroughTheTrials) {
 // drawn speed does; the draws stay within their ranges and differ between trials; keys are checked.
 TEST(CampaignObjective, RobustnessDrawsEachTrialsWalkingStart) {
   // the stand objective charges the drift, so the start's speed and direction show in the cost
-  const std::string walk = replace(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\ntrials = 2"),
+  const std::string started = replace(replace(kRealStand, "type = \"stand\"", "type = \"stand\"\ntrials = 2"),
                                    "duration_s = 0.3", "duration_s = 0.3\nv_ref = 0.6\nstart_state = \"walking\"");
-  const auto drawn = [&](const std::string& keys) { return walk + "\n[robustness]\n" + keys + "\n"; };
+  const auto drawn = [&](const std::string& keys) { return started + "\n[robustness]\n" + keys + "\n"; };
   const auto at = [&](const std::string& key, double v) {
-    return replace(walk, "start_state = \"walking\"", "start_state = \"walking\"\n" + key + " = " + std::to_string(v));
+    return replace(started, "start_state = \"walking\"", "start_state = \"walking\"\n" + key + " = " + std::to_string(v));
   };
   const CandidateOutcome slow = evaluate_once(at("start_speed_mps", 0.3)), fast = evaluate_once(at("start_speed_mps", 0.9));
   EXPECT_EQ(evaluate_once(drawn("start_speed_mps = [0.3, 0.3]")).cost, slow.cost);
@@ -495,7 +495,7 @@ TEST(CampaignObjective, RobustnessDrawsEachTrialsWalkingStart) {
   EXPECT_LT(mixed, fast.mean_speed_mps);
   const double side = evaluate_once(at("start_lateral_mps", 0.3)).cost;
   EXPECT_EQ(evaluate_once(drawn("start_lateral_mps = [0.3, 0.3]")).cost, side);
-  EXPECT_NE(side, evaluate_once(walk).cost);
+  EXPECT_NE(side, evaluate_once(started).cost);
 
   const std::string friction = "foot_friction = [0.6, 1.0]\ncontact_stiffness_scale = [0.5, 1.5]\nlink_mass_scale = 0.03";
   const CampaignConfig plain = parse_campaign_config(drawn(friction), "c.toml", ".");
