@@ -102,6 +102,12 @@ std::pair<double, double> range_pair(const Reader& r, const toml::node& n, const
   return r.range(n, key, min, max);
 }
 
+// Keys that shape the walking start need the scenario to start walking.
+void require_walking_start(const Reader& r, const CampaignConfig& c, const std::string& key) {
+  if (c.scenario.options.start_state != "walking")
+    r.fail(key, "needs the scenario's walking start (start_state = \"walking\")");
+}
+
 std::vector<double> axis_values(const Reader& r, const toml::node& n, const std::string& key, double lo, double hi) {
   return r.values(n, key, lo, hi);
 }
@@ -398,8 +404,7 @@ void read_scenario(const Reader& r, const toml::table& root, CampaignConfig& c, 
   } else {
     c.scenario = default_scenario(0.0, 0.0, 1.0);
   }
-  if (!c.objective.start_speeds.empty() && c.scenario.options.start_state != "walking")
-    r.fail("objective.start_speeds", "needs the scenario's walking start (start_state = \"walking\")");
+  if (!c.objective.start_speeds.empty()) require_walking_start(r, c, "objective.start_speeds");
 }
 
 // [physics]: the campaign's physics.
@@ -432,14 +437,12 @@ void read_robustness(const Reader& r, const toml::table& root, CampaignConfig& c
       std::tie(rb.damping_scale_lo, rb.damping_scale_hi) =
           range_pair(r, *n, "robustness.contact_damping_scale", kMinContactScale, kMaxContactScale);
     if (auto v = r.number(*t, "robustness.", "link_mass_scale", 0, 0.5)) rb.link_mass_scale = *v;
-    const bool walking_start = c.scenario.options.start_state == "walking";
     if (const toml::node* n = t->get("start_speed_mps")) {
       std::tie(rb.start_speed_lo, rb.start_speed_hi) =
           range_pair(r, *n, "robustness.start_speed_mps", 0.0, kMaxStartSpeedMps);
       if (!(rb.start_speed_lo > 0))
         r.fail("robustness.start_speed_mps", fmt::format("{} m/s: a start speed must be positive", rb.start_speed_lo));
-      if (!walking_start)
-        r.fail("robustness.start_speed_mps", "needs the scenario's walking start (start_state = \"walking\")");
+      require_walking_start(r, c, "robustness.start_speed_mps");
       if (!c.objective.start_speeds.empty())
         r.fail("robustness.start_speed_mps",
                "objective.start_speeds sets the start speeds already (use one of the two)");
@@ -447,8 +450,7 @@ void read_robustness(const Reader& r, const toml::table& root, CampaignConfig& c
     if (const toml::node* n = t->get("start_lateral_mps")) {
       std::tie(rb.start_lateral_lo, rb.start_lateral_hi) = range_pair(r, *n, "robustness.start_lateral_mps", -1.0, 1.0);
       rb.has_start_lateral = true;
-      if (!walking_start)
-        r.fail("robustness.start_lateral_mps", "needs the scenario's walking start (start_state = \"walking\")");
+      require_walking_start(r, c, "robustness.start_lateral_mps");
     }
     rb.alternate = c.physics;
     if (const auto* p = r.table(*t, "robustness.", "physics", false)) {

@@ -142,11 +142,8 @@ JobEvaluator::JobEvaluator(const CampaignConfig& cfg, const JobSpec& job)
       if (cfg.objective.type == ObjectiveType::turning && !sc.options.start_state_given)
         apply_declared_start(setups_.back(), controller_.start);
       v_refs_.push_back(v);
-      start_speeds_.push_back(s);
     }
   }
-  start_lateral_mps_ = sc.options.start_lateral_mps;
-  start_hip_roll_rad_ = sc.options.start_hip_roll_rad;
 }
 
 ControllerConfig JobEvaluator::controller_for(const optim::Point& x01) const {
@@ -231,9 +228,9 @@ TrialResult JobEvaluator::run_trial(const TrialSpec& spec, const model::Controll
   const TrialPhysics tp =
       draw_trial_physics(cfg_.robustness, s.robot.world, spec.trials, spec.trial, spec.first_seed, spec.seed);
   s.robot.world = tp.world;
-  if (tp.start_speed_mps > 0 || tp.start_lateral_mps)
-    apply_walking_start_at(s, tp.start_speed_mps > 0 ? tp.start_speed_mps : start_speeds_[spec.condition],
-                           tp.start_lateral_mps.value_or(start_lateral_mps_), start_hip_roll_rad_);
+  if (tp.start_speed_mps > 0 || tp.start_lateral_mps)  // drawn speeds; the rest of the condition's walking start
+    apply_walking_start_at(s, tp.start_speed_mps > 0 ? tp.start_speed_mps : s.start_base_velocity.x(),
+                           tp.start_lateral_mps.value_or(s.start_base_velocity.y()), s.start_pose[model::LHipLat]);
   if (tp.quiet) {
     s.robot.torque_noise = false;
     s.pushes.enabled = false;

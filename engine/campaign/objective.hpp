@@ -197,8 +197,6 @@ class JobEvaluator {
   // start_speeds (else the scenario's start); trial t runs setups_[t % n], scored against v_refs_[t % n]
   std::vector<EpisodeSetup> setups_;
   std::vector<double> v_refs_;
-  std::vector<double> start_speeds_;  // each condition's walking start speed (0: the command at 0 s)
-  double start_lateral_mps_ = 0, start_hip_roll_rad_ = 0;  // the scenario's walking start
 };
 
 }  // namespace nw::engine::campaign

@@ -317,6 +317,13 @@ std::vector<nlohmann::json> load_warm_states(const CampaignConfig& cfg, const st
   return out;
 }
 
+// The median of v (sorted in place; v not empty).
+double median_of(std::vector<double>& v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 HistoryRow stats(std::size_t iteration, const std::vector<CandidateOutcome>& outs, double best_so_far,
                  std::size_t evaluations) {
   HistoryRow h;
@@ -336,11 +343,8 @@ HistoryRow stats(std::size_t iteration, const std::vector<CandidateOutcome>& out
   }
   if (!finite.empty()) {
     h.mean_cost = sum / static_cast<double>(finite.size());
-    std::vector<double> s = finite;
-    std::sort(s.begin(), s.end());
-    const std::size_t n = s.size();
-    h.median_cost = n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
-    h.iteration_best_cost = s.front();
+    h.median_cost = median_of(finite);
+    h.iteration_best_cost = finite.front();  // sorted by median_of
   }
   return h;
 }
@@ -361,10 +365,8 @@ nlohmann::json population_spread(const std::vector<optim::Point>& xs) {
     for (const auto& x : xs) ss += (x[j] - mean) * (x[j] - mean);
     sd[j] = std::sqrt(ss / static_cast<double>(xs.size()));
   }
-  std::vector<double> s = sd;
-  std::sort(s.begin(), s.end());
-  const double median = n % 2 ? s[n / 2] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
-  return {{"median", json_number(median)}, {"min", json_number(s.front())}, {"max", json_number(s.back())}};
+  const double median = median_of(sd);
+  return {{"median", json_number(median)}, {"min", json_number(sd.front())}, {"max", json_number(sd.back())}};
 }
 
 // The log's account of an iteration's gait constraints (tiered walk cost): of all its trials, how
