@@ -146,6 +146,17 @@ JobEvaluator::JobEvaluator(const CampaignConfig& cfg, const JobSpec& job)
   }
 }
 
+std::vector<std::string> condition_labels(const CampaignConfig& cfg, const JobSpec& job) {
+  std::vector<double> speeds = cfg.objective.v_refs;
+  if (speeds.empty()) speeds.push_back(cfg.job_v_ref(job));
+  std::vector<std::string> out;
+  for (double v : speeds) {
+    if (cfg.objective.start_speeds.empty()) out.push_back(fmt::format("{}", v));
+    for (double s : cfg.objective.start_speeds) out.push_back(fmt::format("{}@{}", v, s));
+  }
+  return out;
+}
+
 ControllerConfig JobEvaluator::controller_for(const optim::Point& x01) const {
   ControllerConfig c = controller_;
   const std::vector<double> phys = cfg_.space.to_physical(x01);
@@ -315,7 +326,19 @@ std::vector<CandidateOutcome> JobEvaluator::run_trials(
       c.time_s += tr.time_s;
       c.distance_m += tr.distance_m;
       c.mean_speed_mps += tr.speed_mps;
-      if (!tr.diverged && tr.status == EpisodeStatus::Ok && !tr.fell) ++c.completed;
+      if (!tr.diverged && tr.status == EpisodeStatus::Ok && !tr.fell) {
+        ++c.completed;
+      } else if (!tr.diverged) {
+        const TrialSpec& sp = specs[k * trials + t];
+        if (c.fell_by_condition.empty()) c.fell_by_condition.assign(setups_.size(), 0);
+        ++c.fell_by_condition[sp.condition];
+        const TrialPhysics tp = draw_trial_physics(cfg_.robustness, setups_[sp.condition].robot.world, sp.trials,
+                                                   sp.trial, sp.first_seed, sp.seed);
+        ++c.fell_by_kind[static_cast<std::size_t>(tp.alternate ? TrialKind::Alternate
+                                                  : tp.quiet   ? TrialKind::Quiet
+                                                               : TrialKind::Noisy)];
+        if (tr.time_s < kEarlyFallS) ++c.fell_early;
+      }
       for (std::size_t i = 0; i < kWalkConstraints; ++i) {
         c.violations[i] += tr.violations[i];
         if (tr.violations[i] > 0) ++c.broken[i];

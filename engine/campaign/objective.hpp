@@ -27,6 +27,8 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/campaign/config.hpp"
@@ -62,7 +64,20 @@ struct CandidateOutcome {
   // trial that fell counts 0), and the number of trials that broke it
   WalkViolations violations{};
   std::array<std::size_t, kWalkConstraints> broken{};
+  // Where its trials fell (walk objectives; a divergence is no fall): by condition (the index of
+  // condition_labels), by kind (TrialKind) and how many within the first kEarlyFallS seconds.
+  std::vector<std::size_t> fell_by_condition;
+  std::array<std::size_t, 3> fell_by_kind{};
+  std::size_t fell_early = 0;
 };
+// A trial's kind under [robustness]: noisy (the scenario's noise and pushes), quiet or under the
+// alternate physics (RobustnessConfig::quiet_trials, alternate_trials).
+enum class TrialKind { Noisy = 0, Quiet = 1, Alternate = 2 };
+inline constexpr std::array<std::string_view, 3> kTrialKindNames{"noisy", "quiet", "alternate"};
+inline constexpr double kEarlyFallS = 5.0;  // a fall this early is the walking start's (the log's "first_5_s")
+// The names of a job's trial conditions, in the order trials cycle through them: the v_ref ("0.4"),
+// followed by "@" and the start speed when [objective] start_speeds is given ("0.4@0.65").
+std::vector<std::string> condition_labels(const CampaignConfig& cfg, const JobSpec& job);
 
 // Trial t of a candidate runs at v_refs[t % v_refs.size()] when [objective] v_refs is given (the
 // cost then averages over the speeds), else at the job's v_ref; with [objective] start_speeds, in

@@ -591,6 +591,40 @@ TEST(RobustTraining, RobustCampaignIsIdenticalWithOneAndTwoThreadsAndTheDrawsAct
   fs::remove_all(d);
 }
 
+// The log says where the trials fell. The stand controller with almost no gain collapses within its
+// 1.5 s trials, so all 12 trials of an iteration fall (3 candidates x 4 trials): by condition (trial t
+// at v_refs[t % 2]) 6 and 6; by kind 3 under the alternate physics, 3 quiet and 6 noisy (one
+// alternate and one quiet trial per candidate); all in the first 5 s.
+TEST(RobustTraining, TheCampaignLogSaysWhereTrialsFell) {
+  const fs::path d = nw::test::fresh_test_dir(fs::temp_directory_path());
+  std::string text = nw::test::replaced(kStand, "type = \"stand\"", "type = \"walk\"\ncost = \"tiered\"\nv_refs = [0.5, 0.7]");
+  text = nw::test::replaced(text, "duration_s = 0.3", "duration_s = 1.5");
+  text = nw::test::replaced(text, "gain_scale = [0.02, 1.5]", "gain_scale = [0.0, 0.02]");
+  text += nw::test::replaced(kRobust, "alternate_trials = 1", "alternate_trials = 1\nquiet_trials = 1");
+  std::ofstream((d / "c.toml").string()) << text;
+  std::ostringstream msg;
+  RunOptions o;
+  o.messages = &msg;
+  o.threads = 2;
+  run_campaign((d / "c.toml").string(), (d / "run").string(), o);
+  std::ifstream log(d / "run" / "log.jsonl");
+  std::string line;
+  std::size_t lines = 0;
+  while (std::getline(log, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (!j.contains("iteration")) continue;
+    ++lines;
+    const auto& c = j.at("constraints");
+    ASSERT_EQ(c.at("fell").get<std::size_t>(), 12u) << line;
+    const auto& where = c.at("fell_by");
+    EXPECT_EQ(where.at("condition"), nlohmann::json({{"0.5", 6}, {"0.7", 6}}));
+    EXPECT_EQ(where.at("kind"), nlohmann::json({{"noisy", 6}, {"quiet", 3}, {"alternate", 3}}));
+    EXPECT_EQ(where.at("first_5_s").get<std::size_t>(), 12u);
+  }
+  EXPECT_EQ(lines, 2u);
+  fs::remove_all(d);
+}
+
 // A tiered walk campaign's log accounts for each iteration's constraints (and campaign status shows
 // the last one) and the validation table gives each candidate's mean violations. The stand controller standing 0.3 s makes no step, so
 // every trial breaks min_steps by exactly 1 and the pitch band (from 0.1 rad on) by its own amount;
@@ -598,7 +632,8 @@ TEST(RobustTraining, RobustCampaignIsIdenticalWithOneAndTwoThreadsAndTheDrawsAct
 TEST(RobustTraining, TheCampaignLogAndValidationReportEachConstraint) {
   const fs::path d = nw::test::fresh_test_dir(fs::temp_directory_path());
   std::string text = nw::test::replaced(kStand, "type = \"stand\"",
-                                        "type = \"walk\"\ncost = \"tiered\"\nmin_steps = 12\ntorso_pitch_band = [0.1, 0.3]");
+                                        "type = \"walk\"\ncost = \"tiered\"\nmin_steps = 12\ntorso_pitch_band = [0.1, 0.3]\n"
+                                        "v_refs = [0.5, 0.7]");
   text += "[robustness]\nquiet_trials = 2\n";
   std::ofstream((d / "c.toml").string()) << text;
   std::ostringstream msg;
@@ -616,8 +651,18 @@ TEST(RobustTraining, TheCampaignLogAndValidationReportEachConstraint) {
     ASSERT_TRUE(j.contains("constraints")) << line;
     const auto& c = j.at("constraints");
     EXPECT_EQ(c.at("trials").get<std::size_t>(), 12u);  // 3 candidates x 4 trials
-    const std::size_t standing = 12 - c.at("fell").get<std::size_t>();
+    const std::size_t fell = c.at("fell").get<std::size_t>(), standing = 12 - fell;
     EXPECT_GT(standing, 0u);
+    // where they fell (if any did): each fall counted once by condition and once by kind, all within
+    // 5 s (0.3 s episodes), none under an alternate physics (there is none)
+    const auto& where = c.at("fell_by");
+    const auto& cond = where.at("condition");
+    ASSERT_EQ(cond.size(), 2u);
+    EXPECT_EQ(cond.at("0.5").get<std::size_t>() + cond.at("0.7").get<std::size_t>(), fell);
+    const auto& kind = where.at("kind");
+    EXPECT_EQ(kind.at("noisy").get<std::size_t>() + kind.at("quiet").get<std::size_t>(), fell);
+    EXPECT_EQ(kind.at("alternate").get<std::size_t>(), 0u);
+    EXPECT_EQ(where.at("first_5_s").get<std::size_t>(), fell);
     const auto& broken = c.at("broken");
     EXPECT_EQ(broken.at("steps").get<std::size_t>(), standing);
     EXPECT_EQ(broken.at("torso_pitch").get<std::size_t>(), standing);
