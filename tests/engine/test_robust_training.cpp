@@ -591,6 +591,23 @@ TEST(RobustTraining, RobustCampaignIsIdenticalWithOneAndTwoThreadsAndTheDrawsAct
   fs::remove_all(d);
 }
 
+// Runs the campaign config `text` (written to d/c.toml) into d/run on 2 threads; its log's iteration lines.
+std::vector<nlohmann::json> run_and_read_log(const fs::path& d, const std::string& text) {
+  std::ofstream((d / "c.toml").string()) << text;
+  std::ostringstream msg;
+  RunOptions o;
+  o.messages = &msg;
+  o.threads = 2;
+  run_campaign((d / "c.toml").string(), (d / "run").string(), o);
+  std::ifstream log(d / "run" / "log.jsonl");
+  std::vector<nlohmann::json> out;
+  for (std::string line; std::getline(log, line);) {
+    auto j = nlohmann::json::parse(line);
+    if (j.contains("iteration")) out.push_back(std::move(j));
+  }
+  return out;
+}
+
 // The log says where the trials fell. The stand controller with almost no gain collapses within its
 // 1.5 s trials, so all 12 trials of an iteration fall (3 candidates x 4 trials): by condition (trial t
 // at v_refs[t % 2]) 6 and 6; by kind 3 under the alternate physics, 3 quiet and 6 noisy (one
@@ -601,27 +618,16 @@ TEST(RobustTraining, TheCampaignLogSaysWhereTrialsFell) {
   text = nw::test::replaced(text, "duration_s = 0.3", "duration_s = 1.5");
   text = nw::test::replaced(text, "gain_scale = [0.02, 1.5]", "gain_scale = [0.0, 0.02]");
   text += nw::test::replaced(kRobust, "alternate_trials = 1", "alternate_trials = 1\nquiet_trials = 1");
-  std::ofstream((d / "c.toml").string()) << text;
-  std::ostringstream msg;
-  RunOptions o;
-  o.messages = &msg;
-  o.threads = 2;
-  run_campaign((d / "c.toml").string(), (d / "run").string(), o);
-  std::ifstream log(d / "run" / "log.jsonl");
-  std::string line;
-  std::size_t lines = 0;
-  while (std::getline(log, line)) {
-    const auto j = nlohmann::json::parse(line);
-    if (!j.contains("iteration")) continue;
-    ++lines;
+  const auto lines = run_and_read_log(d, text);
+  for (const auto& j : lines) {
     const auto& c = j.at("constraints");
-    ASSERT_EQ(c.at("fell").get<std::size_t>(), 12u) << line;
+    ASSERT_EQ(c.at("fell").get<std::size_t>(), 12u) << j.dump();
     const auto& where = c.at("fell_by");
     EXPECT_EQ(where.at("condition"), nlohmann::json({{"0.5", 6}, {"0.7", 6}}));
     EXPECT_EQ(where.at("kind"), nlohmann::json({{"noisy", 6}, {"quiet", 3}, {"alternate", 3}}));
     EXPECT_EQ(where.at("first_5_s").get<std::size_t>(), 12u);
   }
-  EXPECT_EQ(lines, 2u);
+  EXPECT_EQ(lines.size(), 2u);
   fs::remove_all(d);
 }
 
@@ -635,20 +641,9 @@ TEST(RobustTraining, TheCampaignLogAndValidationReportEachConstraint) {
                                         "type = \"walk\"\ncost = \"tiered\"\nmin_steps = 12\ntorso_pitch_band = [0.1, 0.3]\n"
                                         "v_refs = [0.5, 0.7]");
   text += "[robustness]\nquiet_trials = 2\n";
-  std::ofstream((d / "c.toml").string()) << text;
-  std::ostringstream msg;
-  RunOptions o;
-  o.messages = &msg;
-  o.threads = 2;
-  run_campaign((d / "c.toml").string(), (d / "run").string(), o);
-  std::ifstream log(d / "run" / "log.jsonl");
-  std::string line;
-  std::size_t lines = 0;
-  while (std::getline(log, line)) {
-    const auto j = nlohmann::json::parse(line);
-    if (!j.contains("iteration")) continue;
-    ++lines;
-    ASSERT_TRUE(j.contains("constraints")) << line;
+  const auto lines = run_and_read_log(d, text);
+  for (const auto& j : lines) {
+    ASSERT_TRUE(j.contains("constraints")) << j.dump();
     const auto& c = j.at("constraints");
     EXPECT_EQ(c.at("trials").get<std::size_t>(), 12u);  // 3 candidates x 4 trials
     const std::size_t fell = c.at("fell").get<std::size_t>(), standing = 12 - fell;
@@ -678,13 +673,14 @@ TEST(RobustTraining, TheCampaignLogAndValidationReportEachConstraint) {
       EXPECT_NEAR(j.at("iteration_best_cost").get<double>(), 1000 + 1000 * sum, 1e-6);
     }
   }
-  EXPECT_EQ(lines, 2u);
+  EXPECT_EQ(lines.size(), 2u);
   // campaign status shows the last logged account
   const auto status = campaign_status((d / "run").string());
   const auto& last = status.at("job_list").at(0).at("constraints");
   EXPECT_EQ(last.at("iteration").get<std::size_t>(), 1u);
   EXPECT_EQ(last.at("trials").get<std::size_t>(), 12u);
   EXPECT_EQ(last.at("broken").at("steps").get<std::size_t>(), 12 - last.at("fell").get<std::size_t>());
+  std::ostringstream msg;
   ValidateOptions v;
   v.top = 2, v.trials = 4, v.threads = 2, v.messages = &msg;
   validate_campaign((d / "run").string(), v);
