@@ -54,19 +54,24 @@ double tiered_walk_cost(const EpisodeResult& r, double v_ref, double duration_s,
   return std::clamp(terms, 0.0, 999.0);
 }
 
+TrialKind trial_kind(const RobustnessConfig& rb, std::size_t trials, std::size_t trial, std::uint64_t first_seed) {
+  if (!rb.enabled || (rb.alternate_trials == 0 && rb.quiet_trials == 0) || trials == 0) return TrialKind::Noisy;
+  // one draw per candidate: the alternate trials from `first` on, then the quiet ones
+  const std::size_t first = mix_seed(first_seed, kAlternateStream) % trials;
+  const std::size_t k = (trial + trials - first) % trials;
+  if (k < rb.alternate_trials) return TrialKind::Alternate;
+  return k < rb.alternate_trials + rb.quiet_trials ? TrialKind::Quiet : TrialKind::Noisy;
+}
+
 TrialPhysics draw_trial_physics(const RobustnessConfig& rb, const model::WorldOptions& base, std::size_t trials,
                                 std::size_t trial, std::uint64_t first_seed, std::uint64_t seed) {
   TrialPhysics tp;
   tp.world = base;
   if (!rb.enabled) return tp;
-  if ((rb.alternate_trials > 0 || rb.quiet_trials > 0) && trials > 0) {
-    // one draw per candidate: the alternate trials from `first` on, then the quiet ones
-    const std::size_t first = mix_seed(first_seed, kAlternateStream) % trials;
-    const std::size_t k = (trial + trials - first) % trials;
-    tp.alternate = k < rb.alternate_trials;
-    tp.quiet = k >= rb.alternate_trials && k < rb.alternate_trials + rb.quiet_trials;
-    if (tp.alternate) tp.world = rb.alternate;
-  }
+  const TrialKind kind = trial_kind(rb, trials, trial, first_seed);
+  tp.alternate = kind == TrialKind::Alternate;
+  tp.quiet = kind == TrialKind::Quiet;
+  if (tp.alternate) tp.world = rb.alternate;
   // One fixed draw order (friction, stiffness, damping, then the links), each from its own index.
   const std::uint64_t s = mix_seed(seed, kRobustStream);
   auto draw = [&](std::uint64_t k, double lo, double hi) { return lo + (hi - lo) * optim::uniform01(mix_seed(s, k)); };
@@ -124,37 +129,31 @@ std::uint64_t common_training_seed(std::uint64_t js, std::size_t iteration, std:
   return mix_seed(mix_seed(mix_seed(js, kCommonTrainingStream), iteration), trial);
 }
 
+std::vector<TrialCondition> trial_conditions(const CampaignConfig& cfg, const JobSpec& job) {
+  std::vector<double> speeds = cfg.objective.v_refs;
+  if (speeds.empty()) speeds.push_back(cfg.job_v_ref(job));
+  std::vector<TrialCondition> out;
+  for (double v : speeds) {
+    if (cfg.objective.start_speeds.empty()) out.push_back({v, std::nullopt, fmt::format("{}", v)});
+    for (double s : cfg.objective.start_speeds) out.push_back({v, s, fmt::format("{}@{}", v, s)});
+  }
+  return out;
+}
+
 JobEvaluator::JobEvaluator(const CampaignConfig& cfg, const JobSpec& job)
     : cfg_(cfg), job_(job), job_seed_(job_seed(cfg.seed, job.id)), controller_(cfg.job_controller(job)) {
   Scenario sc = cfg.job_scenario(job);
-  std::vector<double> speeds = cfg.objective.v_refs;
-  if (speeds.empty()) speeds.push_back(cfg.job_v_ref(job));
-  std::vector<double> starts = cfg.objective.start_speeds;
-  if (starts.empty()) starts.push_back(sc.options.start_speed_mps);
-  for (double v : speeds) {
-    if (!cfg.objective.v_refs.empty()) sc.v_ref = Schedule::constant(v);
-    for (double s : starts) {
-      sc.options.start_speed_mps = s;
-      setups_.push_back(make_setup(sc, cfg.physics));
-      // The turning objective starts the way the base controller declares (its [start], as `walk
-      // --start auto` does) unless the scenario names its own start_state: a walking controller
-      // started from the stance would spend the episode on a start it was never selected for.
-      if (cfg.objective.type == ObjectiveType::turning && !sc.options.start_state_given)
-        apply_declared_start(setups_.back(), controller_.start);
-      v_refs_.push_back(v);
-    }
+  for (const TrialCondition& c : trial_conditions(cfg, job)) {
+    if (!cfg.objective.v_refs.empty()) sc.v_ref = Schedule::constant(c.v_ref);
+    if (c.start_speed_mps) sc.options.start_speed_mps = *c.start_speed_mps;
+    setups_.push_back(make_setup(sc, cfg.physics));
+    // The turning objective starts the way the base controller declares (its [start], as `walk
+    // --start auto` does) unless the scenario names its own start_state: a walking controller
+    // started from the stance would spend the episode on a start it was never selected for.
+    if (cfg.objective.type == ObjectiveType::turning && !sc.options.start_state_given)
+      apply_declared_start(setups_.back(), controller_.start);
+    v_refs_.push_back(c.v_ref);
   }
-}
-
-std::vector<std::string> condition_labels(const CampaignConfig& cfg, const JobSpec& job) {
-  std::vector<double> speeds = cfg.objective.v_refs;
-  if (speeds.empty()) speeds.push_back(cfg.job_v_ref(job));
-  std::vector<std::string> out;
-  for (double v : speeds) {
-    if (cfg.objective.start_speeds.empty()) out.push_back(fmt::format("{}", v));
-    for (double s : cfg.objective.start_speeds) out.push_back(fmt::format("{}@{}", v, s));
-  }
-  return out;
 }
 
 ControllerConfig JobEvaluator::controller_for(const optim::Point& x01) const {
@@ -332,11 +331,7 @@ std::vector<CandidateOutcome> JobEvaluator::run_trials(
         const TrialSpec& sp = specs[k * trials + t];
         if (c.fell_by_condition.empty()) c.fell_by_condition.assign(setups_.size(), 0);
         ++c.fell_by_condition[sp.condition];
-        const TrialPhysics tp = draw_trial_physics(cfg_.robustness, setups_[sp.condition].robot.world, sp.trials,
-                                                   sp.trial, sp.first_seed, sp.seed);
-        ++c.fell_by_kind[static_cast<std::size_t>(tp.alternate ? TrialKind::Alternate
-                                                  : tp.quiet   ? TrialKind::Quiet
-                                                               : TrialKind::Noisy)];
+        ++c.fell_by_kind[static_cast<std::size_t>(trial_kind(cfg_.robustness, sp.trials, sp.trial, sp.first_seed))];
         if (tr.time_s < kEarlyFallS) ++c.fell_early;
       }
       for (std::size_t i = 0; i < kWalkConstraints; ++i) {

@@ -65,7 +65,7 @@ struct CandidateOutcome {
   WalkViolations violations{};
   std::array<std::size_t, kWalkConstraints> broken{};
   // Where its trials fell (walk objectives; a divergence is no fall): by condition (the index of
-  // condition_labels), by kind (TrialKind) and how many within the first kEarlyFallS seconds.
+  // trial_conditions), by kind (TrialKind) and how many within the first kEarlyFallS seconds.
   std::vector<std::size_t> fell_by_condition;
   std::array<std::size_t, 3> fell_by_kind{};
   std::size_t fell_early = 0;
@@ -75,9 +75,15 @@ struct CandidateOutcome {
 enum class TrialKind { Noisy = 0, Quiet = 1, Alternate = 2 };
 inline constexpr std::array<std::string_view, 3> kTrialKindNames{"noisy", "quiet", "alternate"};
 inline constexpr double kEarlyFallS = 5.0;  // a fall this early is the walking start's (the log's "first_5_s")
-// The names of a job's trial conditions, in the order trials cycle through them: the v_ref ("0.4"),
-// followed by "@" and the start speed when [objective] start_speeds is given ("0.4@0.65").
-std::vector<std::string> condition_labels(const CampaignConfig& cfg, const JobSpec& job);
+// A job's trial conditions, in the order trials cycle through them: each v_ref ([objective] v_refs,
+// else the job's), and with [objective] start_speeds each start speed under it (none: the
+// scenario's start); named by the v_ref ("0.4"), followed by "@" and the start speed ("0.4@0.65").
+struct TrialCondition {
+  double v_ref = 0;
+  std::optional<double> start_speed_mps;
+  std::string label;
+};
+std::vector<TrialCondition> trial_conditions(const CampaignConfig& cfg, const JobSpec& job);
 
 // Trial t of a candidate runs at v_refs[t % v_refs.size()] when [objective] v_refs is given (the
 // cost then averages over the speeds), else at the job's v_ref; with [objective] start_speeds, in
@@ -101,6 +107,10 @@ std::uint64_t fixed_training_seed(std::uint64_t job_seed, std::size_t trial);
 inline constexpr std::uint64_t kCommonTrainingStream = 0x636f6d6d6f6e7472ull;  // "commontr"
 std::uint64_t common_training_seed(std::uint64_t job_seed, std::size_t iteration, std::size_t trial);
 
+// Trial `trial` of a candidate whose trials number `trials` and whose first trial has seed
+// `first_seed`: quiet, under the alternate physics or noisy ([robustness] quiet_trials,
+// alternate_trials; one rotation drawn per candidate). Deterministic.
+TrialKind trial_kind(const RobustnessConfig& r, std::size_t trials, std::size_t trial, std::uint64_t first_seed);
 // One trial's drawn conditions: its physics and each link's mass factor (empty: the model's masses).
 struct TrialPhysics {
   model::WorldOptions world;

@@ -371,26 +371,27 @@ nlohmann::json population_spread(const std::vector<optim::Point>& xs) {
 
 // The log's account of an iteration's gait constraints (tiered walk cost): of all its trials, how
 // many fell and how many broke each constraint; the iteration's best candidate's mean violations.
-// Where they fell: by condition (`labels`), by kind and within the first kEarlyFallS seconds.
-nlohmann::json constraint_report(const std::vector<CandidateOutcome>& outs, const std::vector<std::string>& labels) {
+// Where they fell: by condition (`conditions`, by label), by kind and within the first kEarlyFallS seconds.
+nlohmann::json constraint_report(const std::vector<CandidateOutcome>& outs, const std::vector<TrialCondition>& conditions) {
   nlohmann::json broken = nlohmann::json::object(), best = nlohmann::json::object();
   std::size_t trials = 0, fell = 0, early = 0;
   const CandidateOutcome* top = nullptr;
   std::array<std::size_t, kWalkConstraints> count{};
-  std::vector<std::size_t> by_condition(labels.size(), 0);
+  std::vector<std::size_t> by_condition(conditions.size(), 0);
   std::array<std::size_t, 3> by_kind{};
   for (const auto& o : outs) {
     trials += o.episodes;
     fell += o.episodes - o.completed - o.diverged;
     early += o.fell_early;
-    for (std::size_t c = 0; c < o.fell_by_condition.size() && c < labels.size(); ++c) by_condition[c] += o.fell_by_condition[c];
+    for (std::size_t c = 0; c < o.fell_by_condition.size() && c < conditions.size(); ++c)
+      by_condition[c] += o.fell_by_condition[c];
     for (std::size_t k = 0; k < by_kind.size(); ++k) by_kind[k] += o.fell_by_kind[k];
     for (std::size_t k = 0; k < kWalkConstraints; ++k) count[k] += o.broken[k];
     if (!o.failed && std::isfinite(o.cost) && (!top || o.cost < top->cost)) top = &o;
   }
   nlohmann::json where = {{"condition", nlohmann::json::object()}, {"kind", nlohmann::json::object()},
                           {"first_5_s", early}};
-  for (std::size_t c = 0; c < labels.size(); ++c) where["condition"][labels[c]] = by_condition[c];
+  for (std::size_t c = 0; c < conditions.size(); ++c) where["condition"][conditions[c].label] = by_condition[c];
   for (std::size_t k = 0; k < by_kind.size(); ++k) where["kind"][std::string(kTrialKindNames[k])] = by_kind[k];
   const auto names = walk_constraints();
   for (std::size_t k = 0; k < kWalkConstraints; ++k) {
@@ -561,7 +562,7 @@ class Run {
                           {"checkpoint_s", save_s}};
       if (!spread.is_null()) j["spread"] = spread;
       if (cfg_.objective.type == ObjectiveType::walk && cfg_.objective.tiered)
-        j["constraints"] = constraint_report(outs, condition_labels(cfg_, cfg_.jobs[st.job]));
+        j["constraints"] = constraint_report(outs, trial_conditions(cfg_, cfg_.jobs[st.job]));
       if (all_failed) j["message"] = st.message;
       log_ << j.dump() << '\n';
       log_.flush();
