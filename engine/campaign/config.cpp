@@ -280,7 +280,7 @@ void read_walk_objective(const Reader& r, const toml::table& objective, Objectiv
   static const std::vector<std::string> kTierKeys{
       "min_steps",          "torso_pitch_band",        "max_stride_time_jitter_s", "max_leg_collisions",
       "max_hip_extensor_saturation", "max_swing_drag", "max_quiet_stride_change",  "quiet_after_strides",
-      "max_touchdown_speed_mps",     "max_touchdown_ground_speed_mps"};
+      "max_touchdown_speed_mps",     "max_touchdown_ground_speed_mps", "max_speed_error_mps"};
   std::vector<std::string> allowed{"type", "trials", "training_seeds", "torso_pitch_ref", "step_time_max", "v_refs",
                                    "start_speeds", "cost"};
   allowed.insert(allowed.end(), kTierKeys.begin(), kTierKeys.end());
@@ -307,6 +307,7 @@ void read_walk_objective(const Reader& r, const toml::table& objective, Objectiv
   if (auto v = r.number(*t, "objective.", "max_touchdown_speed_mps", 0, 10)) o.max_touchdown_speed_mps = *v;
   if (auto v = r.number(*t, "objective.", "max_touchdown_ground_speed_mps", 0, 10))
     o.max_touchdown_ground_speed_mps = *v;
+  if (auto v = r.number(*t, "objective.", "max_speed_error_mps", 0, 2)) o.max_speed_error_mps = *v;
   if (auto v = r.integer(*t, "objective.", "quiet_after_strides", 1, 1000))
     o.quiet_after_strides = static_cast<std::size_t>(*v);
   for (const WalkTerm& term : walk_terms())

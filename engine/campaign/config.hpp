@@ -169,6 +169,9 @@ struct ObjectiveConfig {
   // per 1 m/s above it (0 for a walk without a touchdown: min_steps holds those)
   double max_touchdown_speed_mps = kInfinity;
   double max_touchdown_ground_speed_mps = kInfinity;
+  // the speed tracking at most: EpisodeResult::mean_speed_error_mps (1 s windows from 1 s on);
+  // charged per 0.1 m/s above it (1 m/s without a complete window)
+  double max_speed_error_mps = kInfinity;
   // analytic_sphere only (a test objective, no robot)
   double centre = 0.3;  // optimum of every normalised coordinate
   double noise = 0.0;   // amplitude of a deterministic per-trial perturbation drawn from the seed

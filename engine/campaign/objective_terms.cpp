@@ -148,6 +148,10 @@ const std::array<WalkConstraint, kWalkConstraints> kConstraints{{
        return above(measured_or(r.landings > 0, r.mean_touchdown_ground_speed_mps, 0.0),
                     o.max_touchdown_ground_speed_mps, 1.0);
      }},
+    {"speed", "max_speed_error_mps",
+     [](const EpisodeResult& r, const ObjectiveConfig& o, bool) {  // per 0.1 m/s above it
+       return above(measured_or(r.speed_windows > 0, r.mean_speed_error_mps, 1.0), o.max_speed_error_mps, 0.1);
+     }},
 }};
 
 }  // namespace

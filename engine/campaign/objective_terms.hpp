@@ -39,7 +39,7 @@ struct WalkConstraint {
   // 0 if kept or off; else how far it was broken, in its own unit (docs); quiet: a quiet trial
   double (*violation)(const EpisodeResult& r, const ObjectiveConfig& o, bool quiet);
 };
-inline constexpr std::size_t kWalkConstraints = 9;
+inline constexpr std::size_t kWalkConstraints = 10;
 using WalkViolations = std::array<double, kWalkConstraints>;
 
 // In the order tiered_walk_cost adds them.

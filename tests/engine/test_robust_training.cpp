@@ -473,7 +473,7 @@ TEST(RobustTraining, WalkViolationsNameEachConstraintAndSumToTheTieredCost) {
   const auto names = walk_constraints();
   const std::vector<std::string> expected = {"steps", "torso_pitch", "stride_time_jitter", "hip_extensor_saturation",
                                              "swing_drag", "quiet_stride_change", "leg_collisions",
-                                             "touchdown_speed", "touchdown_ground_speed"};
+                                             "touchdown_speed", "touchdown_ground_speed", "speed"};
   ASSERT_EQ(names.size(), expected.size());
   for (std::size_t k = 0; k < expected.size(); ++k) EXPECT_EQ(names[k].name, expected[k]) << k;
   ObjectiveConfig o;
@@ -484,27 +484,35 @@ TEST(RobustTraining, WalkViolationsNameEachConstraintAndSumToTheTieredCost) {
   o.max_quiet_stride_change = 0.01;
   o.max_leg_collisions = 0;
   o.max_touchdown_speed_mps = 1.0, o.max_touchdown_ground_speed_mps = 0.5;
+  o.max_speed_error_mps = 0.05;
   EpisodeResult r;
   r.time_s = 30, r.orbit_touchdowns = 15, r.mean_torso_pitch_rad = -0.05, r.strides_compared = 40;
   r.controller_summary = {{"swing_drag", 0.1}};
   r.late_strides = 10, r.late_stride_time_change_max = 0.002, r.late_stride_length_change_max = 0.035;
   r.leg_collisions = 2;
   r.landings = 40, r.mean_touchdown_speed_mps = 1.5, r.mean_touchdown_ground_speed_mps = 2.0;
+  r.speed_windows = 29, r.mean_speed_error_mps = 0.3;
   const WalkViolations quiet = walk_violations(r, o, true), noisy = walk_violations(r, o, false);
-  const WalkViolations want = {0.25, 0.5, 0.0, 0.0, 0.5, 0.5, 2.0, 0.5, 1.5};  // the landings per 1 m/s
+  // the landings per 1 m/s, the speed per 0.1 m/s
+  const WalkViolations want = {0.25, 0.5, 0.0, 0.0, 0.5, 0.5, 2.0, 0.5, 1.5, 2.5};
   for (std::size_t k = 0; k < kWalkConstraints; ++k) {
     EXPECT_NEAR(quiet[k], want[k], 1e-12) << expected[k];
     EXPECT_NEAR(noisy[k], k == 5 ? 0.0 : want[k], 1e-12) << expected[k];
   }
-  EXPECT_NEAR(tiered_walk_cost(r, 0.65, 30, o, true), 1000 + 1000 * 5.75, 1e-9);
-  EXPECT_NEAR(tiered_walk_cost(r, 0.65, 30, o, false), 1000 + 1000 * 5.25, 1e-9);
+  EXPECT_NEAR(tiered_walk_cost(r, 0.65, 30, o, true), 1000 + 1000 * 8.25, 1e-9);
+  EXPECT_NEAR(tiered_walk_cost(r, 0.65, 30, o, false), 1000 + 1000 * 7.75, 1e-9);
   r.orbit_touchdowns = 25, r.mean_torso_pitch_rad = 0.1, r.leg_collisions = 0;
   r.controller_summary = {{"swing_drag", 0.01}};
   r.late_stride_length_change_max = 0.004;
   r.mean_touchdown_speed_mps = 0.9, r.mean_touchdown_ground_speed_mps = 0.4;
+  r.mean_speed_error_mps = 0.05;
   for (double v : walk_violations(r, o, true)) EXPECT_EQ(v, 0.0);
   r.landings = 0, r.mean_touchdown_speed_mps = r.mean_touchdown_ground_speed_mps = std::nan("");
   for (double v : walk_violations(r, o, true)) EXPECT_EQ(v, 0.0);  // no landing: min_steps holds it
+  r.speed_windows = 0;  // no complete window: charged as 1 m/s off
+  EXPECT_NEAR(walk_violations(r, o, false)[9], 9.5, 1e-12);
+  o.max_speed_error_mps = kInfinity;  // off: nothing charged
+  EXPECT_EQ(walk_violations(r, o, false)[9], 0.0);
 }
 
 TEST(RobustTraining, TieredCostIsAWalkOptionWithItsConstraints) {
@@ -538,6 +546,11 @@ type = "walk"
   expect_error(walk + "max_quiet_stride_change = 0.01\n", {"objective.cost", "tiered"});
   expect_error(walk + "max_touchdown_ground_speed_mps = 0.5\n", {"objective.cost", "tiered"});
   expect_error(walk + "cost = \"tiered\"\nmax_touchdown_speed_mps = -1\n", {"objective.max_touchdown_speed_mps"});
+  expect_error(walk + "max_speed_error_mps = 0.05\n", {"objective.cost", "tiered"});
+  expect_error(walk + "cost = \"tiered\"\nmax_speed_error_mps = 3\n", {"objective.max_speed_error_mps", "[0, 2]"});
+  EXPECT_EQ(parse_campaign_config(walk + "cost = \"tiered\"\nmax_speed_error_mps = 0.05\n", "c.toml", ".")
+                .objective.max_speed_error_mps,
+            0.05);
   const CampaignConfig landing = parse_campaign_config(
       walk + "cost = \"tiered\"\nmax_touchdown_speed_mps = 0.8\nmax_touchdown_ground_speed_mps = 0.5\n", "c.toml", ".");
   EXPECT_EQ(landing.objective.max_touchdown_speed_mps, 0.8);
@@ -662,7 +675,7 @@ TEST(RobustTraining, TheCampaignLogAndValidationReportEachConstraint) {
     EXPECT_EQ(broken.at("steps").get<std::size_t>(), standing);
     EXPECT_EQ(broken.at("torso_pitch").get<std::size_t>(), standing);
     for (const char* kept : {"stride_time_jitter", "hip_extensor_saturation", "swing_drag", "quiet_stride_change",
-                             "leg_collisions", "touchdown_speed", "touchdown_ground_speed"})
+                             "leg_collisions", "touchdown_speed", "touchdown_ground_speed", "speed"})
       EXPECT_EQ(broken.at(kept).get<std::size_t>(), 0u) << kept;
     const auto& best = c.at("best");
     double sum = 0;
@@ -688,7 +701,8 @@ TEST(RobustTraining, TheCampaignLogAndValidationReportEachConstraint) {
   const std::string header = csv.substr(0, csv.find('\n'));
   EXPECT_NE(header.find("diverged,violation.steps,violation.torso_pitch,violation.stride_time_jitter,"
                         "violation.hip_extensor_saturation,violation.swing_drag,violation.quiet_stride_change,"
-                        "violation.leg_collisions,violation.touchdown_speed,violation.touchdown_ground_speed,gain_scale"),
+                        "violation.leg_collisions,violation.touchdown_speed,violation.touchdown_ground_speed,violation.speed,"
+                        "gain_scale"),
             std::string::npos)
       << header;
   fs::remove_all(d);
