@@ -4,13 +4,13 @@ docs/lab/walking_rungs.md, Session 28, "A slower gait by random samples").
 
 Samples --samples controllers around CONTROLLER (each parameter uniform within +-r x its box, r =
 --radius, clipped to the box; --seed draws them), walks each once (the scenario, --walk-seed,
---duration, exact solver, physical leg contacts) and prints one JSON line per sample (time walked,
-mean speed, the late speed (the COM's over the second half of the walk: a walk that has settled,
-not its start transient), mean torso pitch, mean step time, the parameters); the slowest are those
-of the lowest late speed. The parameters are a campaign
-config's [free] table without the speed laws' .L/.M terms and the walking start's start.* (the
-same set as speed_window.py). Sampled values are rounded to 9 significant digits before they are
-walked and written, so that a written controller walks exactly what its sample walked.
+--duration, exact solver, physical leg contacts) and prints one JSON line per sample: time walked,
+mean speed, late speed (the COM's over the second half of the walk, past the start's transient),
+mean torso pitch, mean step time and the parameters. The slowest are those of the lowest late
+speed among the samples that walked the whole duration. The parameters are a campaign config's
+[free] table without the speed laws' .L/.M terms and the walking start's start.* (the same set as
+speed_window.py). Sampled values are rounded to 9 significant digits before they are walked and
+written, so that a written controller walks exactly what its sample walked.
 
 With --keep K it writes the K slowest samples that walked the whole duration (OUT_rankR_sampleN.toml,
 the base file with the sample's values) for the next round, or for a longer check:
