@@ -31,7 +31,7 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from speed_window import read_boxes, read_values  # noqa: E402
+from speed_window import read_boxes, read_values, walk_command  # noqa: E402
 
 
 def write_controller(base, values, path, note):
@@ -78,11 +78,8 @@ def main():
 
     def walk(k):
         with tempfile.NamedTemporaryFile(suffix=".csv") as rec:
-            cmd = [a.neurowalk, "walk", "--controller", a.controller, "--scenario", a.scenario, "--seed",
-                   str(a.walk_seed), "--solver", "exact", "--leg-collisions", "physical", "--duration",
-                   str(a.duration), "--json", "--record", rec.name, "--record-rate", "10"]
-            for p, v in samples[k].items():
-                cmd += ["--set", f"{p}={v!r}"]
+            cmd = walk_command(a.neurowalk, a.controller, a.scenario, a.walk_seed, a.duration, samples[k])
+            cmd += ["--record", rec.name, "--record-rate", "10"]
             out = subprocess.run(cmd, capture_output=True, text=True)
             try:
                 j = json.loads(out.stdout)

@@ -52,6 +52,16 @@ def read_values(controller):
     return values
 
 
+def walk_command(neurowalk, controller, scenario, seed, duration, sets):
+    """The `neurowalk walk --json` command of one quiet probe walk (exact solver, physical leg
+    contacts) with the parameters `sets` (name -> value) set on the controller."""
+    cmd = [neurowalk, "walk", "--controller", controller, "--scenario", scenario, "--seed", str(seed),
+           "--solver", "exact", "--leg-collisions", "physical", "--duration", str(duration), "--json"]
+    for n, v in sets.items():
+        cmd += ["--set", f"{n}={v!r}"]
+    return cmd
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("controller")
@@ -84,10 +94,7 @@ def main():
         return min(boxes[n][1], max(boxes[n][0], v))
 
     def walk(p):
-        cmd = [a.neurowalk, "walk", "--controller", a.controller, "--scenario", a.scenario, "--seed", str(a.seed),
-               "--solver", "exact", "--leg-collisions", "physical", "--duration", str(a.duration), "--json"]
-        for n in names:
-            cmd += ["--set", f"{n}={p[n]!r}"]
+        cmd = walk_command(a.neurowalk, a.controller, a.scenario, a.seed, a.duration, {n: p[n] for n in names})
         r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode != 0:
             sys.exit(r.stderr)
